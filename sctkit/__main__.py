@@ -1,0 +1,5 @@
+"""``python -m sctkit`` is ``sct``."""
+
+from sctkit.cli.main import main
+
+main()

@@ -1,0 +1,203 @@
+"""Compilation: from the checked, resolved library to deterministic artefacts.
+
+Artefacts are kept as ``relative path -> text`` so that writing is one atomic step per file
+and the same input gives byte-identical output (``sort_keys``, rounded floats, no times).
+
+========================================  =============================================
+artefact                                  what
+========================================  =============================================
+``fsm/<template>/<object>.json``          one compiled state machine per (template, object),
+                                          ``schemas/compiled_fsm.schema.json``
+``objects.json``                          every object, resolved, in SI units
+``domain.pddl``                           the PDDL domain (unified-planning)
+``problems/<world>.pddl``                 a PDDL problem per requested world
+``index.json``                            what was compiled, and from which files
+========================================  =============================================
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from sctkit.compile.pddl import ActionSpec, DomainSpec, Literal, ProblemSpec
+from sctkit.dsl.diagnostics import Report
+from sctkit.dsl.inheritance import ResolvedObject
+from sctkit.dsl.semantics import ResolvedLibrary
+from sctkit.dsl.templates import instantiate
+from sctkit.dsl.values import ValueReader, parse_literal, pose_si
+from sctkit.dsl.yaml_loader import Document
+
+OBJECTS_FORMAT = "sctkit.objects/1"
+
+
+def dumps(data: Any) -> str:
+    """Canonical JSON: sorted keys, two-space indent, final newline."""
+    return json.dumps(data, indent=2, sort_keys=True, ensure_ascii=False) + "\n"
+
+
+def _source(rl: ResolvedLibrary, doc: Document) -> str:
+    try:
+        return doc.path.resolve().relative_to(rl.library.root).as_posix()
+    except ValueError:
+        return doc.path.name
+
+
+def object_json(obj: ResolvedObject) -> dict[str, Any]:
+    """A resolved object in SI units, for the runtime."""
+    quiet = ValueReader(Document(Path(), "", {}), Report())
+    geometry = None
+    if obj.geometry is not None:
+        (shape, spec), = obj.geometry.value.items()
+        geometry = {"type": shape}
+        for k, v in spec.items():
+            if k in {"radius", "height"}:
+                geometry[k] = quiet.quantity((), "length", v)
+            elif k == "size":
+                geometry[k] = [quiet.quantity((), "length", x) for x in v]
+            elif k != "doc":
+                geometry[k] = v
+    joint = None
+    if obj.joint is not None:
+        j = obj.joint.value
+        kind = "length" if j["type"] == "prismatic" else "angle"
+        joint = {
+            "type": j["type"],
+            "frame": j["frame"],
+            "axis": j["axis"],
+            "range": [quiet.quantity((), kind, v) for v in j["range"]],
+            "damping": float(j.get("damping", 0.0)),
+        }
+    return {
+        "name": obj.name,
+        "class": obj.cls,
+        "lineage": list(obj.lineage),
+        "attributes": {k: v.value for k, v in sorted(obj.attributes.items())},
+        "frames": {k: pose_si(v.value) for k, v in sorted(obj.frames.items())},
+        "grasps": {
+            k: {
+                "frame": g.value["frame"],
+                "closure": float(g.value["closure"]),
+                "force": quiet.quantity((), "force", g.value.get("force", 0)),
+            }
+            for k, g in sorted(obj.grasps.items())
+        },
+        "geometry": geometry,
+        "joint": joint,
+        "state": {k: v.value for k, v in sorted(obj.state.items())},
+        "tasks": list(obj.task_names),
+    }
+
+
+def _literal(text: str) -> Literal:
+    lit = parse_literal(text)
+    return Literal(lit.predicate, lit.args, lit.positive)
+
+
+def domain_spec(rl: ResolvedLibrary) -> DomainSpec:
+    """The PDDL domain: types = class hierarchy, predicates = vocabulary, one action a template."""
+    actions = []
+    for name, doc in sorted(rl.templates.items()):
+        data = doc.data
+        params = (("object", data["applies_to"]), *(data.get("arguments") or {}).items())
+        pddl = data.get("pddl") or {}
+        actions.append(
+            ActionSpec(
+                name=name,
+                parameters=tuple(params),
+                precondition=tuple(_literal(x) for x in pddl.get("precondition") or []),
+                effect=tuple(_literal(x) for x in pddl.get("effect") or []),
+            )
+        )
+    return DomainSpec(
+        name=rl.vocabulary_name,
+        classes=tuple((c, rl.parents[c]) for c in sorted(rl.classes)),
+        predicates=tuple((p.name, p.parameters) for _, p in sorted(rl.predicates.items())),
+        actions=tuple(actions),
+    )
+
+
+def problem_spec(rl: ResolvedLibrary, world: str) -> ProblemSpec:
+    """The PDDL problem of a world: its instances, their symbolic state and facts, its goal."""
+    data = rl.worlds[world].data
+    objects = []
+    init: set[Literal] = set()
+    for iname, inst in sorted((data.get("instances") or {}).items()):
+        obj = rl.objects[inst.get("object", iname)]
+        objects.append((iname, obj.cls))
+        state = {k: v.value for k, v in obj.state.items()} | (inst.get("state") or {})
+        init.update(Literal(p, (iname,)) for p, holds in state.items() if holds)
+    init.update(_literal(f) for f in data.get("facts") or [])
+    return ProblemSpec(
+        name=world,
+        objects=tuple(objects),
+        init=tuple(sorted(init, key=lambda lit: (lit.predicate, lit.args))),
+        goal=tuple(_literal(g) for g in data.get("goal") or []),
+    )
+
+
+def compile_fsms(rl: ResolvedLibrary) -> dict[str, dict[str, Any]]:
+    """Every (template, object) state machine, keyed ``<template>/<object>``."""
+    out = {}
+    for tname, doc in sorted(rl.templates.items()):
+        for obj in rl.template_objects(tname):
+            fsm = instantiate(rl, doc, obj, Report())
+            fsm["source"] = _source(rl, doc)
+            out[f"{tname}/{obj.name}"] = fsm
+    return out
+
+
+def compile_library(
+    rl: ResolvedLibrary, *, worlds: Iterable[str] = (), pddl: bool = True
+) -> dict[str, str]:
+    """All artefacts as ``relative path -> text``; the library must have checked clean."""
+    from sctkit.compile.pddl import write_domain, write_problem
+
+    files: dict[str, str] = {}
+    fsms = compile_fsms(rl)
+    for key, fsm in fsms.items():
+        files[f"fsm/{key}.json"] = dumps(fsm)
+    files["objects.json"] = dumps(
+        {"format": OBJECTS_FORMAT,
+         "objects": {n: object_json(o) for n, o in sorted(rl.objects.items())}}
+    )
+    worlds = sorted(set(worlds))
+    if pddl:
+        spec = domain_spec(rl)
+        files["domain.pddl"] = write_domain(spec)
+        for w in worlds:
+            files[f"problems/{w}.pddl"] = write_problem(spec, problem_spec(rl, w))
+    files["index.json"] = dumps(
+        {
+            "format": "sctkit.index/1",
+            "fsm": sorted(fsms),
+            "templates": {t: _source(rl, d) for t, d in sorted(rl.templates.items())},
+            "worlds": worlds,
+        }
+    )
+    return files
+
+
+def write_artefacts(files: Mapping[str, str], out: Path) -> list[Path]:
+    """Write each artefact atomically (temporary file, then rename) below ``out``."""
+    written = []
+    out = out.resolve()
+    for rel, text in sorted(files.items()):
+        target = (out / rel).resolve()
+        if not target.is_relative_to(out):  # names come from the user's files
+            raise ValueError(f"refusing to write outside {out}: {rel}")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+                fh.write(text)
+            os.replace(tmp, target)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        written.append(target)
+    return written

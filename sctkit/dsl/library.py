@@ -1,0 +1,171 @@
+"""Finding, reading and indexing the files of a library.
+
+A *library* is a folder with ``object_db/``, ``templates/``, ``domains/``, ``robot/``,
+``worlds/`` (and ``schemas/``); the bundled one ships inside the package. Files given on the
+command line that are not a library root are checked *in the context of* the bundled library:
+a definition in them replaces the bundled one of the same kind and name, so that
+``sct validate my_pick.yaml`` checks a template against the bundled object database.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from sctkit.dsl.diagnostics import Diagnostic, Mark, Report
+from sctkit.dsl.schema import FILE_KINDS, validate_document
+from sctkit.dsl.yaml_loader import Document, load_file
+
+LIBRARY_FOLDERS = ("object_db", "templates", "domains", "robot", "worlds")
+"""Sub-folders that make a folder a library root."""
+YAML_SUFFIXES = (".yaml", ".yml")
+
+
+def bundled_root() -> Path:
+    """The bundled library: inside the installed wheel, or the checkout for an editable install."""
+    packaged = Path(str(resources.files("sctkit"))) / "_library"
+    if packaged.is_dir():
+        return packaged
+    return Path(__file__).resolve().parents[2]
+
+
+def is_library_root(path: Path) -> bool:
+    """Whether ``path`` is a folder laid out as a library."""
+    return path.is_dir() and any((path / sub).is_dir() for sub in LIBRARY_FOLDERS)
+
+
+def display_name(path: Path) -> str:
+    """How a file is named in diagnostics: relative to the working folder when inside it."""
+    try:
+        return os.path.relpath(path)
+    except ValueError:  # another drive on Windows
+        return str(path)
+
+
+def _shown(path: Path) -> str:
+    rel = display_name(path)
+    return str(path) if rel.startswith(".." + os.sep + "..") else rel
+
+
+def yaml_files(folder: Path) -> list[Path]:
+    """All YAML files below ``folder``, in a stable order, skipping hidden folders."""
+    found = []
+    for dirpath, dirnames, filenames in os.walk(folder):
+        dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
+        found.extend(Path(dirpath) / f for f in sorted(filenames) if f.endswith(YAML_SUFFIXES))
+    return found
+
+
+@dataclass
+class Library:
+    """The documents of one library, indexed by kind and name."""
+
+    root: Path
+    """The library root the files belong to (paths such as mesh files must stay inside it)."""
+    definitions: dict[str, dict[str, Document]] = field(
+        default_factory=lambda: {k: {} for k in FILE_KINDS}
+    )
+    """kind -> name -> document, for documents that passed the schema."""
+    files: list[Document] = field(default_factory=list)
+    """Every document read, valid or not, in load order."""
+    user_files: set[Path] = field(default_factory=set)
+    """Files the user named (as opposed to bundled context)."""
+    invalid: set[Path] = field(default_factory=set)
+    """Files that failed parsing or the schema: their names are known, their content unused."""
+
+    def get(self, kind: str, name: str) -> Document | None:
+        return self.definitions[kind].get(name)
+
+    def valid(self, kind: str) -> dict[str, Document]:
+        """The definitions of ``kind`` whose files passed the schema."""
+        return {n: d for n, d in self.definitions[kind].items() if d.path not in self.invalid}
+
+    def names(self, kind: str) -> list[str]:
+        return sorted(self.definitions[kind])
+
+    @property
+    def robot(self) -> Document | None:
+        """The robot file (the first by name; a library holds one)."""
+        robots = self.definitions["robot"]
+        return robots[min(robots)] if robots else None
+
+
+def _read(paths: Iterable[Path], lib: Library, report: Report) -> list[Document]:
+    """Parse and schema-check files; documents that fail the schema are kept, marked invalid."""
+    docs = []
+    for path in paths:
+        doc, problems = load_file(path, _shown(path))
+        report.extend(problems)
+        if doc is None:
+            continue
+        schema_problems = validate_document(doc)
+        report.extend(schema_problems)
+        if problems or schema_problems:
+            lib.invalid.add(doc.path)
+        docs.append(doc)
+    return docs
+
+
+def _index(lib: Library, docs: Sequence[Document], report: Report, *, replace: bool) -> None:
+    """Index documents by kind and name; with ``replace`` they override earlier definitions."""
+    seen: set[tuple[str, str]] = set()
+    for doc in docs:
+        kind = doc.kind
+        name = doc.data.get(kind) if kind in FILE_KINDS else None
+        if kind is None or not isinstance(name, str):
+            continue
+        table = lib.definitions[kind]
+        if name in table and (not replace or (kind, name) in seen):
+            report.error(
+                "E-duplicate",
+                f"{kind} '{name}' is defined twice",
+                doc.mark((kind,)),
+                f"first defined at {table[name].mark((kind,))}",
+            )
+            continue
+        seen.add((kind, name))
+        table[name] = doc
+        lib.files.append(doc)
+
+
+def load_library(
+    paths: Sequence[Path] = (), *, context: Path | None = None
+) -> tuple[Library, Report]:
+    """Read and schema-check a library and index its definitions; never raises on bad content.
+
+    Args:
+        paths: Files or folders to check. Empty: the bundled library. A library root: that
+            library alone. Other files and folders: checked in the context of ``context``.
+        context: The library loose files are checked against (default: the bundled one).
+
+    Returns:
+        The library and the report of every problem found in the user's files.
+    """
+    report = Report()
+    roots = [p for p in paths if is_library_root(p)]
+    loose = []
+    for p in paths:
+        if not p.exists():
+            report.error("E-io", f"no such file or folder: {p}", None)
+        elif not is_library_root(p):
+            loose.append(p)
+    lib = Library(root=(roots[0] if roots else context or bundled_root()).resolve())
+    if roots or not loose:
+        for root in roots or [lib.root]:
+            files = [f for sub in LIBRARY_FOLDERS for f in yaml_files(root / sub)]
+            docs = _read(files, lib, report)
+            lib.user_files.update(d.path for d in docs)
+            _index(lib, docs, report, replace=False)
+    else:
+        # the context library is not the user's: its problems are not reported here
+        files = [f for sub in LIBRARY_FOLDERS for f in yaml_files(lib.root / sub)]
+        _index(lib, _read(files, lib, Report()), Report(), replace=False)
+    if loose:
+        files = [f for p in loose for f in (yaml_files(p) if p.is_dir() else [p])]
+        docs = _read(files, lib, report)
+        lib.user_files.update(d.path for d in docs)
+        _index(lib, docs, report, replace=True)
+    return lib, report

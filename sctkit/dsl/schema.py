@@ -1,0 +1,137 @@
+"""JSON Schema validation of parsed documents, with errors at the position the user wrote.
+
+The schemas in ``schemas/`` are the single source of truth for the shape of every file kind;
+this module only runs them (Draft 2020-12) and turns each failure into a :class:`Diagnostic`
+with a position and, for unknown keys and enum values, a "did you mean".
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from sctkit.dsl.diagnostics import Diagnostic, did_you_mean
+from sctkit.dsl.yaml_loader import Document
+
+FILE_KINDS: dict[str, str] = {
+    "class": "an abstract class of the object database",
+    "object": "a concrete object of the object database",
+    "template": "a Shared Control Template",
+    "vocabulary": "the predicate vocabulary",
+    "robot": "the robot's frames, sensors and elbow targets",
+    "world": "a world state",
+}
+"""Every file kind, by the first key of its files."""
+
+SCHEMA_BASE = "https://sctkit.dev/schemas/"
+
+
+def schemas_dir() -> Path:
+    """The folder holding the JSON Schemas (inside the wheel, or the checkout)."""
+    from sctkit.dsl.library import bundled_root
+
+    return bundled_root() / "schemas"
+
+
+@functools.cache
+def _validators() -> dict[str, Any]:
+    from jsonschema import Draft202012Validator
+    from referencing import Registry, Resource
+
+    resources = []
+    raw: dict[str, Any] = {}
+    for path in sorted(schemas_dir().glob("*.schema.json")):
+        schema = json.loads(path.read_text(encoding="utf-8"))
+        raw[path.name.removesuffix(".schema.json")] = schema
+        resources.append((schema["$id"], Resource.from_contents(schema)))
+    registry: Registry[Any] = Registry().with_resources(resources)
+    return {kind: Draft202012Validator(raw[kind], registry=registry) for kind in FILE_KINDS}
+
+
+def _type_name(value: object) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "boolean"
+    if isinstance(value, int | float):
+        return "number"
+    if isinstance(value, str):
+        return f"string '{value}'" if len(value) < 40 else "string"
+    if isinstance(value, list):
+        return "list"
+    return "mapping"
+
+
+def _leaves(error: Any) -> Iterator[Any]:
+    """The most specific errors under an ``anyOf``/``oneOf``/``if-then`` failure."""
+    if error.validator in {"anyOf", "oneOf"} and error.context:
+        from jsonschema.exceptions import best_match
+
+        yield from _leaves(best_match(error.context))
+    else:
+        yield error
+
+
+def _diagnose(doc: Document, error: Any) -> Diagnostic:
+    path = tuple(error.absolute_path)
+    v = error.validator
+    if v == "additionalProperties":
+        allowed = list(error.schema.get("properties", {}))
+        extra = sorted(set(error.instance) - set(allowed)) if isinstance(error.instance, dict) else []
+        key = extra[0] if extra else "?"
+        return Diagnostic(
+            "E-key", f"unknown key '{key}'", doc.mark((*path, key), key=True), did_you_mean(key, allowed)
+        )
+    if v == "required":
+        missing = error.message.split("'")[1] if "'" in error.message else error.message
+        return Diagnostic("E-required", f"missing key '{missing}'", doc.mark(path, key=True))
+    if v in {"enum", "const"}:
+        options = error.validator_value if v == "enum" else [error.validator_value]
+        value = error.instance
+        hint = did_you_mean(str(value), [str(o) for o in options])
+        return Diagnostic("E-enum", f"{_type_name(value)} is not one of {options}", doc.mark(path), hint)
+    if v == "type":
+        expected = error.validator_value
+        exp = " or ".join(expected) if isinstance(expected, list) else expected
+        exp = exp.replace("object", "mapping").replace("array", "list")
+        return Diagnostic("E-type", f"expected {exp}, got {_type_name(error.instance)}", doc.mark(path))
+    if v == "pattern":
+        desc = error.schema.get("description", "")
+        return Diagnostic(
+            "E-schema", f"{_type_name(error.instance)} is malformed", doc.mark(path), desc or None
+        )
+    if v == "propertyNames":
+        bad = error.instance if isinstance(error.instance, str) else "?"
+        return Diagnostic("E-schema", f"'{bad}' is not a valid name", doc.mark(path))
+    if v in {"minProperties", "maxProperties"} and isinstance(error.instance, dict):
+        desc = error.schema.get("description", "")
+        keys = list(error.schema.get("properties", {}))
+        what = "too many keys" if v == "maxProperties" else "too few keys"
+        return Diagnostic("E-schema", f"{what}: {desc}", doc.mark(path), f"one of: {', '.join(keys)}")
+    message = error.message if len(error.message) < 160 else error.message[:157] + "..."
+    return Diagnostic("E-schema", message, doc.mark(path))
+
+
+def validate_document(doc: Document) -> list[Diagnostic]:
+    """Check one document against the schema of its kind; all problems, in file order."""
+    kind = doc.kind
+    if not isinstance(doc.data, dict) or kind not in FILE_KINDS:
+        shown = f"'{kind}'" if kind else "nothing"
+        return [
+            Diagnostic(
+                "E-kind",
+                f"the first key must name the file kind, found {shown}",
+                doc.mark((kind,), key=True) if kind else doc.mark(),
+                did_you_mean(kind, FILE_KINDS) if kind else f"one of: {', '.join(FILE_KINDS)}",
+            )
+        ]
+    validator = _validators()[kind]
+    out: list[Diagnostic] = []
+    for error in validator.iter_errors(doc.data):
+        # inside a property, a failing "properties" keyword also reports every sub-error itself
+        for leaf in _leaves(error):
+            out.append(_diagnose(doc, leaf))
+    return out

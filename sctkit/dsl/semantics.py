@@ -1,0 +1,452 @@
+"""Semantic checks across files, and the resolved library they produce.
+
+After every file passed its schema, :func:`check_library` resolves class inheritance, checks
+every cross-file reference (parents, classes, predicates, templates, frames, sensors) and
+instantiates every template for every object it applies to. All problems are collected; the
+result is usable by the compiler only when the report has no errors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sctkit.dsl.diagnostics import Mark, Report, did_you_mean
+from sctkit.dsl.inheritance import ResolvedObject, resolve
+from sctkit.dsl.library import Library
+from sctkit.dsl.values import LiteralRef, ValueReader, format_literal, parse_literal
+from sctkit.dsl.yaml_loader import Document
+
+
+@dataclass(frozen=True)
+class Predicate:
+    """A predicate of the vocabulary."""
+
+    name: str
+    parameters: tuple[tuple[str, str], ...]
+    """(name, class) in order."""
+    doc: str
+    mark: Mark
+
+
+@dataclass(frozen=True)
+class RobotInfo:
+    """What templates may name on the robot."""
+
+    frames: frozenset[str]
+    sensors: dict[str, str]
+    """sensor -> kind of quantity."""
+    hand_commands: frozenset[str]
+    elbow_targets: frozenset[str]
+
+
+@dataclass
+class ResolvedLibrary:
+    """The library after inheritance, with everything the compiler needs."""
+
+    library: Library
+    parents: dict[str, str | None] = field(default_factory=dict)
+    """class -> parent class (None for a root, and for classes in a cycle)."""
+    classes: dict[str, ResolvedObject] = field(default_factory=dict)
+    objects: dict[str, ResolvedObject] = field(default_factory=dict)
+    predicates: dict[str, Predicate] = field(default_factory=dict)
+    robot: RobotInfo = field(
+        default_factory=lambda: RobotInfo(frozenset(), {}, frozenset(), frozenset())
+    )
+    templates: dict[str, Document] = field(default_factory=dict)
+    worlds: dict[str, Document] = field(default_factory=dict)
+    vocabulary_name: str = "sct"
+
+    def lineage(self, cls: str) -> tuple[str, ...]:
+        """``cls`` and its ancestors, most specific first."""
+        out: list[str] = []
+        c: str | None = cls
+        while c is not None and c not in out and c in self.parents:
+            out.append(c)
+            c = self.parents[c]
+        return tuple(out)
+
+    def is_subclass(self, cls: str, ancestor: str) -> bool:
+        return ancestor in self.lineage(cls)
+
+    def objects_of(self, cls: str) -> list[ResolvedObject]:
+        """Objects whose class is ``cls`` or derives from it, by name."""
+        return [o for _, o in sorted(self.objects.items()) if o.derives_from(cls)]
+
+    def template_objects(self, template: str) -> list[ResolvedObject]:
+        """Objects that get ``template``: those whose resolved tasks list it."""
+        return [o for _, o in sorted(self.objects.items()) if template in o.task_names]
+
+    def children(self, cls: str) -> list[str]:
+        return sorted(c for c, p in self.parents.items() if p == cls)
+
+
+def _class_graph(lib: Library, report: Report) -> dict[str, str | None]:
+    docs = lib.definitions["class"]
+    parents: dict[str, str | None] = {}
+    for name, doc in sorted(docs.items()):
+        parent = doc.data.get("extends")
+        if not isinstance(parent, str):
+            parent = None  # missing (a root) or mistyped (reported by the schema)
+        if parent is not None and parent not in docs:
+            report.error(
+                "E-parent",
+                f"class '{name}' extends unknown class '{parent}'",
+                doc.mark(("extends",)),
+                did_you_mean(parent, docs),
+            )
+            parent = None
+        parents[name] = parent
+    # cycles: follow parents; a chain that comes back to itself is reported once
+    reported: set[str] = set()
+    for start in sorted(parents):
+        chain = [start]
+        c = parents[start]
+        while c is not None and c not in chain:
+            chain.append(c)
+            c = parents[c]
+        if c is not None and c == start and start not in reported:
+            cycle = chain[chain.index(c) :]
+            reported.update(cycle)
+            first = min(cycle)
+            i = cycle.index(first)
+            ordered = cycle[i:] + cycle[:i] + [first]
+            report.error(
+                "E-cycle",
+                "inheritance cycle: " + " → ".join(ordered),
+                docs[first].mark(("extends",)),
+                "one class of the cycle must extend another class",
+            )
+    for c in reported:
+        parents[c] = None
+    return parents
+
+
+def _chain(lib: Library, parents: dict[str, str | None], cls: str) -> list[Document]:
+    docs = lib.definitions["class"]
+    chain: list[Document] = []
+    c: str | None = cls
+    while c is not None and c in docs and docs[c] not in chain:
+        chain.append(docs[c])
+        c = parents.get(c)
+    return list(reversed(chain))
+
+
+def _vocabulary(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
+    for vname, doc in sorted(lib.valid("vocabulary").items()):
+        rl.vocabulary_name = vname
+        for pname, spec in (doc.data.get("predicates") or {}).items():
+            params = tuple((p, c) for p, c in (spec.get("parameters") or {}).items())
+            for p, c in params:
+                if c not in rl.parents:
+                    report.error(
+                        "E-class",
+                        f"predicate '{pname}': parameter '{p}' has unknown class '{c}'",
+                        doc.mark(("predicates", pname, "parameters", p)),
+                        did_you_mean(c, rl.parents),
+                    )
+            if pname in rl.predicates:
+                report.error(
+                    "E-duplicate",
+                    f"predicate '{pname}' is defined twice",
+                    doc.mark(("predicates", pname), key=True),
+                    f"first defined at {rl.predicates[pname].mark}",
+                )
+                continue
+            rl.predicates[pname] = Predicate(
+                pname, params, spec.get("doc", ""), doc.mark(("predicates", pname), key=True)
+            )
+
+
+def _robot(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
+    doc = lib.robot
+    if doc is None or doc.path in lib.invalid:
+        return
+    data = doc.data
+    reader = ValueReader(doc, report)
+    for name in data.get("frames") or {}:
+        reader.pose(("frames", name))
+    for name in data.get("elbow_targets") or {}:
+        reader.quantities(("elbow_targets", name, "xyz"), "length")
+    rl.robot = RobotInfo(
+        frames=frozenset(data.get("frames") or {}),
+        sensors={k: v["kind"] for k, v in (data.get("sensors") or {}).items()},
+        hand_commands=frozenset((data.get("hand") or {}).get("commands") or []),
+        elbow_targets=frozenset(data.get("elbow_targets") or {}),
+    )
+
+
+def check_state_map(
+    rl: ResolvedLibrary, doc: Document, path: tuple[str | int, ...], cls: str, report: Report
+) -> None:
+    """A ``state: {predicate: bool}`` map: unary predicates whose parameter fits ``cls``."""
+    for key in _at(doc.data, path) or {}:
+        mark = doc.mark((*path, key), key=True)
+        pred = rl.predicates.get(key)
+        if pred is None:
+            report.error(
+                "E-predicate", f"unknown predicate '{key}'", mark, did_you_mean(key, rl.predicates)
+            )
+        elif len(pred.parameters) != 1:
+            report.error(
+                "E-arity",
+                f"predicate '{key}' takes {len(pred.parameters)} arguments; a state lists "
+                "only unary predicates",
+                mark,
+                "give it as a fact of the world instead",
+            )
+        elif cls in rl.parents and not rl.is_subclass(cls, pred.parameters[0][1]):
+            report.error(
+                "E-ptype",
+                f"predicate '{key}' applies to {pred.parameters[0][1]}, not to {cls}",
+                mark,
+            )
+
+
+def _at(data: Any, path: tuple[str | int, ...]) -> Any:
+    for k in path:
+        data = data.get(k) if isinstance(data, dict) else None
+    return data
+
+
+def _check_odb_entry(rl: ResolvedLibrary, doc: Document, obj: ResolvedObject, report: Report) -> None:
+    """Checks of one class or object file, on what it writes itself."""
+    data = doc.data
+    reader = ValueReader(doc, report)
+    for name in data.get("frames") or {}:
+        reader.pose(("frames", name))
+    for gname, grasp in (data.get("grasps") or {}).items():
+        if grasp.get("frame") not in obj.frames:
+            report.error(
+                "E-frame",
+                f"grasp '{gname}' uses frame '{grasp.get('frame')}', which {obj.name} does not "
+                "define",
+                doc.mark(("grasps", gname, "frame")),
+                did_you_mean(str(grasp.get("frame")), obj.frames),
+            )
+        closure = reader.quantity(("grasps", gname, "closure"), "ratio")
+        if closure is not None and not 0 <= closure <= 1:
+            report.error(
+                "E-value",
+                f"closure must be between 0 and 1, got {closure:g}",
+                doc.mark(("grasps", gname, "closure")),
+            )
+        if "force" in grasp:
+            reader.positive(("grasps", gname, "force"), "force", allow_zero=True)
+    geometry = data.get("geometry") or {}
+    for shape, spec in geometry.items():
+        for key in ("radius", "height"):
+            if key in spec:
+                reader.positive(("geometry", shape, key), "length")
+        if "size" in spec:
+            for i in range(len(spec["size"])):
+                reader.positive(("geometry", shape, "size", i), "length")
+        if shape == "mesh":
+            _check_mesh(rl.library.root, doc, spec["file"], report)
+    joint = data.get("joint")
+    if joint:
+        if joint["frame"] not in obj.frames:
+            report.error(
+                "E-frame",
+                f"joint frame '{joint['frame']}' is not defined for {obj.name}",
+                doc.mark(("joint", "frame")),
+                did_you_mean(joint["frame"], obj.frames),
+            )
+        kind = "length" if joint["type"] == "prismatic" else "angle"
+        lo = reader.quantity(("joint", "range", 0), kind)
+        hi = reader.quantity(("joint", "range", 1), kind)
+        if lo is not None and hi is not None and lo >= hi:
+            report.error("E-value", "joint range must be [lower, upper] with lower < upper",
+                         doc.mark(("joint", "range")))
+    if "state" in data:
+        check_state_map(rl, doc, ("state",), obj.cls, report)
+    for i, task in enumerate(data.get("tasks") or []):
+        if task not in rl.library.definitions["template"]:  # invalid ones are reported already
+            report.error(
+                "E-template",
+                f"unknown template '{task}'",
+                doc.mark(("tasks", i)),
+                did_you_mean(task, rl.templates),
+            )
+
+
+def _check_mesh(root: Path, doc: Document, file: str, report: Report) -> None:
+    mark = doc.mark(("geometry", "mesh", "file"))
+    target = (doc.path.parent / file).resolve()
+    if not target.is_relative_to(root.resolve()):
+        report.error("E-path", f"mesh '{file}' is outside the library", mark,
+                     f"keep meshes inside {root}")
+    elif not target.is_file():
+        report.error("E-path", f"mesh file '{file}' does not exist", mark)
+
+
+def _applies(rl: ResolvedLibrary, report: Report) -> None:
+    """A template is listed exactly by the subtree of its ``applies_to`` class."""
+    for tname, tdoc in sorted(rl.templates.items()):
+        applies = tdoc.data.get("applies_to")
+        if applies not in rl.classes:
+            continue
+        if tname not in rl.classes[applies].task_names:
+            listing = sorted(c for c, r in rl.classes.items() if tname in r.task_names)
+            hint = (
+                f"it is listed by {', '.join(listing)}; list it in {applies}'s tasks or set "
+                f"applies_to to the class that lists it"
+                if listing
+                else f"add it to the tasks of {applies}"
+            )
+            report.error(
+                "E-applies",
+                f"template '{tname}' applies to {applies}, but {applies} does not list it in "
+                "its tasks",
+                tdoc.mark(("applies_to",)),
+                hint,
+            )
+    for name, obj in sorted({**rl.classes, **rl.objects}.items()):
+        for task in obj.tasks:
+            tdoc = rl.templates.get(task.value)
+            if tdoc is None or task.owner != name:
+                continue
+            applies = tdoc.data.get("applies_to")
+            if applies in rl.parents and not obj.derives_from(applies):
+                report.error(
+                    "E-applies",
+                    f"{name} lists template '{task.value}', which applies to {applies}; "
+                    f"{obj.cls} does not derive from it",
+                    task.mark,
+                )
+
+
+def iter_literals(
+    doc: Document, path: tuple[str | int, ...]
+) -> Iterator[tuple[LiteralRef, Mark, tuple[str | int, ...]]]:
+    """The literals of a list at ``path``, parsed, with their positions."""
+    for i, text in enumerate(_at(doc.data, path) or []):
+        yield parse_literal(text), doc.mark((*path, i)), (*path, i)
+
+
+def check_literal(
+    rl: ResolvedLibrary,
+    lit: LiteralRef,
+    mark: Mark,
+    bindings: dict[str, str],
+    report: Report,
+    *,
+    what: str = "argument",
+) -> bool:
+    """A literal's predicate exists, its arity fits, and each argument's class fits."""
+    pred = rl.predicates.get(lit.predicate)
+    if pred is None:
+        report.error(
+            "E-predicate",
+            f"unknown predicate '{lit.predicate}'",
+            mark,
+            did_you_mean(lit.predicate, rl.predicates),
+        )
+        return False
+    if len(lit.args) != len(pred.parameters):
+        sig = " ".join(f"{p}:{c}" for p, c in pred.parameters)
+        report.error(
+            "E-arity",
+            f"'{format_literal(lit)}': predicate '{pred.name}' takes {len(pred.parameters)} "
+            f"arguments, got {len(lit.args)}",
+            mark,
+            f"({pred.name} {sig})",
+        )
+        return False
+    ok = True
+    for arg, (pname, pcls) in zip(lit.args, pred.parameters, strict=True):
+        cls = bindings.get(arg)
+        if cls is None:
+            report.error(
+                "E-reference" if what == "argument" else "E-object",
+                f"'{format_literal(lit)}': unknown {what} '{arg}'",
+                mark,
+                did_you_mean(arg, bindings),
+            )
+            ok = False
+        elif cls in rl.parents and pcls in rl.parents and not rl.is_subclass(cls, pcls):
+            report.error(
+                "E-ptype",
+                f"'{format_literal(lit)}': '{arg}' is a {cls}, but parameter '{pname}' of "
+                f"'{pred.name}' takes a {pcls}",
+                mark,
+            )
+            ok = False
+    return ok
+
+
+def _worlds(rl: ResolvedLibrary, report: Report) -> None:
+    for _wname, doc in sorted(rl.worlds.items()):
+        reader = ValueReader(doc, report)
+        bindings: dict[str, str] = {}
+        for iname, inst in (doc.data.get("instances") or {}).items():
+            oname = inst.get("object", iname)
+            obj = rl.objects.get(oname)
+            if obj is None:
+                report.error(
+                    "E-object",
+                    f"instance '{iname}': unknown object '{oname}'",
+                    doc.mark(("instances", iname, "object") if "object" in inst else
+                             ("instances", iname), key="object" not in inst),
+                    did_you_mean(oname, rl.objects),
+                )
+                continue
+            bindings[iname] = obj.cls
+            if "pose" in inst:
+                reader.pose(("instances", iname, "pose"))
+            if "state" in inst:
+                check_state_map(rl, doc, ("instances", iname, "state"), obj.cls, report)
+        for key in ("facts", "goal"):
+            for lit, mark, _ in iter_literals(doc, (key,)):
+                if key == "facts" and not lit.positive:
+                    report.error("E-value", "facts are positive (closed world)", mark,
+                                 "leave the fact out instead of negating it")
+                    continue
+                check_literal(rl, lit, mark, bindings, report, what="instance")
+
+
+def check_library(lib: Library, report: Report) -> ResolvedLibrary:
+    """Resolve inheritance and check every cross-file reference; problems go to ``report``."""
+    from sctkit.dsl.templates import check_templates
+
+    rl = ResolvedLibrary(library=lib)
+    rl.parents = _class_graph(lib, report)
+    rl.templates = dict(sorted(lib.valid("template").items()))
+    rl.worlds = dict(sorted(lib.valid("world").items()))
+    _vocabulary(lib, rl, report)
+    _robot(lib, rl, report)
+    valid_classes = lib.valid("class")
+    for cname in sorted(rl.parents):
+        chain = _chain(lib, rl.parents, cname)
+        if all(d.path not in lib.invalid for d in chain):
+            resolved, problems = resolve(chain)
+            report.extend(problems)
+            rl.classes[cname] = resolved
+    for oname, odoc in sorted(lib.valid("object").items()):
+        cls = odoc.data["class"]
+        if cls not in rl.parents:
+            report.error(
+                "E-class",
+                f"object '{oname}' has unknown class '{cls}'",
+                odoc.mark(("class",)),
+                did_you_mean(cls, rl.parents),
+            )
+            continue
+        if cls not in rl.classes:
+            continue  # its class or an ancestor is invalid: reported there
+        chain = [*_chain(lib, rl.parents, cls), odoc]
+        resolved, problems = resolve(chain)
+        report.extend(problems)
+        rl.objects[oname] = resolved
+    for cname, cdoc in sorted(valid_classes.items()):
+        if cname in rl.classes:
+            _check_odb_entry(rl, cdoc, rl.classes[cname], report)
+    for oname, odoc in sorted(lib.valid("object").items()):
+        if oname in rl.objects:
+            _check_odb_entry(rl, odoc, rl.objects[oname], report)
+    _applies(rl, report)
+    _worlds(rl, report)
+    check_templates(rl, report)
+    return rl

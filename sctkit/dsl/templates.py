@@ -1,0 +1,669 @@
+"""Templates: structural checks, and instantiation for one object (polymorphism, §2.4.1).
+
+:func:`instantiate` is the single path from a template document and an object to the compiled
+state machine: validation runs it for every object a template applies to and keeps only the
+diagnostics, compilation keeps the result. So what is checked is exactly what is compiled.
+
+References are resolved against the object: ``object.grasp_side`` becomes that object's frame
+pose, ``object.radius`` its attribute, ``$approach`` the template parameter. Frames of the
+other arguments (``target.opening``) are checked for every object the argument could be bound
+to and stay symbolic: they are looked up when the task starts.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import Any
+
+from sctkit.dsl.diagnostics import Mark, Report, did_you_mean
+from sctkit.dsl.inheritance import ResolvedObject
+from sctkit.dsl.semantics import ResolvedLibrary, check_literal, iter_literals
+from sctkit.dsl.values import (
+    IDENTITY_POSE,
+    ValueReader,
+    format_literal,
+    get_path,
+    parse_literal,
+    pose_si,
+)
+from sctkit.dsl.yaml_loader import Document, Path_
+
+FSM_FORMAT = "sctkit.fsm/1"
+"""Format tag of compiled state machines (``schemas/compiled_fsm.schema.json``)."""
+DOFS = ("tx", "ty", "tz", "rx", "ry", "rz")
+"""Rows of an input-mapping matrix A."""
+INPUT_NAMES = ("x", "y", "z")
+"""Names of the first input DoFs (columns of A)."""
+DEFAULT_GAIN = {"translation": 0.10, "rotation": 0.50}
+"""Velocities at full input when a mapping gives none: 10 cm/s and 0.5 rad/s."""
+DEFAULT_AUTOSTART = {"distance": 0.15, "residual": 0.05}
+"""Task inference starts a task within 15 cm of its target and residual 0.05 (§2.5)."""
+
+
+def _lit_json(text: str) -> dict[str, Any]:
+    lit = parse_literal(text)
+    return {"predicate": lit.predicate, "args": list(lit.args), "positive": lit.positive}
+
+
+class _Instance:
+    """One (template, object) instantiation; ``obj`` None checks the template alone."""
+
+    def __init__(
+        self, rl: ResolvedLibrary, doc: Document, obj: ResolvedObject | None, report: Report
+    ) -> None:
+        self.rl, self.doc, self.obj, self.report = rl, doc, obj, report
+        data = doc.data
+        self.inputs: int = data.get("inputs", 3)
+        self.bindings: dict[str, str] = {"object": obj.cls if obj else data["applies_to"]}
+        self.bindings.update(data.get("arguments") or {})
+        self.read = ValueReader(doc, report, data.get("parameters") or {}, self._attribute)
+
+    # -- references --------------------------------------------------------------------
+    def _who(self, obj: ResolvedObject) -> str:
+        return f"object '{obj.name}' (class {obj.cls})"
+
+    def _candidates(self, binding: str) -> list[ResolvedObject]:
+        if binding == "object":
+            return [self.obj] if self.obj else []
+        return self.rl.objects_of(self.bindings[binding])
+
+    def _attribute(self, binding: str, name: str, mark: Mark) -> float | None:
+        if binding not in self.bindings:
+            self.report.error(
+                "E-reference", f"unknown name '{binding}' in '{binding}.{name}'", mark,
+                did_you_mean(binding, self.bindings),
+            )
+            return None
+        if binding != "object":
+            self.report.error(
+                "E-reference",
+                f"'{binding}.{name}': only attributes of 'object' are known when compiling",
+                mark,
+                "use a template parameter, or an attribute of the object",
+            )
+            return None
+        if self.obj is None:
+            return 0.0
+        attr = self.obj.attributes.get(name)
+        if attr is None:
+            self.report.error(
+                "E-attribute",
+                f"attribute '{name}' is not defined for {self._who(self.obj)}",
+                mark,
+                did_you_mean(name, self.obj.attributes),
+            )
+            return None
+        if isinstance(attr.value, bool) or not isinstance(attr.value, int | float):
+            self.report.error(
+                "E-attribute",
+                f"attribute '{name}' of {self._who(self.obj)} is not a number",
+                mark,
+                f"it is set at {attr.mark}",
+            )
+            return None
+        return float(attr.value)
+
+    def frame(self, path: Path_) -> dict[str, Any] | None:
+        """A frame reference, resolved: robot frame, object frame (with pose), argument frame."""
+        ref = get_path(self.doc.data, path)
+        mark = self.doc.mark(path)
+        binding, _, name = str(ref).partition(".")
+        if not name:
+            if binding in self.bindings:
+                if binding == "object":
+                    return {"object": "object", "frame": None, "pose": IDENTITY_POSE}
+                return {"object": binding, "frame": None}
+            if binding in self.rl.robot.frames:
+                return {"robot": binding}
+            self.report.error(
+                "E-reference",
+                f"unknown frame '{ref}'",
+                mark,
+                did_you_mean(binding, [*self.rl.robot.frames, *self.bindings]),
+            )
+            return None
+        if binding not in self.bindings:
+            self.report.error(
+                "E-reference",
+                f"unknown name '{binding}' in frame '{ref}'",
+                mark,
+                did_you_mean(binding, self.bindings),
+            )
+            return None
+        missing = [o for o in self._candidates(binding) if name not in o.frames]
+        for o in missing:
+            self.report.error(
+                "E-frame",
+                f"frame '{name}' is not defined for {self._who(o)}",
+                mark,
+                did_you_mean(name, o.frames),
+            )
+        if missing:
+            return None
+        if binding == "object" and self.obj is not None:
+            return {"object": "object", "frame": name, "pose": pose_si(self.obj.frames[name].value)}
+        return {"object": binding, "frame": name}
+
+    def grasp(self, path: Path_) -> dict[str, Any] | None:
+        ref = str(get_path(self.doc.data, path))
+        mark = self.doc.mark(path)
+        binding, _, name = ref.partition(".")
+        if binding != "object" or not name:
+            self.report.error(
+                "E-reference", f"'{ref}' is not a grasp of the bound object", mark,
+                "write 'object.<grasp>'",
+            )
+            return None
+        if self.obj is None:
+            return {"grasp": name}
+        g = self.obj.grasps.get(name)
+        if g is None:
+            self.report.error(
+                "E-grasp",
+                f"grasp '{name}' is not defined for {self._who(self.obj)}",
+                mark,
+                did_you_mean(name, self.obj.grasps),
+            )
+            return None
+        frame = self.obj.frames.get(g.value.get("frame"))
+        return {
+            "grasp": name,
+            "frame": g.value.get("frame"),
+            "pose": pose_si(frame.value) if frame else None,
+            "closure": float(g.value.get("closure", 1.0)),
+            "force": ValueReader(self.doc, Report()).quantity((), "force", g.value.get("force", 0)),
+        }
+
+    def feature(self, path: Path_) -> dict[str, Any] | None:
+        value = get_path(self.doc.data, path)
+        if value is None:
+            return {"robot": "ee"}
+        if isinstance(value, str):
+            return self.frame(path)
+        return {
+            "dynamic": True,
+            "frame": self.frame((*path, "frame")),
+            "point_at": self.frame((*path, "point_at")),
+            "axis": value.get("axis", "z"),
+        }
+
+    # -- robot parameters ---------------------------------------------------------------
+    def robot(self, path: Path_) -> dict[str, Any]:
+        data = get_path(self.doc.data, path) or {}
+        out: dict[str, Any] = {}
+        r = self.read
+        if "stiffness" in data:
+            st = data["stiffness"]
+            out["stiffness"] = {
+                k: r.positive((*path, "stiffness", k), kind, allow_zero=True)
+                for k, kind in (("translation", "stiffness"), ("rotation", "rotational_stiffness"))
+                if k in st
+            }
+        if "damping" in data:
+            out["damping"] = r.positive((*path, "damping"), "ratio")
+        if "elbow" in data:
+            elbow = data["elbow"]
+            if elbow not in self.rl.robot.elbow_targets:
+                self.report.error(
+                    "E-reference",
+                    f"unknown elbow target '{elbow}'",
+                    self.doc.mark((*path, "elbow")),
+                    did_you_mean(elbow, self.rl.robot.elbow_targets),
+                )
+            out["elbow"] = elbow
+        if "hand" in data:
+            hand = data["hand"]
+            cmd = hand if isinstance(hand, str) else hand.get("command")
+            known = self.rl.robot.hand_commands
+            if known and cmd not in known:
+                self.report.error(
+                    "E-enum", f"the robot has no hand command '{cmd}'",
+                    self.doc.mark((*path, "hand")), did_you_mean(str(cmd), known),
+                )
+            out["hand"] = {"command": cmd}
+            if isinstance(hand, dict) and "grasp" in hand:
+                out["hand"]["grasp"] = self.grasp((*path, "hand", "grasp"))
+        if "whole_body" in data:
+            wb = data["whole_body"]
+            out["whole_body"] = {"enabled": bool(wb.get("enabled", True))}
+            for k in ("x_min", "r_x", "y_min", "y_max"):
+                if k in wb:
+                    out["whole_body"][k] = r.quantity((*path, "whole_body", k), "length")
+            lo, hi = out["whole_body"].get("y_min"), out["whole_body"].get("y_max")
+            if lo is not None and hi is not None and lo >= hi:
+                self.report.error("E-value", "whole_body: y_min must be below y_max",
+                                  self.doc.mark((*path, "whole_body")))
+        if "interpolator" in data:
+            ip = data["interpolator"]
+            out["interpolator"] = {
+                k: r.positive((*path, "interpolator", k), kind)
+                for k, kind in (("max_velocity", "velocity"),
+                                ("max_angular_velocity", "angular_velocity"))
+                if k in ip
+            }
+        return out
+
+    # -- input mappings -----------------------------------------------------------------
+    def _gain(self, path: Path_) -> dict[str, float | None]:
+        data = get_path(self.doc.data, path) or {}
+        out: dict[str, float | None] = dict(DEFAULT_GAIN)
+        for k, kind in (("translation", "velocity"), ("rotation", "angular_velocity")):
+            if k in data:
+                out[k] = self.read.positive((*path, k), kind, allow_zero=True)
+        return out
+
+    def _dead_zone(self, path: Path_) -> float | None:
+        if get_path(self.doc.data, path) is None:
+            return 0.0
+        dz = self.read.positive(path, "ratio", allow_zero=True)
+        if dz is not None and dz >= 1:
+            self.report.error("E-value", f"dead_zone must be below 1, got {dz:g}",
+                              self.doc.mark(path))
+        return dz
+
+    def _input_index(self, name: str, mark: Mark) -> int | None:
+        i = INPUT_NAMES.index(name)
+        if i >= self.inputs:
+            self.report.error(
+                "E-matrix",
+                f"input '{name}' does not exist: the template has inputs: {self.inputs}",
+                mark,
+                f"use {', '.join(INPUT_NAMES[: self.inputs])}",
+            )
+            return None
+        return i
+
+    def _matrix(self, path: Path_) -> list[list[float]] | None:
+        data = get_path(self.doc.data, path)
+        mark = self.doc.mark(path)
+        n = self.inputs
+        if ("axes" in data) == ("matrix" in data):
+            self.report.error("E-matrix", "give exactly one of 'axes' or 'matrix'", mark)
+            return None
+        if "axes" in data:
+            a = [[0.0] * n for _ in DOFS]
+            rows: dict[str, str] = {}
+            ok = True
+            for inp, target in data["axes"].items():
+                kmark = self.doc.mark((*path, "axes", inp))
+                col = self._input_index(inp, kmark)
+                sign = -1.0 if target.startswith("-") else 1.0
+                dof = target.lstrip("+-")
+                if dof in rows:
+                    self.report.error(
+                        "E-matrix",
+                        f"inputs '{rows[dof]}' and '{inp}' both drive {dof}",
+                        kmark,
+                        "each task DoF is driven by at most one input (a 1-to-1 mapping)",
+                    )
+                    ok = False
+                rows[dof] = inp
+                if col is None:
+                    ok = False
+                    continue
+                a[DOFS.index(dof)][col] = sign
+            return a if ok else None
+        m = data["matrix"]
+        if len(m) != 6:
+            self.report.error(
+                "E-matrix", f"the matrix A needs 6 rows ({', '.join(DOFS)}), got {len(m)}",
+                self.doc.mark((*path, "matrix")),
+            )
+            return None
+        ok = True
+        for i, row in enumerate(m):
+            if len(row) != n:
+                self.report.error(
+                    "E-matrix",
+                    f"row {i + 1} ({DOFS[i]}) has {len(row)} columns; the template has "
+                    f"inputs: {n}",
+                    self.doc.mark((*path, "matrix", i)),
+                )
+                ok = False
+            elif sum(1 for v in row if v != 0) > 1:
+                self.report.error(
+                    "E-matrix",
+                    f"row {i + 1} ({DOFS[i]}) has more than one non-zero element",
+                    self.doc.mark((*path, "matrix", i)),
+                    "A maps each input DoF to at most one task DoF (§2.6.1)",
+                )
+                ok = False
+        if not ok:
+            return None
+        for j in range(n):
+            if sum(1 for row in m if row[j] != 0) > 1:
+                self.report.error(
+                    "E-matrix",
+                    f"column {j + 1} (input {j}) has more than one non-zero element",
+                    self.doc.mark((*path, "matrix")),
+                    "A maps each input DoF to at most one task DoF (§2.6.1)",
+                )
+                ok = False
+        return [[float(v) for v in row] for row in m] if ok else None
+
+    def input_mapping(self, path: Path_) -> dict[str, Any]:
+        data = get_path(self.doc.data, path)
+        out: dict[str, Any] = {
+            "type": data["type"],
+            "frame": data["frame"],
+            "feature": self.feature((*path, "feature")),
+            "dead_zone": self._dead_zone((*path, "dead_zone")),
+            "gain": self._gain((*path, "gain")),
+        }
+        if data["type"] == "linear":
+            out["matrix"] = self._matrix(path)
+        else:  # tilt
+            mark = self.doc.mark(path)
+            out["inputs"] = [
+                self._input_index(i, self.doc.mark((*path, "inputs", k)))
+                for k, i in enumerate(data.get("inputs", ["x", "y"]))
+            ]
+            out["axis"] = data.get("axis", "y")
+            if ("toward" in data) == ("direction" in data):
+                self.report.error("E-required", "give exactly one of 'toward' or 'direction'",
+                                  mark)
+            elif "toward" in data:
+                out["toward"] = self.frame((*path, "toward"))
+            else:
+                d = [float(v) for v in data["direction"]]
+                if math.hypot(*d) == 0:
+                    self.report.error("E-value", "direction must not be zero",
+                                      self.doc.mark((*path, "direction")))
+                out["direction"] = d
+        return out
+
+    # -- active constraints -------------------------------------------------------------
+    def _range(self, path: Path_, kind: str) -> list[float] | None:
+        if get_path(self.doc.data, path) is None:
+            return None
+        vals = self.read.quantities(path, kind)
+        if vals is not None and vals[0] >= vals[1]:
+            self.report.error("E-value", "a range is [lower, upper] with lower < upper",
+                              self.doc.mark(path))
+        return vals
+
+    def active_constraint(self, path: Path_) -> dict[str, Any]:
+        data = get_path(self.doc.data, path)
+        t = data["type"]
+        r = self.read
+        out: dict[str, Any] = {
+            "type": t,
+            "frame": self.frame((*path, "frame")),
+            "feature": self.feature((*path, "feature")),
+        }
+        if t == "plane":
+            out["normal"] = data.get("normal", "z")
+            out["offset"] = r.quantity((*path, "offset"), "length") if "offset" in data else 0.0
+        elif t == "line":
+            out["axis"] = data.get("axis", "z")
+            out["range"] = self._range((*path, "range"), "length")
+        elif t == "cone":
+            out["axis"] = data.get("axis", "z")
+            out["orient"] = bool(data.get("orient", False))
+            if "half_angle" not in data:
+                self.report.error("E-required", "missing key 'half_angle'",
+                                  self.doc.mark(path))
+            else:
+                ha = r.quantity((*path, "half_angle"), "angle")
+                if ha is not None and not 0 < ha < math.pi / 2:
+                    self.report.error(
+                        "E-value",
+                        f"half_angle must be between 0 and 90deg, got {math.degrees(ha):g}deg",
+                        self.doc.mark((*path, "half_angle")),
+                    )
+                out["half_angle"] = ha
+        elif t == "cylinder":
+            out["axis"] = data.get("axis", "z")
+            out["radius"] = r.positive((*path, "radius"), "length") if "radius" in data else None
+            out["range"] = self._range((*path, "range"), "length")
+        elif t == "arc":
+            out["axis"] = data.get("axis", "z")
+            if "radius" not in data:
+                self.report.error("E-required", "missing key 'radius'", self.doc.mark(path))
+            else:
+                out["radius"] = r.positive((*path, "radius"), "length")
+            out["range"] = self._range((*path, "range"), "angle")
+        elif t == "box":
+            lo = r.quantities((*path, "min"), "length") if "min" in data else None
+            hi = r.quantities((*path, "max"), "length") if "max" in data else None
+            if lo is None or hi is None:
+                if "min" not in data or "max" not in data:
+                    self.report.error("E-required", "a box needs 'min' and 'max'",
+                                      self.doc.mark(path))
+            elif any(a >= b for a, b in zip(lo, hi, strict=True)):
+                self.report.error("E-value", "box: every 'min' must be below its 'max'",
+                                  self.doc.mark((*path, "min")))
+            out["min"], out["max"] = lo, hi
+        elif t == "sphere":
+            if "radius" not in data:
+                self.report.error("E-required", "missing key 'radius'", self.doc.mark(path))
+            else:
+                out["radius"] = r.positive((*path, "radius"), "length")
+            out["inside"] = bool(data.get("inside", True))
+        elif t == "orientation":
+            out["lock"] = list(data.get("lock", ["rx", "ry", "rz"]))
+            out["tolerance"] = (
+                r.positive((*path, "tolerance"), "angle", allow_zero=True)
+                if "tolerance" in data
+                else 0.0
+            )
+        return out
+
+    # -- events -------------------------------------------------------------------------
+    def _threshold(self, path: Path_, kind: str) -> dict[str, Any]:
+        data = get_path(self.doc.data, path)
+        keys = [k for k in ("below", "above") if k in data]
+        if len(keys) != 1:
+            self.report.error("E-required", "give exactly one of 'below' or 'above'",
+                              self.doc.mark(path))
+            return {}
+        k = keys[0]
+        return {k: self.read.quantity((*path, k), kind)}
+
+    def event(self, path: Path_) -> dict[str, Any]:
+        data = get_path(self.doc.data, path)
+        (kind, value), = data.items()
+        p = (*path, kind)
+        if kind == "distance":
+            measure = value.get("measure", "position")
+            return {"distance": {
+                "from": self.frame((*p, "from")),
+                "to": self.frame((*p, "to")),
+                "measure": measure,
+                **self._threshold(p, "length" if measure == "position" else "angle"),
+            }}
+        if kind == "force":
+            return {"force": {"axis": value.get("axis"), **self._threshold(p, "force")}}
+        if kind == "sensor":
+            name = value["name"]
+            skind = self.rl.robot.sensors.get(name)
+            if skind is None:
+                self.report.error(
+                    "E-sensor",
+                    f"the robot has no sensor '{name}'",
+                    self.doc.mark((*p, "name")),
+                    did_you_mean(name, self.rl.robot.sensors),
+                )
+                return {"sensor": {"name": name}}
+            return {"sensor": {"name": name, **self._threshold(p, skind)}}
+        if kind == "joint":
+            of = value["of"]
+            if of not in self.bindings:
+                self.report.error("E-reference", f"unknown name '{of}'",
+                                  self.doc.mark((*p, "of")), did_you_mean(of, self.bindings))
+                return {"joint": {"of": of}}
+            cands = self._candidates(of)
+            for o in cands:
+                if o.joint is None:
+                    self.report.error("E-reference", f"{self._who(o)} has no joint",
+                                      self.doc.mark((*p, "of")))
+            types = {o.joint.value.get("type") for o in cands if o.joint is not None}
+            jkind = "length" if types == {"prismatic"} else "angle"
+            return {"joint": {"of": of, **self._threshold(p, jkind)}}
+        if kind == "timer":
+            return {"timer": self.read.positive(p, "duration")}
+        if kind in {"all", "any"}:
+            return {kind: [self.event((*p, i)) for i in range(len(value))]}
+        return {kind: value}  # hand, trigger
+
+    # -- the whole template -------------------------------------------------------------
+    def state(self, name: str) -> dict[str, Any]:
+        path: Path_ = ("states", name)
+        data = get_path(self.doc.data, path) or {}
+        return {
+            "doc": data.get("doc", ""),
+            "robot": self.robot((*path, "robot")),
+            "input_mappings": [
+                self.input_mapping((*path, "input_mappings", i))
+                for i in range(len(data.get("input_mappings") or []))
+            ],
+            "active_constraints": [
+                self.active_constraint((*path, "active_constraints", i))
+                for i in range(len(data.get("active_constraints") or []))
+            ],
+            "transitions": [
+                {"to": t["to"], "when": self.event((*path, "transitions", i, "when"))}
+                for i, t in enumerate(data.get("transitions") or [])
+            ],
+            "effects": [_lit_json(e) for e in data.get("effects") or []],
+        }
+
+    def compile(self) -> dict[str, Any]:
+        data = self.doc.data
+        auto = data.get("autostart") or {}
+        autostart = {
+            k: (self.read.positive(("autostart", k), kind) if k in auto else DEFAULT_AUTOSTART[k])
+            for k, kind in (("distance", "length"), ("residual", "ratio"))
+        }
+        obj = self.obj
+        pddl = data.get("pddl") or {}
+        return {
+            "format": FSM_FORMAT,
+            "template": data["template"],
+            "object": obj.name if obj else None,
+            "class": obj.cls if obj else data["applies_to"],
+            "lineage": list(obj.lineage) if obj else [],
+            "doc": data.get("doc", ""),
+            "inputs": self.inputs,
+            "bindings": dict(self.bindings),
+            "pddl": {
+                "parameters": [[k, v] for k, v in self.bindings.items()],
+                "precondition": [_lit_json(x) for x in pddl.get("precondition") or []],
+                "effect": [_lit_json(x) for x in pddl.get("effect") or []],
+            },
+            "target": self.frame(("target",)) if "target" in data else
+            {"object": "object", "frame": None, "pose": IDENTITY_POSE},
+            "autostart": autostart,
+            "start": data["start"],
+            "end": data["end"],
+            "states": {name: self.state(name) for name in data["states"]},
+        }
+
+
+def instantiate(
+    rl: ResolvedLibrary, doc: Document, obj: ResolvedObject | None, report: Report
+) -> dict[str, Any]:
+    """Compile template ``doc`` for ``obj`` (None: the template alone, object checks skipped).
+
+    Every problem goes to ``report``; the result is meaningful only if none was an error.
+    """
+    return _Instance(rl, doc, obj, report).compile()
+
+
+def _structure(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
+    """Checks that do not depend on the object: classes, states, graph, PDDL."""
+    data = doc.data
+    states: dict[str, Any] = data["states"]
+    applies = data["applies_to"]
+    bindings = {"object": applies, **(data.get("arguments") or {})}
+    for name, cls in bindings.items():
+        if cls not in rl.parents:
+            path = ("applies_to",) if name == "object" else ("arguments", name)
+            report.error("E-class", f"unknown class '{cls}'", doc.mark(path),
+                         did_you_mean(cls, rl.parents))
+        if name != "object" and name in rl.robot.frames:
+            report.error("E-reference", f"argument '{name}' hides the robot frame '{name}'",
+                         doc.mark(("arguments", name), key=True), "rename the argument")
+    if "object" in (data.get("arguments") or {}):
+        report.error("E-reference", "'object' is the bound object; name the argument otherwise",
+                     doc.mark(("arguments", "object"), key=True))
+    for key in ("start", "end"):
+        if data[key] not in states:
+            report.error("E-state", f"{key} state '{data[key]}' is not defined",
+                         doc.mark((key,)), did_you_mean(data[key], states))
+    edges: dict[str, list[str]] = {s: [] for s in states}
+    for s, sdata in states.items():
+        for i, t in enumerate((sdata or {}).get("transitions") or []):
+            if t["to"] not in states:
+                report.error("E-state", f"transition to unknown state '{t['to']}'",
+                             doc.mark(("states", s, "transitions", i, "to")),
+                             did_you_mean(t["to"], states))
+            else:
+                edges[s].append(t["to"])
+    end, start = data["end"], data["start"]
+    if end in states and edges[end]:
+        report.error("E-end", f"the end state '{end}' has transitions",
+                     doc.mark(("states", end, "transitions")),
+                     "reaching the end state finishes the task; remove its transitions")
+    if start in states:
+        seen = _reach(start, edges)
+        for s in states:
+            if s not in seen:
+                report.warning("W-unreachable", f"state '{s}' cannot be reached from '{start}'",
+                               doc.mark(("states", s), key=True))
+    if end in states:
+        reverse: dict[str, list[str]] = {s: [] for s in states}
+        for a, bs in edges.items():
+            for b in bs:
+                reverse[b].append(a)
+        can_end = _reach(end, reverse)
+        for s in states:
+            if s not in can_end:
+                report.error("E-dead-end", f"state '{s}' has no path to the end state '{end}'",
+                             doc.mark(("states", s), key=True),
+                             "add a transition that leads towards the end state")
+    # PDDL: precondition, effect, and state effects
+    declared = set()
+    for key in ("precondition", "effect"):
+        for lit, mark, _ in iter_literals(doc, ("pddl", key)):
+            check_literal(rl, lit, mark, bindings, report)
+            if key == "effect":
+                declared.add(lit)
+    applied = set()
+    for s in states:
+        for lit, mark, _ in iter_literals(doc, ("states", s, "effects")):
+            if check_literal(rl, lit, mark, bindings, report) and lit not in declared:
+                report.error(
+                    "E-effect",
+                    f"state effect '{format_literal(lit)}' is not in the template's pddl.effect",
+                    mark,
+                    "add it to pddl.effect, so that planning knows the task does it",
+                )
+            applied.add(lit)
+    for lit, mark, _ in iter_literals(doc, ("pddl", "effect")):
+        if lit not in applied and lit in declared:
+            report.warning("W-effect", "no state applies this effect", mark,
+                           "add it to the 'effects' of the state where it becomes true")
+
+
+def _reach(start: str, edges: dict[str, list[str]]) -> set[str]:
+    seen = {start}
+    todo = deque([start])
+    while todo:
+        for nxt in edges[todo.popleft()]:
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    return seen
+
+
+def check_templates(rl: ResolvedLibrary, report: Report) -> None:
+    """Check every template alone, then instantiated for every object it applies to."""
+    for _name, doc in rl.templates.items():
+        _structure(rl, doc, report)
+        if doc.data["applies_to"] not in rl.parents:
+            continue
+        objs = rl.template_objects(doc.data["template"])
+        for obj in objs or [None]:
+            instantiate(rl, doc, obj, report)
