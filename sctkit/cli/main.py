@@ -180,14 +180,11 @@ def compile_(
 @_handle_errors
 def pddl(library: Path | None, world: str | None, output: Path | None) -> None:
     """Print the PDDL domain (or a world's problem) of the library."""
-    from sctkit.compile.artefacts import domain_spec, problem_spec, write_artefacts
-    from sctkit.compile.pddl import write_domain, write_problem
+    from sctkit.compile.artefacts import domain_text, problem_text, write_artefacts
 
     worlds = [world] if world else []
     rl = _checked((library,) if library else (), None, worlds)
-    spec = domain_spec(rl)
-    text = write_problem(spec, problem_spec(rl, _world_names(rl, worlds)[0])) if world else (
-        write_domain(spec))
+    text = problem_text(rl, _world_names(rl, worlds)[0]) if world else domain_text(rl)
     if output is None:
         click.echo(text, nl=False)
     else:
@@ -250,6 +247,22 @@ def show(name: str, library: Path | None, fmt: str) -> None:
 
     rl = _checked((library,) if library else (), None)
     click.echo(show_(rl, name, fmt), nl=False)
+
+
+@cli.command()
+@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), default=None,
+              help="Write to this file instead of standard output.")
+@_handle_errors
+def reference(output: Path | None) -> None:
+    """Print the key-by-key DSL reference, generated from the JSON Schemas (Markdown)."""
+    from sctkit.compile.artefacts import write_artefacts
+    from sctkit.dsl.reference import render_reference
+
+    text = render_reference()
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        write_artefacts({output.name: text}, output.parent)
 
 
 def main(argv: Sequence[str] | None = None) -> None:

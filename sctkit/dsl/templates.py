@@ -531,8 +531,8 @@ class _Instance:
 
     def compile(self) -> dict[str, Any]:
         data = self.doc.data
-        auto = data.get("autostart") or {}
-        autostart = {
+        auto = data.get("autostart", {})
+        autostart = None if auto is False else {
             k: (self.read.positive(("autostart", k), kind) if k in auto else DEFAULT_AUTOSTART[k])
             for k, kind in (("distance", "length"), ("residual", "ratio"))
         }

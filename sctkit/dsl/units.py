@@ -40,6 +40,12 @@ class Quantity(NamedTuple):
     """How to fix it."""
 
 
+def _a(kind: str) -> str:
+    """``kind`` with its article: "a length", "an angle"."""
+    words = kind.replace("_", " ")
+    return ("an " if words[0] in "aeiou" else "a ") + words
+
+
 def _units_of(kind: str) -> str:
     units = UNITS[kind]
     return ", ".join(units) if units else "no unit"
@@ -48,13 +54,13 @@ def _units_of(kind: str) -> str:
 def parse_quantity(value: object, kind: str) -> Quantity:
     """Convert ``value`` (a number or a ``"<number><unit>"`` string) of ``kind`` to SI."""
     if isinstance(value, bool):
-        return Quantity(None, f"expected a {kind.replace('_', ' ')}, got a boolean")
+        return Quantity(None, f"expected {_a(kind)}, got a boolean")
     if isinstance(value, int | float):
         if not math.isfinite(value):
             return Quantity(None, f"{value} is not a finite number")
         return Quantity(float(value))
     if not isinstance(value, str):
-        return Quantity(None, f"expected a {kind.replace('_', ' ')}, got {type(value).__name__}")
+        return Quantity(None, f"expected {_a(kind)}, got {type(value).__name__}")
     match = _QUANTITY.match(value)
     if match is None:
         return Quantity(
@@ -72,8 +78,7 @@ def parse_quantity(value: object, kind: str) -> Quantity:
     if other is not None:
         return Quantity(
             None,
-            f"unit '{unit}' is a {other.replace('_', ' ')}, but this field is a "
-            f"{kind.replace('_', ' ')}",
+            f"unit '{unit}' is {_a(other)}, but this field is {_a(kind)}",
             f"use {_units_of(kind)}",
         )
     return Quantity(None, f"unknown unit '{unit}'", f"use {_units_of(kind)}")

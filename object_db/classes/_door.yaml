@@ -1,0 +1,26 @@
+# yaml-language-server: $schema=../../schemas/class.schema.json
+# Class _door: a room door pushed open and driven through.
+class: _door
+extends: _articulated
+doc: >-
+  A room door leaf (0.90 x 2.00 m), seen from the side it opens away from. Origin at the floor
+  below the centre of the closed leaf, x towards the user, z up; hinged on the +y edge, handle
+  on the -y edge. Assumes an unlatched door or a push plate: the lever is not modelled.
+attributes:
+  width: 0.90
+  height: 2.00
+  thickness: 0.04
+  mass: 20.0
+  color: white
+  handle_radius: 0.832   # m, hinge axis to the handle grasp: hypot(0.05, 0.83)
+frames:
+  # Hinge pin on the user-side face (x = 0.02) at handle height, so the handle's arc lies in its
+  # xy plane. The door opens away (-x), clockwise seen from above, so the hinge z points down
+  # (roll 180deg) to make opening a positive angle; x is turned to the handle grasp
+  # (yaw atan2(-0.83, 0.05) = -86.6deg): joint angle 0 = closed.
+  hinge: {xyz: [0.02, 0.45, 1.05], rpy: [180deg, 0, -86.6deg], doc: Hinge; z is the hinge axis.}
+  handle: {xyz: [0.07, -0.38, 1.05], rpy: [0, 0, 180deg]}   # palm 5 cm off the leaf face
+geometry: {box: {size: [0.04, 0.90, 2.00]}}
+joint: {type: revolute, frame: hinge, axis: z, range: [0, 110deg], damping: 5.0}
+state: {passed: false}
+tasks: [open_door]

@@ -1,0 +1,21 @@
+# yaml-language-server: $schema=../../schemas/class.schema.json
+# Class _drawer: a kitchen drawer pulled out along its slide.
+class: _drawer
+extends: _articulated
+doc: >-
+  A drawer. Origin at the bottom centre of the drawer body, x out of its front (the pull
+  direction), z up; the front face is at x = 0.225.
+attributes:
+  width: 0.50
+  height: 0.18
+  depth: 0.45
+  travel: 0.40        # m, full extension of the runners (= the joint range)
+  mass: 4.0
+  color: white
+frames:
+  # slide sits where the EE holds the closed handle, so the pull is a line through it
+  slide: {xyz: [0.285, 0, 0.12], doc: Fixed pull line through the closed handle grasp; x out.}
+  handle: {xyz: [0.285, 0, 0.12], rpy: [0, 0, 180deg]}
+geometry: {box: {size: [0.45, 0.50, 0.18]}}
+joint: {type: prismatic, frame: slide, axis: x, range: [0, 0.40], damping: 15.0}
+tasks: [open_drawer, close_drawer]

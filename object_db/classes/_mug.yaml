@@ -1,0 +1,13 @@
+# yaml-language-server: $schema=../../schemas/class.schema.json
+# Class _mug: a drinking mug, grasped around its body.
+class: _mug
+extends: _container
+doc: A cylindrical drinking vessel with a handle; the hand wraps the body, not the handle.
+attributes: {radius: 0.04, height: 0.10, mass: 0.30, color: white, capacity: 0.00030}
+frames:
+  grasp_side: {xyz: [-0.06, 0, 0.05]}   # palm 2 cm off the 4 cm radius, half-way up
+  opening: {xyz: [0, 0, 0.10]}
+grasps:
+  side: {frame: grasp_side, closure: 0.8, force: 10N}
+geometry: {cylinder: {radius: 0.04, height: 0.10}}
+tasks: [drink_from_mug]

@@ -1,0 +1,62 @@
+# yaml-language-server: $schema=../schemas/template.schema.json
+# SCT close_drawer: push an open drawer shut with the flat hand.
+template: close_drawer
+doc: >-
+  The user brings the open hand to the handle of the open drawer inside a cone until the palm
+  touches it (a force event, §2.6.3), then pushes the drawer in on a line along its slide;
+  once it is shut the hand backs away. No grasp: the palm pushes.
+applies_to: _drawer
+arguments: {hand: _hand}
+parameters:
+  contact_force: 5N
+  closed_below: 1cm      # the drawer counts as shut
+  retreat_distance: 10cm
+target: object.handle
+pddl:
+  precondition: [free hand, open object]
+  effect: [not open object]
+start: approach
+end: done
+states:
+  approach:
+    doc: Free translation inside a cone on the handle, hand turned to face it.
+    robot:
+      stiffness: {translation: 800N/m, rotation: 50Nm/rad}
+      damping: 0.7
+      elbow: outward
+      hand: open
+    input_mappings:
+      - {type: linear, frame: base, axes: {x: tx, y: ty, z: tz}, gain: {translation: 8cm/s}}
+    active_constraints:
+      - {type: cone, frame: object.handle, axis: -x, half_angle: 20deg, orient: true}
+    transitions:
+      - to: push
+        when:
+          all:
+            - {distance: {from: ee, to: object.handle, below: 3cm}}
+            - {force: {above: $contact_force}}
+  push:
+    doc: Input x pushes along EE x, into the drawer, on the line of the slide.
+    robot:
+      stiffness: {translation: 1000N/m, rotation: 80Nm/rad}
+      damping: 0.7
+      elbow: outward
+      hand: open
+    input_mappings:
+      - {type: linear, frame: local, axes: {x: tx}, gain: {translation: 5cm/s}}
+    active_constraints:
+      - {type: line, frame: object.slide, axis: x, range: [0, object.travel]}
+    transitions:
+      - {to: retreat, when: {joint: {of: object, below: $closed_below}}}
+  retreat:
+    robot:
+      stiffness: {translation: 800N/m, rotation: 50Nm/rad}
+      damping: 0.7
+      elbow: outward
+      hand: open
+    effects: [not open object]
+    input_mappings:
+      - {type: linear, frame: local, axes: {x: tx}, gain: {translation: 5cm/s}}
+    transitions:
+      - {to: done, when: {distance: {from: ee, to: object.handle, above: $retreat_distance}}}
+  done: {}

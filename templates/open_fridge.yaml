@@ -1,0 +1,84 @@
+# yaml-language-server: $schema=../schemas/template.schema.json
+# SCT open_fridge: grasp the fridge handle and swing the door open about its hinge.
+template: open_fridge
+doc: >-
+  The user brings the open hand to the handle inside a cone until the palm's time-of-flight
+  sensor sees the bar; the hand closes and the user pulls the door open on an arc about the
+  hinge. At 70deg the hand lets go and backs away.
+applies_to: _fridge
+arguments: {hand: _hand}
+parameters:
+  open_angle: 70deg      # wide enough to reach in with the arm
+  retreat_distance: 10cm
+target: object.handle
+pddl:
+  precondition: [free hand, not open object]
+  effect: [open object]
+start: approach
+end: done
+states:
+  approach:
+    doc: Free translation inside a cone on the handle, hand turned to face it.
+    robot:
+      stiffness: {translation: 800N/m, rotation: 50Nm/rad}
+      damping: 0.7
+      elbow: outward
+      hand: open
+    input_mappings:
+      - {type: linear, frame: base, axes: {x: tx, y: ty, z: tz}, gain: {translation: 8cm/s}}
+    active_constraints:
+      - {type: cone, frame: object.handle, axis: -x, half_angle: 20deg, orient: true}
+    transitions:
+      - to: grasp_handle
+        when:
+          any:
+            - {sensor: {name: tof, below: 2.5cm}}
+            - {distance: {from: ee, to: object.handle, below: 5mm}}
+  grasp_handle:
+    robot:
+      stiffness: {translation: 1000N/m, rotation: 80Nm/rad}
+      damping: 0.7
+      elbow: outward
+      hand: {command: close, grasp: object.handle}
+    transitions:
+      - {to: swing, when: {hand: grasped}}
+      - {to: approach, when: {hand: empty}}
+  swing:
+    doc: >-
+      Stiff enough to break the door seal; any horizontal input is projected on the arc of the
+      handle about the hinge, the hand turning with the door.
+    robot:
+      stiffness: {translation: 1500N/m, rotation: 120Nm/rad}
+      damping: 0.7
+      elbow: outward
+      hand: hold
+    input_mappings:
+      - {type: linear, frame: base, axes: {x: tx, y: ty}, gain: {translation: 6cm/s}}
+    active_constraints:
+      - type: arc
+        frame: object.hinge
+        axis: z
+        radius: object.handle_radius
+        range: [0, 100deg]
+    transitions:
+      - {to: release_handle, when: {joint: {of: object, above: $open_angle}}}
+  release_handle:
+    robot:
+      stiffness: {translation: 800N/m, rotation: 50Nm/rad}
+      damping: 0.7
+      elbow: outward
+      hand: open
+    effects: [open object]
+    transitions:
+      - {to: retreat, when: {hand: open}}
+  retreat:
+    robot:
+      stiffness: {translation: 800N/m, rotation: 50Nm/rad}
+      damping: 0.7
+      elbow: outward
+      hand: open
+    input_mappings:
+      - {type: linear, frame: local, axes: {x: tx}, gain: {translation: 5cm/s}}
+    transitions:
+      - {to: done, when: {distance: {from: ee, to: object.handle, above: $retreat_distance}}}
+  done: {}
