@@ -43,9 +43,13 @@ def listing(rl: ResolvedLibrary, fmt: str) -> str:
         for n, d in sorted(rl.templates.items())
     }
     if fmt == "json":
-        data = {"classes": {c: p for c, p in sorted(rl.parents.items())}, "objects": objects,
-                "templates": templates, "worlds": sorted(rl.worlds),
-                "predicates": sorted(rl.predicates)}
+        data = {
+            "classes": {c: p for c, p in sorted(rl.parents.items())},
+            "objects": objects,
+            "templates": templates,
+            "worlds": sorted(rl.worlds),
+            "predicates": sorted(rl.predicates),
+        }
         return json.dumps(data, indent=2) + "\n"
     out = ["classes (objects in brackets):", *("  " + line for line in _tree(rl)), ""]
     out.append("objects and the templates they get:")
@@ -56,14 +60,22 @@ def listing(rl: ResolvedLibrary, fmt: str) -> str:
     width = max((len(n) for n in templates), default=0)
     for n, t in templates.items():
         args = "".join(f", {a}: {c}" for a, c in t["arguments"].items())
-        out.append(f"  {n:<{width}}  ({t['applies_to']}{args}), {t['states']} states "
-                   f"-> {', '.join(t['objects']) or 'no objects'}")
-    out += ["", f"worlds: {', '.join(sorted(rl.worlds)) or '-'}",
-            f"predicates: {', '.join(sorted(rl.predicates)) or '-'}"]
+        out.append(
+            f"  {n:<{width}}  ({t['applies_to']}{args}), {t['states']} states "
+            f"-> {', '.join(t['objects']) or 'no objects'}"
+        )
+    out += [
+        "",
+        f"worlds: {', '.join(sorted(rl.worlds)) or '-'}",
+        f"predicates: {', '.join(sorted(rl.predicates)) or '-'}",
+    ]
     return "\n".join(out) + "\n"
 
 
 def _flow(value: Any) -> str:
+    """A value in YAML-like flow style, without its ``doc`` (shown by ``--format json``)."""
+    if isinstance(value, dict):
+        value = {k: v for k, v in value.items() if k != "doc"}
     return json.dumps(value, ensure_ascii=False).replace('"', "")
 
 
@@ -88,8 +100,7 @@ def _object_json(rl: ResolvedLibrary, obj: ResolvedObject) -> dict[str, Any]:
 
 def _object_text(obj: ResolvedObject) -> str:
     kind = "class" if obj.is_class else f"object of class {obj.cls}"
-    lines = [f"{obj.name}: {kind}, defined at {obj.mark}",
-             f"lineage: {' → '.join(obj.lineage)}"]
+    lines = [f"{obj.name}: {kind}, defined at {obj.mark}", f"lineage: {' → '.join(obj.lineage)}"]
     rows: list[tuple[str, str, str]] = []
     for section in ("attributes", "frames", "grasps", "state"):
         items: dict[str, Sourced[Any]] = getattr(obj, section)
@@ -124,8 +135,10 @@ def _template_text(rl: ResolvedLibrary, name: str) -> str:
     for s, sd in d["states"].items():
         sd = sd or {}
         n_im, n_ac = len(sd.get("input_mappings") or []), len(sd.get("active_constraints") or [])
-        lines.append(f"  {s}: {n_im} input mappings, {n_ac} active constraints  "
-                     f"{doc.mark(('states', s), key=True)}")
+        lines.append(
+            f"  {s}: {n_im} input mappings, {n_ac} active constraints  "
+            f"{doc.mark(('states', s), key=True)}"
+        )
         for t in sd.get("transitions") or []:
             lines.append(f"    -> {t['to']} when {_flow(t['when'])}")
     objs = [o.name for o in rl.template_objects(name)]
@@ -147,15 +160,27 @@ def show(rl: ResolvedLibrary, name: str, fmt: str) -> str:
     if name in rl.predicates:
         p = rl.predicates[name]
         if fmt == "json":
-            return json.dumps({"predicate": p.name, "parameters": p.parameters, "doc": p.doc,
-                               "defined_at": str(p.mark)}, indent=2) + "\n"
+            return (
+                json.dumps(
+                    {
+                        "predicate": p.name,
+                        "parameters": p.parameters,
+                        "doc": p.doc,
+                        "defined_at": str(p.mark),
+                    },
+                    indent=2,
+                )
+                + "\n"
+            )
         sig = " ".join(f"?{a} - {c}" for a, c in p.parameters)
         return f"({p.name} {sig}): predicate, defined at {p.mark}\n  {p.doc}\n"
     if name in rl.worlds:
         data = rl.worlds[name].data
         if fmt == "json":
             return json.dumps(data, indent=2, ensure_ascii=False) + "\n"
-        return f"{name}: world with {len(data['instances'])} instances, " \
-               f"goal: {', '.join(data.get('goal') or []) or '-'}\n"
+        return (
+            f"{name}: world with {len(data['instances'])} instances, "
+            f"goal: {', '.join(data.get('goal') or []) or '-'}\n"
+        )
     known = [*rl.objects, *rl.classes, *rl.templates, *rl.predicates, *rl.worlds]
     raise UsageError(f"nothing is named '{name}'; {did_you_mean(name, known)}")

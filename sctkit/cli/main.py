@@ -152,7 +152,10 @@ def _world_names(rl: Any, worlds: Sequence[str]) -> list[str]:
     help="Folder the artefacts are written to.",
 )
 @click.option(
-    "--world", "worlds", multiple=True, help="Also write the PDDL problem of this world (name or file)."
+    "--world",
+    "worlds",
+    multiple=True,
+    help="Also write the PDDL problem of this world (name or file).",
 )
 @_handle_errors
 def compile_(
@@ -168,15 +171,22 @@ def compile_(
     except OSError as exc:
         raise UsageError(f"cannot write to {output}: {exc.strerror or exc}") from exc
     n_fsm = sum(1 for k in files if k.startswith("fsm/"))
-    click.echo(f"wrote {len(written)} files to {output}: {n_fsm} state machines, "
-               f"domain.pddl, {len(worlds)} problem(s)")
+    click.echo(
+        f"wrote {len(written)} files to {output}: {n_fsm} state machines, "
+        f"domain.pddl, {len(worlds)} problem(s)"
+    )
 
 
 @cli.command()
 @LIBRARY
 @click.option("--world", "world", default=None, help="Print the problem of this world instead.")
-@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), default=None,
-              help="Write to this file instead of standard output.")
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Write to this file instead of standard output.",
+)
 @_handle_errors
 def pddl(library: Path | None, world: str | None, output: Path | None) -> None:
     """Print the PDDL domain (or a world's problem) of the library."""
@@ -213,11 +223,20 @@ def plan(world: str, library: Path | None, fmt: str) -> None:
     except PlanningError as exc:
         raise UsageError(str(exc)) from exc
     if fmt == "json":
-        click.echo(json.dumps({"world": name, "valid": result.valid,
-                               "plan": [[a, list(args)] for a, args in result.actions]}, indent=2))
+        click.echo(
+            json.dumps(
+                {
+                    "world": name,
+                    "valid": result.valid,
+                    "plan": [[a, list(args)] for a, args in result.actions],
+                },
+                indent=2,
+            )
+        )
         return
-    goal = ", ".join(("not " if not g.positive else "") + " ".join((g.predicate, *g.args))
-                     for g in spec.goal)
+    goal = ", ".join(
+        ("not " if not g.positive else "") + " ".join((g.predicate, *g.args)) for g in spec.goal
+    )
     click.echo(f"goal of {name}: {goal}")
     for i, (action, args) in enumerate(result.actions, 1):
         click.echo(f"  {i}. {action}({', '.join(args)})")
@@ -250,8 +269,13 @@ def show(name: str, library: Path | None, fmt: str) -> None:
 
 
 @cli.command()
-@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), default=None,
-              help="Write to this file instead of standard output.")
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Write to this file instead of standard output.",
+)
 @_handle_errors
 def reference(output: Path | None) -> None:
     """Print the key-by-key DSL reference, generated from the JSON Schemas (Markdown)."""

@@ -121,7 +121,11 @@ class Diagnostic:
 
     def sort_key(self) -> tuple[str, int, int, str, str]:
         m = self.mark
-        return (m.file, m.line, m.column, self.code, self.message) if m else ("", 0, 0, self.code, self.message)
+        return (
+            (m.file, m.line, m.column, self.code, self.message)
+            if m
+            else ("", 0, 0, self.code, self.message)
+        )
 
 
 @dataclass

@@ -138,7 +138,11 @@ def resolve(chain: Sequence[Document]) -> tuple[ResolvedObject, list[Diagnostic]
             if fld in data:
                 value = data[fld]
                 old = replaced[fld]
-                if fld == "joint" and old is not None and old.value.get("type") != value.get("type"):
+                if (
+                    fld == "joint"
+                    and old is not None
+                    and old.value.get("type") != value.get("type")
+                ):
                     problems.append(
                         Diagnostic(
                             "E-override",
@@ -153,10 +157,11 @@ def resolve(chain: Sequence[Document]) -> tuple[ResolvedObject, list[Diagnostic]
         for i, task in enumerate(data.get("tasks") or []):
             if task not in {t.value for t in tasks}:
                 tasks.append(Sourced(task, doc.mark(("tasks", i)), owner))
-    is_class = leaf.kind == "class"
+    kind = leaf.kind or "object"
+    is_class = kind == "class"
     classes = [d.data["class"] for d in chain if d.kind == "class"]
     resolved = ResolvedObject(
-        name=leaf.data[leaf.kind],
+        name=leaf.data[kind],
         is_class=is_class,
         lineage=tuple(reversed(classes)),
         attributes=merged["attributes"],
@@ -166,6 +171,6 @@ def resolve(chain: Sequence[Document]) -> tuple[ResolvedObject, list[Diagnostic]
         tasks=tuple(tasks),
         geometry=replaced["geometry"],
         joint=replaced["joint"],
-        mark=leaf.mark((leaf.kind,)),
+        mark=leaf.mark((kind,)),
     )
     return resolved, problems

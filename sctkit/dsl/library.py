@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from sctkit.dsl.diagnostics import Diagnostic, Mark, Report
+from sctkit.dsl.diagnostics import Report
 from sctkit.dsl.schema import FILE_KINDS, validate_document
 from sctkit.dsl.yaml_loader import Document, load_file
 
@@ -52,7 +52,7 @@ def _shown(path: Path) -> str:
 
 def yaml_files(folder: Path) -> list[Path]:
     """All YAML files below ``folder``, in a stable order, skipping hidden folders."""
-    found = []
+    found: list[Path] = []
     for dirpath, dirnames, filenames in os.walk(folder):
         dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
         found.extend(Path(dirpath) / f for f in sorted(filenames) if f.endswith(YAML_SUFFIXES))

@@ -66,8 +66,14 @@ def _type_label(node: dict[str, Any], name: str | None) -> str:
     return "any"
 
 
-def _rows(s: _Schemas, node: dict[str, Any], file: str, path: str, seen: tuple[str, ...],
-          out: list[tuple[str, str, str]]) -> None:
+def _rows(
+    s: _Schemas,
+    node: dict[str, Any],
+    file: str,
+    path: str,
+    seen: tuple[str, ...],
+    out: list[tuple[str, str, str]],
+) -> None:
     node, file, name = s.resolve(node, file)
     if name and name in seen:
         out.append((path, _type_label(node, name), "(recursive: as above)"))
@@ -91,14 +97,16 @@ def _rows(s: _Schemas, node: dict[str, Any], file: str, path: str, seen: tuple[s
         if target.get("properties") or target.get("allOf"):
             _rows(s, items, file, f"{path}[]", seen, out)
     for alt in node.get("anyOf", []):
-        target, _, alt_name = s.resolve(alt, file)
+        target, _, _alt_name = s.resolve(alt, file)
         if target.get("properties"):
             _rows(s, alt, file, path, seen, out)
     for branch in node.get("allOf", []):
         cond = branch.get("if", {}).get("properties", {}).get("type", {}).get("const")
         then = branch.get("then", {})
         if cond:
-            out.append((f"{path} (type: {cond})", "", " ".join(then.get("description", "").split())))
+            out.append(
+                (f"{path} (type: {cond})", "", " ".join(then.get("description", "").split()))
+            )
             for key, sub in then.get("properties", {}).items():
                 if key not in {"type", "doc"}:
                     _rows(s, sub, file, f"{path}.{key}", seen, out)
@@ -124,17 +132,24 @@ def render_reference(folder: Path | None = None) -> str:
     ]
     for kind, what in FILE_KINDS.items():
         schema = s.by_file[f"{kind}.schema.json"]
-        lines += [f"## `{kind}:` — {what}", "",
-                  f"Files in `{_FOLDERS[kind]}`, schema `schemas/{kind}.schema.json`. "
-                  + " ".join(schema.get("description", "").split()), "",
-                  "| key | type | description |", "| --- | --- | --- |"]
+        lines += [
+            f"## `{kind}:` — {what}",
+            "",
+            f"Files in `{_FOLDERS[kind]}`, schema `schemas/{kind}.schema.json`. "
+            + " ".join(schema.get("description", "").split()),
+            "",
+            "| key | type | description |",
+            "| --- | --- | --- |",
+        ]
         rows: list[tuple[str, str, str]] = []
         _rows(s, schema, f"{kind}.schema.json", "", (), rows)
         lines += [f"| `{p}` | {t} | {_cell(d)} |" for p, t, d in rows]
         lines.append("")
     lines += ["## Units", "", "| kind | units (a plain number is the first, SI) |", "| --- | --- |"]
-    lines += [f"| {k.replace('_', ' ')} | {', '.join(f'`{u}`' for u in us) or 'none'} |"
-              for k, us in UNITS.items()]
+    lines += [
+        f"| {k.replace('_', ' ')} | {', '.join(f'`{u}`' for u in us) or 'none'} |"
+        for k, us in UNITS.items()
+    ]
     lines += ["", "## Diagnostic codes", "", "| code | meaning |", "| --- | --- |"]
     lines += [f"| `{c}` | {m} |" for c, m in CODES.items()]
     return "\n".join(lines) + "\n"

@@ -80,10 +80,15 @@ def _diagnose(doc: Document, error: Any) -> Diagnostic:
     v = error.validator
     if v == "additionalProperties":
         allowed = list(error.schema.get("properties", {}))
-        extra = sorted(set(error.instance) - set(allowed)) if isinstance(error.instance, dict) else []
+        extra = (
+            sorted(set(error.instance) - set(allowed)) if isinstance(error.instance, dict) else []
+        )
         key = extra[0] if extra else "?"
         return Diagnostic(
-            "E-key", f"unknown key '{key}'", doc.mark((*path, key), key=True), did_you_mean(key, allowed)
+            "E-key",
+            f"unknown key '{key}'",
+            doc.mark((*path, key), key=True),
+            did_you_mean(key, allowed),
         )
     if v == "required":
         missing = error.message.split("'")[1] if "'" in error.message else error.message
@@ -92,12 +97,16 @@ def _diagnose(doc: Document, error: Any) -> Diagnostic:
         options = error.validator_value if v == "enum" else [error.validator_value]
         value = error.instance
         hint = did_you_mean(str(value), [str(o) for o in options])
-        return Diagnostic("E-enum", f"{_type_name(value)} is not one of {options}", doc.mark(path), hint)
+        return Diagnostic(
+            "E-enum", f"{_type_name(value)} is not one of {options}", doc.mark(path), hint
+        )
     if v == "type":
         expected = error.validator_value
         exp = " or ".join(expected) if isinstance(expected, list) else expected
         exp = exp.replace("object", "mapping").replace("array", "list")
-        return Diagnostic("E-type", f"expected {exp}, got {_type_name(error.instance)}", doc.mark(path))
+        return Diagnostic(
+            "E-type", f"expected {exp}, got {_type_name(error.instance)}", doc.mark(path)
+        )
     if v == "pattern":
         desc = error.schema.get("description", "")
         return Diagnostic(
@@ -110,7 +119,9 @@ def _diagnose(doc: Document, error: Any) -> Diagnostic:
         desc = error.schema.get("description", "")
         keys = list(error.schema.get("properties", {}))
         what = "too many keys" if v == "maxProperties" else "too few keys"
-        return Diagnostic("E-schema", f"{what}: {desc}", doc.mark(path), f"one of: {', '.join(keys)}")
+        return Diagnostic(
+            "E-schema", f"{what}: {desc}", doc.mark(path), f"one of: {', '.join(keys)}"
+        )
     message = error.message if len(error.message) < 160 else error.message[:157] + "..."
     return Diagnostic("E-schema", message, doc.mark(path))
 

@@ -211,7 +211,9 @@ def _at(data: Any, path: tuple[str | int, ...]) -> Any:
     return data
 
 
-def _check_odb_entry(rl: ResolvedLibrary, doc: Document, obj: ResolvedObject, report: Report) -> None:
+def _check_odb_entry(
+    rl: ResolvedLibrary, doc: Document, obj: ResolvedObject, report: Report
+) -> None:
     """Checks of one class or object file, on what it writes itself."""
     data = doc.data
     reader = ValueReader(doc, report)
@@ -258,8 +260,11 @@ def _check_odb_entry(rl: ResolvedLibrary, doc: Document, obj: ResolvedObject, re
         lo = reader.quantity(("joint", "range", 0), kind)
         hi = reader.quantity(("joint", "range", 1), kind)
         if lo is not None and hi is not None and lo >= hi:
-            report.error("E-value", "joint range must be [lower, upper] with lower < upper",
-                         doc.mark(("joint", "range")))
+            report.error(
+                "E-value",
+                "joint range must be [lower, upper] with lower < upper",
+                doc.mark(("joint", "range")),
+            )
     if "state" in data:
         check_state_map(rl, doc, ("state",), obj.cls, report)
     for i, task in enumerate(data.get("tasks") or []):
@@ -276,8 +281,9 @@ def _check_mesh(root: Path, doc: Document, file: str, report: Report) -> None:
     mark = doc.mark(("geometry", "mesh", "file"))
     target = (doc.path.parent / file).resolve()
     if not target.is_relative_to(root.resolve()):
-        report.error("E-path", f"mesh '{file}' is outside the library", mark,
-                     f"keep meshes inside {root}")
+        report.error(
+            "E-path", f"mesh '{file}' is outside the library", mark, f"keep meshes inside {root}"
+        )
     elif not target.is_file():
         report.error("E-path", f"mesh file '{file}' does not exist", mark)
 
@@ -305,10 +311,10 @@ def _applies(rl: ResolvedLibrary, report: Report) -> None:
             )
     for name, obj in sorted({**rl.classes, **rl.objects}.items()):
         for task in obj.tasks:
-            tdoc = rl.templates.get(task.value)
-            if tdoc is None or task.owner != name:
+            listed = rl.templates.get(task.value)
+            if listed is None or task.owner != name:
                 continue
-            applies = tdoc.data.get("applies_to")
+            applies = listed.data.get("applies_to")
             if applies in rl.parents and not obj.derives_from(applies):
                 report.error(
                     "E-applies",
@@ -388,8 +394,12 @@ def _worlds(rl: ResolvedLibrary, report: Report) -> None:
                 report.error(
                     "E-object",
                     f"instance '{iname}': unknown object '{oname}'",
-                    doc.mark(("instances", iname, "object") if "object" in inst else
-                             ("instances", iname), key="object" not in inst),
+                    doc.mark(
+                        ("instances", iname, "object")
+                        if "object" in inst
+                        else ("instances", iname),
+                        key="object" not in inst,
+                    ),
                     did_you_mean(oname, rl.objects),
                 )
                 continue
@@ -401,8 +411,12 @@ def _worlds(rl: ResolvedLibrary, report: Report) -> None:
         for key in ("facts", "goal"):
             for lit, mark, _ in iter_literals(doc, (key,)):
                 if key == "facts" and not lit.positive:
-                    report.error("E-value", "facts are positive (closed world)", mark,
-                                 "leave the fact out instead of negating it")
+                    report.error(
+                        "E-value",
+                        "facts are positive (closed world)",
+                        mark,
+                        "leave the fact out instead of negating it",
+                    )
                     continue
                 check_literal(rl, lit, mark, bindings, report, what="instance")
 

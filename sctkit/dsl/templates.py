@@ -71,7 +71,9 @@ class _Instance:
     def _attribute(self, binding: str, name: str, mark: Mark) -> float | None:
         if binding not in self.bindings:
             self.report.error(
-                "E-reference", f"unknown name '{binding}' in '{binding}.{name}'", mark,
+                "E-reference",
+                f"unknown name '{binding}' in '{binding}.{name}'",
+                mark,
                 did_you_mean(binding, self.bindings),
             )
             return None
@@ -151,7 +153,9 @@ class _Instance:
         binding, _, name = ref.partition(".")
         if binding != "object" or not name:
             self.report.error(
-                "E-reference", f"'{ref}' is not a grasp of the bound object", mark,
+                "E-reference",
+                f"'{ref}' is not a grasp of the bound object",
+                mark,
                 "write 'object.<grasp>'",
             )
             return None
@@ -166,7 +170,7 @@ class _Instance:
                 did_you_mean(name, self.obj.grasps),
             )
             return None
-        frame = self.obj.frames.get(g.value.get("frame"))
+        frame = self.obj.frames.get(str(g.value.get("frame")))
         return {
             "grasp": name,
             "frame": g.value.get("frame"),
@@ -218,8 +222,10 @@ class _Instance:
             known = self.rl.robot.hand_commands
             if known and cmd not in known:
                 self.report.error(
-                    "E-enum", f"the robot has no hand command '{cmd}'",
-                    self.doc.mark((*path, "hand")), did_you_mean(str(cmd), known),
+                    "E-enum",
+                    f"the robot has no hand command '{cmd}'",
+                    self.doc.mark((*path, "hand")),
+                    did_you_mean(str(cmd), known),
                 )
             out["hand"] = {"command": cmd}
             if isinstance(hand, dict) and "grasp" in hand:
@@ -232,14 +238,19 @@ class _Instance:
                     out["whole_body"][k] = r.quantity((*path, "whole_body", k), "length")
             lo, hi = out["whole_body"].get("y_min"), out["whole_body"].get("y_max")
             if lo is not None and hi is not None and lo >= hi:
-                self.report.error("E-value", "whole_body: y_min must be below y_max",
-                                  self.doc.mark((*path, "whole_body")))
+                self.report.error(
+                    "E-value",
+                    "whole_body: y_min must be below y_max",
+                    self.doc.mark((*path, "whole_body")),
+                )
         if "interpolator" in data:
             ip = data["interpolator"]
             out["interpolator"] = {
                 k: r.positive((*path, "interpolator", k), kind)
-                for k, kind in (("max_velocity", "velocity"),
-                                ("max_angular_velocity", "angular_velocity"))
+                for k, kind in (
+                    ("max_velocity", "velocity"),
+                    ("max_angular_velocity", "angular_velocity"),
+                )
                 if k in ip
             }
         return out
@@ -258,8 +269,9 @@ class _Instance:
             return 0.0
         dz = self.read.positive(path, "ratio", allow_zero=True)
         if dz is not None and dz >= 1:
-            self.report.error("E-value", f"dead_zone must be below 1, got {dz:g}",
-                              self.doc.mark(path))
+            self.report.error(
+                "E-value", f"dead_zone must be below 1, got {dz:g}", self.doc.mark(path)
+            )
         return dz
 
     def _input_index(self, name: str, mark: Mark) -> int | None:
@@ -307,7 +319,8 @@ class _Instance:
         m = data["matrix"]
         if len(m) != 6:
             self.report.error(
-                "E-matrix", f"the matrix A needs 6 rows ({', '.join(DOFS)}), got {len(m)}",
+                "E-matrix",
+                f"the matrix A needs 6 rows ({', '.join(DOFS)}), got {len(m)}",
                 self.doc.mark((*path, "matrix")),
             )
             return None
@@ -316,8 +329,7 @@ class _Instance:
             if len(row) != n:
                 self.report.error(
                     "E-matrix",
-                    f"row {i + 1} ({DOFS[i]}) has {len(row)} columns; the template has "
-                    f"inputs: {n}",
+                    f"row {i + 1} ({DOFS[i]}) has {len(row)} columns; the template has inputs: {n}",
                     self.doc.mark((*path, "matrix", i)),
                 )
                 ok = False
@@ -361,15 +373,15 @@ class _Instance:
             ]
             out["axis"] = data.get("axis", "y")
             if ("toward" in data) == ("direction" in data):
-                self.report.error("E-required", "give exactly one of 'toward' or 'direction'",
-                                  mark)
+                self.report.error("E-required", "give exactly one of 'toward' or 'direction'", mark)
             elif "toward" in data:
                 out["toward"] = self.frame((*path, "toward"))
             else:
                 d = [float(v) for v in data["direction"]]
                 if math.hypot(*d) == 0:
-                    self.report.error("E-value", "direction must not be zero",
-                                      self.doc.mark((*path, "direction")))
+                    self.report.error(
+                        "E-value", "direction must not be zero", self.doc.mark((*path, "direction"))
+                    )
                 out["direction"] = d
         return out
 
@@ -379,8 +391,9 @@ class _Instance:
             return None
         vals = self.read.quantities(path, kind)
         if vals is not None and vals[0] >= vals[1]:
-            self.report.error("E-value", "a range is [lower, upper] with lower < upper",
-                              self.doc.mark(path))
+            self.report.error(
+                "E-value", "a range is [lower, upper] with lower < upper", self.doc.mark(path)
+            )
         return vals
 
     def active_constraint(self, path: Path_) -> dict[str, Any]:
@@ -402,8 +415,7 @@ class _Instance:
             out["axis"] = data.get("axis", "z")
             out["orient"] = bool(data.get("orient", False))
             if "half_angle" not in data:
-                self.report.error("E-required", "missing key 'half_angle'",
-                                  self.doc.mark(path))
+                self.report.error("E-required", "missing key 'half_angle'", self.doc.mark(path))
             else:
                 ha = r.quantity((*path, "half_angle"), "angle")
                 if ha is not None and not 0 < ha < math.pi / 2:
@@ -429,11 +441,15 @@ class _Instance:
             hi = r.quantities((*path, "max"), "length") if "max" in data else None
             if lo is None or hi is None:
                 if "min" not in data or "max" not in data:
-                    self.report.error("E-required", "a box needs 'min' and 'max'",
-                                      self.doc.mark(path))
+                    self.report.error(
+                        "E-required", "a box needs 'min' and 'max'", self.doc.mark(path)
+                    )
             elif any(a >= b for a, b in zip(lo, hi, strict=True)):
-                self.report.error("E-value", "box: every 'min' must be below its 'max'",
-                                  self.doc.mark((*path, "min")))
+                self.report.error(
+                    "E-value",
+                    "box: every 'min' must be below its 'max'",
+                    self.doc.mark((*path, "min")),
+                )
             out["min"], out["max"] = lo, hi
         elif t == "sphere":
             if "radius" not in data:
@@ -455,24 +471,27 @@ class _Instance:
         data = get_path(self.doc.data, path)
         keys = [k for k in ("below", "above") if k in data]
         if len(keys) != 1:
-            self.report.error("E-required", "give exactly one of 'below' or 'above'",
-                              self.doc.mark(path))
+            self.report.error(
+                "E-required", "give exactly one of 'below' or 'above'", self.doc.mark(path)
+            )
             return {}
         k = keys[0]
         return {k: self.read.quantity((*path, k), kind)}
 
     def event(self, path: Path_) -> dict[str, Any]:
         data = get_path(self.doc.data, path)
-        (kind, value), = data.items()
+        ((kind, value),) = data.items()
         p = (*path, kind)
         if kind == "distance":
             measure = value.get("measure", "position")
-            return {"distance": {
-                "from": self.frame((*p, "from")),
-                "to": self.frame((*p, "to")),
-                "measure": measure,
-                **self._threshold(p, "length" if measure == "position" else "angle"),
-            }}
+            return {
+                "distance": {
+                    "from": self.frame((*p, "from")),
+                    "to": self.frame((*p, "to")),
+                    "measure": measure,
+                    **self._threshold(p, "length" if measure == "position" else "angle"),
+                }
+            }
         if kind == "force":
             return {"force": {"axis": value.get("axis"), **self._threshold(p, "force")}}
         if kind == "sensor":
@@ -490,14 +509,19 @@ class _Instance:
         if kind == "joint":
             of = value["of"]
             if of not in self.bindings:
-                self.report.error("E-reference", f"unknown name '{of}'",
-                                  self.doc.mark((*p, "of")), did_you_mean(of, self.bindings))
+                self.report.error(
+                    "E-reference",
+                    f"unknown name '{of}'",
+                    self.doc.mark((*p, "of")),
+                    did_you_mean(of, self.bindings),
+                )
                 return {"joint": {"of": of}}
             cands = self._candidates(of)
             for o in cands:
                 if o.joint is None:
-                    self.report.error("E-reference", f"{self._who(o)} has no joint",
-                                      self.doc.mark((*p, "of")))
+                    self.report.error(
+                        "E-reference", f"{self._who(o)} has no joint", self.doc.mark((*p, "of"))
+                    )
             types = {o.joint.value.get("type") for o in cands if o.joint is not None}
             jkind = "length" if types == {"prismatic"} else "angle"
             return {"joint": {"of": of, **self._threshold(p, jkind)}}
@@ -532,10 +556,18 @@ class _Instance:
     def compile(self) -> dict[str, Any]:
         data = self.doc.data
         auto = data.get("autostart", {})
-        autostart = None if auto is False else {
-            k: (self.read.positive(("autostart", k), kind) if k in auto else DEFAULT_AUTOSTART[k])
-            for k, kind in (("distance", "length"), ("residual", "ratio"))
-        }
+        autostart = (
+            None
+            if auto is False
+            else {
+                k: (
+                    self.read.positive(("autostart", k), kind)
+                    if k in auto
+                    else DEFAULT_AUTOSTART[k]
+                )
+                for k, kind in (("distance", "length"), ("residual", "ratio"))
+            }
+        )
         obj = self.obj
         pddl = data.get("pddl") or {}
         return {
@@ -552,8 +584,9 @@ class _Instance:
                 "precondition": [_lit_json(x) for x in pddl.get("precondition") or []],
                 "effect": [_lit_json(x) for x in pddl.get("effect") or []],
             },
-            "target": self.frame(("target",)) if "target" in data else
-            {"object": "object", "frame": None, "pose": IDENTITY_POSE},
+            "target": self.frame(("target",))
+            if "target" in data
+            else {"object": "object", "frame": None, "pose": IDENTITY_POSE},
             "autostart": autostart,
             "start": data["start"],
             "end": data["end"],
@@ -580,38 +613,59 @@ def _structure(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
     for name, cls in bindings.items():
         if cls not in rl.parents:
             path = ("applies_to",) if name == "object" else ("arguments", name)
-            report.error("E-class", f"unknown class '{cls}'", doc.mark(path),
-                         did_you_mean(cls, rl.parents))
+            report.error(
+                "E-class", f"unknown class '{cls}'", doc.mark(path), did_you_mean(cls, rl.parents)
+            )
         if name != "object" and name in rl.robot.frames:
-            report.error("E-reference", f"argument '{name}' hides the robot frame '{name}'",
-                         doc.mark(("arguments", name), key=True), "rename the argument")
+            report.error(
+                "E-reference",
+                f"argument '{name}' hides the robot frame '{name}'",
+                doc.mark(("arguments", name), key=True),
+                "rename the argument",
+            )
     if "object" in (data.get("arguments") or {}):
-        report.error("E-reference", "'object' is the bound object; name the argument otherwise",
-                     doc.mark(("arguments", "object"), key=True))
+        report.error(
+            "E-reference",
+            "'object' is the bound object; name the argument otherwise",
+            doc.mark(("arguments", "object"), key=True),
+        )
     for key in ("start", "end"):
         if data[key] not in states:
-            report.error("E-state", f"{key} state '{data[key]}' is not defined",
-                         doc.mark((key,)), did_you_mean(data[key], states))
+            report.error(
+                "E-state",
+                f"{key} state '{data[key]}' is not defined",
+                doc.mark((key,)),
+                did_you_mean(data[key], states),
+            )
     edges: dict[str, list[str]] = {s: [] for s in states}
     for s, sdata in states.items():
         for i, t in enumerate((sdata or {}).get("transitions") or []):
             if t["to"] not in states:
-                report.error("E-state", f"transition to unknown state '{t['to']}'",
-                             doc.mark(("states", s, "transitions", i, "to")),
-                             did_you_mean(t["to"], states))
+                report.error(
+                    "E-state",
+                    f"transition to unknown state '{t['to']}'",
+                    doc.mark(("states", s, "transitions", i, "to")),
+                    did_you_mean(t["to"], states),
+                )
             else:
                 edges[s].append(t["to"])
     end, start = data["end"], data["start"]
     if end in states and edges[end]:
-        report.error("E-end", f"the end state '{end}' has transitions",
-                     doc.mark(("states", end, "transitions")),
-                     "reaching the end state finishes the task; remove its transitions")
+        report.error(
+            "E-end",
+            f"the end state '{end}' has transitions",
+            doc.mark(("states", end, "transitions")),
+            "reaching the end state finishes the task; remove its transitions",
+        )
     if start in states:
         seen = _reach(start, edges)
         for s in states:
             if s not in seen:
-                report.warning("W-unreachable", f"state '{s}' cannot be reached from '{start}'",
-                               doc.mark(("states", s), key=True))
+                report.warning(
+                    "W-unreachable",
+                    f"state '{s}' cannot be reached from '{start}'",
+                    doc.mark(("states", s), key=True),
+                )
     if end in states:
         reverse: dict[str, list[str]] = {s: [] for s in states}
         for a, bs in edges.items():
@@ -620,9 +674,12 @@ def _structure(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
         can_end = _reach(end, reverse)
         for s in states:
             if s not in can_end:
-                report.error("E-dead-end", f"state '{s}' has no path to the end state '{end}'",
-                             doc.mark(("states", s), key=True),
-                             "add a transition that leads towards the end state")
+                report.error(
+                    "E-dead-end",
+                    f"state '{s}' has no path to the end state '{end}'",
+                    doc.mark(("states", s), key=True),
+                    "add a transition that leads towards the end state",
+                )
     # PDDL: precondition, effect, and state effects
     declared = set()
     for key in ("precondition", "effect"):
@@ -643,8 +700,12 @@ def _structure(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
             applied.add(lit)
     for lit, mark, _ in iter_literals(doc, ("pddl", "effect")):
         if lit not in applied and lit in declared:
-            report.warning("W-effect", "no state applies this effect", mark,
-                           "add it to the 'effects' of the state where it becomes true")
+            report.warning(
+                "W-effect",
+                "no state applies this effect",
+                mark,
+                "add it to the 'effects' of the state where it becomes true",
+            )
 
 
 def _reach(start: str, edges: dict[str, list[str]]) -> set[str]:
@@ -664,6 +725,10 @@ def check_templates(rl: ResolvedLibrary, report: Report) -> None:
         _structure(rl, doc, report)
         if doc.data["applies_to"] not in rl.parents:
             continue
-        objs = rl.template_objects(doc.data["template"])
+        # a template no class lists yet (E-applies) is still checked against the objects of
+        # the class it applies to, so its other mistakes show up at once
+        objs: list[ResolvedObject | None] = [
+            *(rl.template_objects(doc.data["template"]) or rl.objects_of(doc.data["applies_to"]))
+        ]
         for obj in objs or [None]:
             instantiate(rl, doc, obj, report)

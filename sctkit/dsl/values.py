@@ -117,7 +117,7 @@ class ValueReader:
 def _get(data: Any, path: Path_) -> Any:
     for key in path:
         if isinstance(data, dict):
-            data = data.get(key)  # type: ignore[call-overload]
+            data = data.get(key)
         elif isinstance(data, list) and isinstance(key, int) and key < len(data):
             data = data[key]
         else:

@@ -79,7 +79,7 @@ class Document:
     def kind(self) -> str | None:
         """The file kind: its first key (``class``, ``object``, ``template`` ...)."""
         if isinstance(self.data, dict) and self.data:
-            return next(iter(self.data))
+            return str(next(iter(self.data)))
         return None
 
 
@@ -122,7 +122,7 @@ class _Builder:
                     )
                     continue
                 key = knode.value
-                if knode.tag == "tag:yaml.org,2002:merge" or key == "<<" and knode.style is None:
+                if knode.tag == "tag:yaml.org,2002:merge" or (key == "<<" and knode.style is None):
                     self.problems.append(
                         Diagnostic(
                             "E-yaml",
