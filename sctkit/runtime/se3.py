@@ -1,0 +1,178 @@
+"""Rigid transforms as 4×4 homogeneous matrices and unit quaternions ``(w, x, y, z)``.
+
+Only what Algorithms 1 and 2 need, on plain numpy arrays: the SCT step runs at 30 Hz inside a
+1 kHz loop, and a 4×4 product on numpy costs ~1 µs where an object wrapper costs several. Every
+function is checked against scipy's ``Rotation`` in ``tests/runtime/test_se3.py``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+AXES: dict[str, Array] = {
+    name: sign * np.eye(3)[i]
+    for i, axis in enumerate("xyz")
+    for name, sign in ((axis, 1.0), (f"-{axis}", -1.0))
+}
+"""Unit vectors of the signed axis names the DSL uses (``x`` ... ``-z``)."""
+
+
+def identity() -> Array:
+    """The identity transform."""
+    return np.eye(4)
+
+
+def quat_to_matrix(q: Sequence[float] | Array) -> Array:
+    """Rotation matrix of the unit quaternion ``q = (w, x, y, z)``."""
+    w, x, y, z = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def matrix_to_quat(r: Array) -> Array:
+    """Unit quaternion ``(w, x, y, z)``, ``w >= 0``, of a rotation matrix (Shepperd's method)."""
+    m = r
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        q = np.array([0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s,
+                      (m[1, 0] - m[0, 1]) / s])
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        q = np.array([(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s,
+                      (m[0, 2] + m[2, 0]) / s])
+    elif m[1, 1] > m[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        q = np.array([(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s,
+                      (m[1, 2] + m[2, 1]) / s])
+    else:
+        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        q = np.array([(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s,
+                      (m[1, 2] + m[2, 1]) / s, 0.25 * s])
+    q /= np.linalg.norm(q)
+    return -q if q[0] < 0 else q
+
+
+def make(xyz: Sequence[float] | Array, quat: Sequence[float] | Array = (1, 0, 0, 0)) -> Array:
+    """The transform with translation ``xyz`` and rotation ``quat`` (w, x, y, z)."""
+    t = np.eye(4)
+    t[:3, :3] = quat_to_matrix(quat)
+    t[:3, 3] = xyz
+    return t
+
+
+def from_json(pose: dict[str, Sequence[float]]) -> Array:
+    """A compiled pose ``{"xyz": [...], "quat": [w, x, y, z]}``."""
+    return make(pose["xyz"], pose["quat"])
+
+
+def inverse(t: Array) -> Array:
+    """``t⁻¹`` of a rigid transform (no general matrix inverse)."""
+    out = np.eye(4)
+    r = t[:3, :3]
+    out[:3, :3] = r.T
+    out[:3, 3] = -r.T @ t[:3, 3]
+    return out
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> Array:
+    """``Rz(yaw) Ry(pitch) Rx(roll)``: fixed axes x, then y, then z (the DSL's ``rpy``)."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def euler_to_matrix(v: Sequence[float] | Array) -> Array:
+    """The displacement of §2.6.1: ``v = (tx, ty, tz, rx, ry, rz)`` as a homogeneous matrix.
+
+    Translation ``(tx, ty, tz)``; rotation ``Rz(rz) Ry(ry) Rx(rx)``, adequate for the small
+    rotations of one step (for small angles the order does not matter to first order).
+    """
+    t = np.eye(4)
+    t[:3, :3] = rpy_matrix(v[3], v[4], v[5])
+    t[:3, 3] = v[0], v[1], v[2]
+    return t
+
+
+def axis_angle(axis: Array, angle: float) -> Array:
+    """Rotation matrix of ``angle`` about the unit vector ``axis`` (Rodrigues)."""
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    k = 1 - c
+    return np.array(
+        [
+            [c + x * x * k, x * y * k - z * s, x * z * k + y * s],
+            [y * x * k + z * s, c + y * y * k, y * z * k - x * s],
+            [z * x * k - y * s, z * y * k + x * s, c + z * z * k],
+        ]
+    )
+
+
+def rotation_between(a: Array, b: Array) -> Array:
+    """The smallest rotation turning unit vector ``a`` onto unit vector ``b``."""
+    c = float(np.dot(a, b))
+    axis = np.cross(a, b)
+    s = float(np.linalg.norm(axis))
+    if s < 1e-12:
+        if c > 0:
+            return np.eye(3)
+        # opposite: any axis orthogonal to a
+        ortho = np.cross(a, np.eye(3)[int(np.argmin(np.abs(a)))])
+        return axis_angle(ortho / np.linalg.norm(ortho), math.pi)
+    return axis_angle(axis / s, math.atan2(s, c))
+
+
+def rotation_angle(r: Array) -> float:
+    """The angle of a rotation matrix, in [0, π]."""
+    c = (r[0, 0] + r[1, 1] + r[2, 2] - 1.0) / 2.0
+    return math.acos(min(1.0, max(-1.0, c)))
+
+
+def distance(a: Array, b: Array) -> tuple[float, float]:
+    """Translational (m) and rotational (rad) distance between two poses."""
+    return (
+        float(np.linalg.norm(a[:3, 3] - b[:3, 3])),
+        rotation_angle(a[:3, :3].T @ b[:3, :3]),
+    )
+
+
+def slerp(q0: Array, q1: Array, t: float) -> Array:
+    """Spherical linear interpolation of unit quaternions (Shoemake), shortest path."""
+    d = float(np.dot(q0, q1))
+    if d < 0:
+        q1, d = -q1, -d
+    if d > 0.9995:  # nearly equal: normalised lerp is exact to rounding
+        q = q0 + t * (q1 - q0)
+        return q / np.linalg.norm(q)
+    theta = math.acos(d)
+    s = math.sin(theta)
+    return (math.sin((1 - t) * theta) * q0 + math.sin(t * theta) * q1) / s
+
+
+def is_rigid(t: Array, tol: float = 1e-9) -> bool:
+    """Whether ``t`` is a proper rigid transform (orthonormal rotation, last row 0 0 0 1)."""
+    r = t[:3, :3]
+    return bool(
+        np.all(np.isfinite(t))
+        and np.allclose(r.T @ r, np.eye(3), atol=tol)
+        and abs(np.linalg.det(r) - 1) < tol
+        and np.allclose(t[3], (0, 0, 0, 1), atol=tol)
+    )
