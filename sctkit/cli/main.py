@@ -102,7 +102,7 @@ def validate(paths: tuple[Path, ...], fmt: str, library: Path | None, strict: bo
     report = result.report
     click.echo(REPORTER_BY_NAME[fmt](report), nl=False)
     if fmt == "text":
-        click.echo(summary(report, len(result.resolved.library.user_files)), err=True)
+        click.echo(summary(report, len(result.resolved.library.user_paths)), err=True)
     if report.errors:
         sys.exit(EXIT_ERRORS)
     if strict and report.warnings:

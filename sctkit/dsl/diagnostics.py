@@ -105,7 +105,9 @@ class Diagnostic:
         """The one-line form ``file:line:col: error[CODE]: message; hint``."""
         where = f"{self.mark}: " if self.mark else ""
         hint = f"; {self.hint}" if self.hint else ""
-        return f"{where}{self.severity}[{self.code}]: {self.message}{hint}"
+        text = f"{where}{self.severity}[{self.code}]: {self.message}{hint}"
+        # one line, always: names quoted from the user's file may hold line breaks
+        return text.replace("\r", "\\r").replace("\n", "\\n")
 
     def as_json(self) -> dict[str, object]:
         """The same content as a JSON-ready mapping."""

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from sctkit.dsl.diagnostics import Report
+from sctkit.dsl.diagnostics import Diagnostic, Mark, Report
 from sctkit.dsl.schema import FILE_KINDS, validate_document
 from sctkit.dsl.yaml_loader import Document, load_file
 
@@ -73,6 +73,11 @@ class Library:
     """Every document read, valid or not, in load order."""
     user_files: set[Path] = field(default_factory=set)
     """Files the user named (as opposed to bundled context)."""
+    user_paths: list[Path] = field(default_factory=list)
+    """Every file of the user's that was read, readable or not (for the summary)."""
+    allowed_roots: list[Path] = field(default_factory=list)
+    """Folders that paths in the files (meshes) may point into: the library, and the folders
+    of the loose files the user opened."""
     invalid: set[Path] = field(default_factory=set)
     """Files that failed parsing or the schema: their names are known, their content unused."""
 
@@ -93,15 +98,40 @@ class Library:
         return robots[min(robots)] if robots else None
 
 
+_Loaded = tuple[Document | None, list[Diagnostic], list[Diagnostic]]
+_CACHE: dict[tuple[Path, int, int, str], _Loaded] = {}
+"""Parsed and schema-checked files by (path, mtime, size, shown name): documents are never
+modified after loading, so a long-lived process (the editor, the test suite) reads each
+unchanged file once."""
+
+
+def _load_checked(path: Path) -> _Loaded:
+    """A file parsed and schema-checked: the document, its loading and its schema problems."""
+    shown = _shown(path)
+    try:
+        st = path.stat()
+        key = (path.resolve(), st.st_mtime_ns, st.st_size, shown)
+    except OSError:
+        key = None
+    if key is not None and key in _CACHE:
+        return _CACHE[key]
+    doc, problems = load_file(path, shown)
+    loaded = (doc, problems, validate_document(doc) if doc is not None else [])
+    if key is not None:
+        if len(_CACHE) > 4096:
+            _CACHE.clear()
+        _CACHE[key] = loaded
+    return loaded
+
+
 def _read(paths: Iterable[Path], lib: Library, report: Report) -> list[Document]:
     """Parse and schema-check files; documents that fail the schema are kept, marked invalid."""
     docs = []
     for path in paths:
-        doc, problems = load_file(path, _shown(path))
+        doc, problems, schema_problems = _load_checked(path)
         report.extend(problems)
         if doc is None:
             continue
-        schema_problems = validate_document(doc)
         report.extend(schema_problems)
         if problems or schema_problems:
             lib.invalid.add(doc.path)
@@ -149,13 +179,15 @@ def load_library(
     loose = []
     for p in paths:
         if not p.exists():
-            report.error("E-io", f"no such file or folder: {p}", None)
+            report.error("E-io", f"no such file or folder: {p}", Mark(str(p), 1, 1))
         elif not is_library_root(p):
             loose.append(p)
     lib = Library(root=(roots[0] if roots else context or bundled_root()).resolve())
-    if roots or not loose:
+    lib.allowed_roots = [lib.root]
+    if roots or not paths:
         for root in roots or [lib.root]:
             files = [f for sub in LIBRARY_FOLDERS for f in yaml_files(root / sub)]
+            lib.user_paths.extend(files)
             docs = _read(files, lib, report)
             lib.user_files.update(d.path for d in docs)
             _index(lib, docs, report, replace=False)
@@ -165,6 +197,9 @@ def load_library(
         _index(lib, _read(files, lib, Report()), Report(), replace=False)
     if loose:
         files = [f for p in loose for f in (yaml_files(p) if p.is_dir() else [p])]
+        # files the user opened may refer to files beside them (meshes)
+        lib.allowed_roots += [(p if p.is_dir() else p.parent).resolve() for p in loose]
+        lib.user_paths.extend(files)
         docs = _read(files, lib, report)
         lib.user_files.update(d.path for d in docs)
         _index(lib, docs, report, replace=True)

@@ -116,11 +116,15 @@ def _diagnose(doc: Document, error: Any) -> Diagnostic:
         bad = error.instance if isinstance(error.instance, str) else "?"
         return Diagnostic("E-schema", f"'{bad}' is not a valid name", doc.mark(path))
     if v in {"minProperties", "maxProperties"} and isinstance(error.instance, dict):
-        desc = error.schema.get("description", "")
         keys = list(error.schema.get("properties", {}))
-        what = "too many keys" if v == "maxProperties" else "too few keys"
+        n = error.validator_value
+        given = ", ".join(f"'{k}'" for k in error.instance) or "none"
+        what = f"at most {n}" if v == "maxProperties" else f"at least {n}"
         return Diagnostic(
-            "E-schema", f"{what}: {desc}", doc.mark(path), f"one of: {', '.join(keys)}"
+            "E-schema",
+            f"expected {what} of the keys {', '.join(keys)}; got {given}",
+            doc.mark(path),
+            "combine several events with 'all' or 'any'" if "all" in keys else None,
         )
     message = error.message if len(error.message) < 160 else error.message[:157] + "..."
     return Diagnostic("E-schema", message, doc.mark(path))
@@ -142,7 +146,9 @@ def validate_document(doc: Document) -> list[Diagnostic]:
     validator = _validators()[kind]
     out: list[Diagnostic] = []
     for error in validator.iter_errors(doc.data):
-        # inside a property, a failing "properties" keyword also reports every sub-error itself
+        path = tuple(error.absolute_path)
+        if any(path[: len(r)] == r for r in doc.refused):
+            continue  # the loader refused this value (a bad tag) and said so
         for leaf in _leaves(error):
             out.append(_diagnose(doc, leaf))
     return out

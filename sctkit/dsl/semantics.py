@@ -57,6 +57,8 @@ class ResolvedLibrary:
     )
     templates: dict[str, Document] = field(default_factory=dict)
     worlds: dict[str, Document] = field(default_factory=dict)
+    broken: set[str] = field(default_factory=set)
+    """Classes in an inheritance cycle or with an invalid file, and their subclasses."""
     vocabulary_name: str = "sct"
 
     def lineage(self, cls: str) -> tuple[str, ...]:
@@ -76,14 +78,22 @@ class ResolvedLibrary:
         return [o for _, o in sorted(self.objects.items()) if o.derives_from(cls)]
 
     def template_objects(self, template: str) -> list[ResolvedObject]:
-        """Objects that get ``template``: those whose resolved tasks list it."""
-        return [o for _, o in sorted(self.objects.items()) if template in o.task_names]
+        """Objects that get ``template``: those whose resolved tasks list it and whose class
+        derives from the class it applies to (a class that lists it wrongly is reported as
+        E-applies, and does not get it)."""
+        doc = self.templates.get(template)
+        applies = doc.data.get("applies_to") if doc is not None else None
+        return [
+            o
+            for _, o in sorted(self.objects.items())
+            if template in o.task_names and (applies is None or o.derives_from(applies))
+        ]
 
     def children(self, cls: str) -> list[str]:
         return sorted(c for c, p in self.parents.items() if p == cls)
 
 
-def _class_graph(lib: Library, report: Report) -> dict[str, str | None]:
+def _class_graph(lib: Library, report: Report, lib_broken: set[str]) -> dict[str, str | None]:
     docs = lib.definitions["class"]
     parents: dict[str, str | None] = {}
     for name, doc in sorted(docs.items()):
@@ -110,7 +120,9 @@ def _class_graph(lib: Library, report: Report) -> dict[str, str | None]:
         if c is not None and c == start and start not in reported:
             cycle = chain[chain.index(c) :]
             reported.update(cycle)
-            first = min(cycle)
+            # report where the user can fix it: a member from the user's files if any
+            mine = [c for c in cycle if docs[c].path in lib.user_files]
+            first = min(mine or cycle)
             i = cycle.index(first)
             ordered = cycle[i:] + cycle[:i] + [first]
             report.error(
@@ -121,6 +133,18 @@ def _class_graph(lib: Library, report: Report) -> dict[str, str | None]:
             )
     for c in reported:
         parents[c] = None
+    # broken: in a cycle or invalid, and everything below; their objects are not resolved and
+    # no type check involves them (their problems are reported where they are)
+    broken = reported | {c for c, d in docs.items() if d.path in lib.invalid}
+    for c in list(parents):
+        line: list[str] = []
+        up: str | None = c
+        while up is not None and up not in line:
+            line.append(up)
+            up = parents.get(up)
+        if any(x in broken for x in line):
+            broken.add(c)
+    lib_broken.update(broken)
     return parents
 
 
@@ -134,12 +158,28 @@ def _chain(lib: Library, parents: dict[str, str | None], cls: str) -> list[Docum
     return list(reversed(chain))
 
 
+def _user_last(lib: Library, docs: dict[str, Document]) -> list[tuple[str, Document]]:
+    """Definitions with the user's files last, so a clash is reported in the user's file."""
+    return sorted(docs.items(), key=lambda kv: (kv[1].path in lib.user_files, kv[0]))
+
+
+def _mapping(value: Any) -> dict[str, Any]:
+    return value if isinstance(value, dict) else {}
+
+
 def _vocabulary(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
-    for vname, doc in sorted(lib.valid("vocabulary").items()):
-        rl.vocabulary_name = vname
-        for pname, spec in (doc.data.get("predicates") or {}).items():
-            params = tuple((p, c) for p, c in (spec.get("parameters") or {}).items())
-            for p, c in params:
+    # an invalid vocabulary file still declares the predicates it writes well (its schema
+    # errors are reported already): no follow-on "unknown predicate" everywhere else
+    for vname, doc in _user_last(lib, lib.definitions["vocabulary"]):
+        valid = doc.path not in lib.invalid
+        if valid:
+            rl.vocabulary_name = vname
+        for pname, spec in _mapping(doc.data.get("predicates")).items():
+            raw = _mapping(spec).get("parameters")
+            if not isinstance(raw, dict) or not all(isinstance(c, str) for c in raw.values()):
+                continue
+            params = tuple((str(p), c) for p, c in raw.items())
+            for p, c in params if valid else ():
                 if c not in rl.parents:
                     report.error(
                         "E-class",
@@ -156,25 +196,44 @@ def _vocabulary(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
                 )
                 continue
             rl.predicates[pname] = Predicate(
-                pname, params, spec.get("doc", ""), doc.mark(("predicates", pname), key=True)
+                pname,
+                params,
+                str(_mapping(spec).get("doc", "")),
+                doc.mark(("predicates", pname), key=True),
             )
 
 
 def _robot(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
-    doc = lib.robot
-    if doc is None or doc.path in lib.invalid:
-        return
-    data = doc.data
-    reader = ValueReader(doc, report)
-    for name in data.get("frames") or {}:
-        reader.pose(("frames", name))
-    for name in data.get("elbow_targets") or {}:
-        reader.quantities(("elbow_targets", name, "xyz"), "length")
+    """Every robot file is checked; templates may name what any of them declares (an invalid
+    file's names count too, so its schema errors are not followed by unknown-name errors)."""
+    frames: set[str] = set()
+    sensors: dict[str, str] = {}
+    commands: set[str] = set()
+    elbows: set[str] = set()
+    for _name, doc in _user_last(lib, lib.definitions["robot"]):
+        data = doc.data
+        if doc.path not in lib.invalid:
+            reader = ValueReader(doc, report)
+            for name in data.get("frames") or {}:
+                reader.pose(("frames", name))
+            for name in data.get("elbow_targets") or {}:
+                reader.quantities(("elbow_targets", name, "xyz"), "length")
+        frames.update(_mapping(data.get("frames")))
+        sensors.update(
+            {k: str(_mapping(v).get("kind", "")) for k, v in _mapping(data.get("sensors")).items()}
+        )
+        hand_commands = _mapping(data.get("hand")).get("commands")
+        if isinstance(hand_commands, list):
+            commands.update(c for c in hand_commands if isinstance(c, str))
+        elbows.update(_mapping(data.get("elbow_targets")))
+    from sctkit.dsl.units import UNITS
+
     rl.robot = RobotInfo(
-        frames=frozenset(data.get("frames") or {}),
-        sensors={k: v["kind"] for k, v in (data.get("sensors") or {}).items()},
-        hand_commands=frozenset((data.get("hand") or {}).get("commands") or []),
-        elbow_targets=frozenset(data.get("elbow_targets") or {}),
+        frames=frozenset(frames),
+        # "": a sensor whose kind is invalid (reported by the schema): thresholds go unchecked
+        sensors={k: (v if v in UNITS else "") for k, v in sensors.items()},
+        hand_commands=frozenset(commands),
+        elbow_targets=frozenset(elbows),
     )
 
 
@@ -197,7 +256,11 @@ def check_state_map(
                 mark,
                 "give it as a fact of the world instead",
             )
-        elif cls in rl.parents and not rl.is_subclass(cls, pred.parameters[0][1]):
+        elif (
+            cls in rl.parents
+            and not {cls, pred.parameters[0][1]} & rl.broken
+            and not rl.is_subclass(cls, pred.parameters[0][1])
+        ):
             report.error(
                 "E-ptype",
                 f"predicate '{key}' applies to {pred.parameters[0][1]}, not to {cls}",
@@ -246,7 +309,7 @@ def _check_odb_entry(
             for i in range(len(spec["size"])):
                 reader.positive(("geometry", shape, "size", i), "length")
         if shape == "mesh":
-            _check_mesh(rl.library.root, doc, spec["file"], report)
+            _check_mesh(rl.library.allowed_roots, doc, spec["file"], report)
     joint = data.get("joint")
     if joint:
         if joint["frame"] not in obj.frames:
@@ -277,14 +340,22 @@ def _check_odb_entry(
             )
 
 
-def _check_mesh(root: Path, doc: Document, file: str, report: Report) -> None:
+def _check_mesh(roots: list[Path], doc: Document, file: str, report: Report) -> None:
     mark = doc.mark(("geometry", "mesh", "file"))
-    target = (doc.path.parent / file).resolve()
-    if not target.is_relative_to(root.resolve()):
+    try:
+        target = (doc.path.parent / file).resolve()
+        exists = target.is_file()
+    except (OSError, ValueError) as exc:  # a NUL byte, a name too long for the file system
+        report.error("E-path", f"mesh file name '{file}' cannot be used: {exc}", mark)
+        return
+    if not any(target.is_relative_to(r) for r in roots):
         report.error(
-            "E-path", f"mesh '{file}' is outside the library", mark, f"keep meshes inside {root}"
+            "E-path",
+            f"mesh '{file}' is outside the library",
+            mark,
+            f"keep meshes inside {' or '.join(str(r) for r in roots)}",
         )
-    elif not target.is_file():
+    elif not exists:
         report.error("E-path", f"mesh file '{file}' does not exist", mark)
 
 
@@ -364,6 +435,8 @@ def check_literal(
     ok = True
     for arg, (pname, pcls) in zip(lit.args, pred.parameters, strict=True):
         cls = bindings.get(arg)
+        if cls == "":
+            continue  # an instance whose class is unknown because its file is invalid
         if cls is None:
             report.error(
                 "E-reference" if what == "argument" else "E-object",
@@ -372,7 +445,12 @@ def check_literal(
                 did_you_mean(arg, bindings),
             )
             ok = False
-        elif cls in rl.parents and pcls in rl.parents and not rl.is_subclass(cls, pcls):
+        elif (
+            cls in rl.parents
+            and pcls in rl.parents
+            and not {cls, pcls} & rl.broken
+            and not rl.is_subclass(cls, pcls)
+        ):
             report.error(
                 "E-ptype",
                 f"'{format_literal(lit)}': '{arg}' is a {cls}, but parameter '{pname}' of "
@@ -390,6 +468,9 @@ def _worlds(rl: ResolvedLibrary, report: Report) -> None:
         for iname, inst in (doc.data.get("instances") or {}).items():
             oname = inst.get("object", iname)
             obj = rl.objects.get(oname)
+            if obj is None and oname in rl.library.definitions["object"]:
+                bindings[iname] = ""  # defined, but its file or class is invalid: said there
+                continue
             if obj is None:
                 report.error(
                     "E-object",
@@ -426,7 +507,7 @@ def check_library(lib: Library, report: Report) -> ResolvedLibrary:
     from sctkit.dsl.templates import check_templates
 
     rl = ResolvedLibrary(library=lib)
-    rl.parents = _class_graph(lib, report)
+    rl.parents = _class_graph(lib, report, rl.broken)
     rl.templates = dict(sorted(lib.valid("template").items()))
     rl.worlds = dict(sorted(lib.valid("world").items()))
     _vocabulary(lib, rl, report)
@@ -434,7 +515,7 @@ def check_library(lib: Library, report: Report) -> ResolvedLibrary:
     valid_classes = lib.valid("class")
     for cname in sorted(rl.parents):
         chain = _chain(lib, rl.parents, cname)
-        if all(d.path not in lib.invalid for d in chain):
+        if cname not in rl.broken:
             resolved, problems = resolve(chain)
             report.extend(problems)
             rl.classes[cname] = resolved

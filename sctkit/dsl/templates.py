@@ -19,6 +19,7 @@ from typing import Any
 from sctkit.dsl.diagnostics import Mark, Report, did_you_mean
 from sctkit.dsl.inheritance import ResolvedObject
 from sctkit.dsl.semantics import ResolvedLibrary, check_literal, iter_literals
+from sctkit.dsl.units import parse_quantity
 from sctkit.dsl.values import (
     IDENTITY_POSE,
     ValueReader,
@@ -104,7 +105,15 @@ class _Instance:
                 f"it is set at {attr.mark}",
             )
             return None
-        return float(attr.value)
+        q = parse_quantity(attr.value, "ratio")
+        if q.value is None:
+            self.report.error(
+                "E-attribute",
+                f"attribute '{name}' of {self._who(self.obj)}: {q.error}",
+                mark,
+                f"it is set at {attr.mark}",
+            )
+        return q.value
 
     def frame(self, path: Path_) -> dict[str, Any] | None:
         """A frame reference, resolved: robot frame, object frame (with pose), argument frame."""
@@ -171,12 +180,14 @@ class _Instance:
             )
             return None
         frame = self.obj.frames.get(str(g.value.get("frame")))
+        quiet = ValueReader(self.doc, Report())
         return {
             "grasp": name,
             "frame": g.value.get("frame"),
             "pose": pose_si(frame.value) if frame else None,
-            "closure": float(g.value.get("closure", 1.0)),
-            "force": ValueReader(self.doc, Report()).quantity((), "force", g.value.get("force", 0)),
+            # the object's own check reports a bad closure or force; here they are only read
+            "closure": quiet.quantity((), "ratio", g.value.get("closure", 1.0)),
+            "force": quiet.quantity((), "force", g.value.get("force", 0)),
         }
 
     def feature(self, path: Path_) -> dict[str, Any] | None:
@@ -298,7 +309,7 @@ class _Instance:
             rows: dict[str, str] = {}
             ok = True
             for inp, target in data["axes"].items():
-                kmark = self.doc.mark((*path, "axes", inp))
+                kmark = self.doc.mark((*path, "axes", inp), key=True)
                 col = self._input_index(inp, kmark)
                 sign = -1.0 if target.startswith("-") else 1.0
                 dof = target.lstrip("+-")
@@ -347,7 +358,9 @@ class _Instance:
             if sum(1 for row in m if row[j] != 0) > 1:
                 self.report.error(
                     "E-matrix",
-                    f"column {j + 1} (input {j}) has more than one non-zero element",
+                    f"column {j + 1} (input "
+                    f"{INPUT_NAMES[j] if j < len(INPUT_NAMES) else j + 1}) has more than one "
+                    "non-zero element",
                     self.doc.mark((*path, "matrix")),
                     "A maps each input DoF to at most one task DoF (§2.6.1)",
                 )
@@ -505,6 +518,8 @@ class _Instance:
                     did_you_mean(name, self.rl.robot.sensors),
                 )
                 return {"sensor": {"name": name}}
+            if not skind:  # the robot file gives it no valid kind: reported there
+                return {"sensor": {"name": name}}
             return {"sensor": {"name": name, **self._threshold(p, skind)}}
         if kind == "joint":
             of = value["of"]
@@ -517,11 +532,16 @@ class _Instance:
                 )
                 return {"joint": {"of": of}}
             cands = self._candidates(of)
-            for o in cands:
-                if o.joint is None:
-                    self.report.error(
-                        "E-reference", f"{self._who(o)} has no joint", self.doc.mark((*p, "of"))
-                    )
+            if not cands:  # no objects yet: what the class itself says
+                cls = self.rl.classes.get(self.bindings[of])
+                cands = [cls] if cls is not None else []
+            jointless = [o for o in cands if o.joint is None]
+            for o in jointless:
+                self.report.error(
+                    "E-reference", f"{self._who(o)} has no joint", self.doc.mark((*p, "of"))
+                )
+            if jointless:
+                return {"joint": {"of": of}}
             types = {o.joint.value.get("type") for o in cands if o.joint is not None}
             jkind = "length" if types == {"prismatic"} else "angle"
             return {"joint": {"of": of, **self._threshold(p, jkind)}}

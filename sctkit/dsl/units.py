@@ -38,6 +38,8 @@ class Quantity(NamedTuple):
     """Why not (for the diagnostic)."""
     hint: str | None = None
     """How to fix it."""
+    code: str = "E-unit"
+    """The diagnostic code: ``E-unit`` for units, ``E-value`` for numbers out of range."""
 
 
 def _a(kind: str) -> str:
@@ -56,9 +58,13 @@ def parse_quantity(value: object, kind: str) -> Quantity:
     if isinstance(value, bool):
         return Quantity(None, f"expected {_a(kind)}, got a boolean")
     if isinstance(value, int | float):
-        if not math.isfinite(value):
-            return Quantity(None, f"{value} is not a finite number")
-        return Quantity(float(value))
+        try:
+            number = float(value)
+        except OverflowError:
+            return Quantity(None, "the number is too large", code="E-value")
+        if not math.isfinite(number):
+            return Quantity(None, f"{value} is not a finite number", code="E-value")
+        return Quantity(number)
     if not isinstance(value, str):
         return Quantity(None, f"expected {_a(kind)}, got {type(value).__name__}")
     match = _QUANTITY.match(value)
@@ -69,6 +75,8 @@ def parse_quantity(value: object, kind: str) -> Quantity:
             f"write a number with an optional unit ({_units_of(kind)})",
         )
     number, unit = float(match.group(1)), match.group(2)
+    if not math.isfinite(number):
+        return Quantity(None, f"'{value}' is too large", code="E-value")
     if not unit:
         return Quantity(number)
     units = UNITS[kind]

@@ -71,7 +71,7 @@ class ValueReader:
                 return self.attribute(m.group(1), m.group(2), mark)
         q = parse_quantity(value, kind)
         if q.error is not None:
-            self.report.error("E-unit", q.error, mark, q.hint)
+            self.report.error(q.code, q.error, mark, q.hint)
         return q.value
 
     def _parameter(self, name: str, kind: str, mark: Mark) -> float | None:
@@ -86,7 +86,7 @@ class ValueReader:
             return None
         q = parse_quantity(params[name], kind)
         if q.error is not None:
-            self.report.error("E-unit", f"parameter '${name}': {q.error}", mark, q.hint)
+            self.report.error(q.code, f"parameter '${name}': {q.error}", mark, q.hint)
         return q.value
 
     def quantities(self, path: Path_, kind: str) -> list[float] | None:

@@ -12,6 +12,7 @@ the nodes ourselves, so that
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -44,7 +45,9 @@ _PLAIN_TAGS = {
 }
 _MAP = "tag:yaml.org,2002:map"
 _SEQ = "tag:yaml.org,2002:seq"
-_scalar_constructor = yaml.SafeLoader("")
+_STR = "tag:yaml.org,2002:str"
+# YAML 1.2 reads `1e-5` as a number; PyYAML's YAML 1.1 rules need a dot (`1.0e-5`)
+_EXPONENT_FLOAT = re.compile(r"^[-+]?(?:\d+\.?\d*|\.\d+)[eE][-+]?\d+$")
 
 
 @dataclass
@@ -61,6 +64,8 @@ class Document:
     """Position of the value at each path (path = tuple of keys and list indices)."""
     key_marks: dict[Path_, Mark] = field(default_factory=dict)
     """Position of the key that introduces the value at each path."""
+    refused: set[Path_] = field(default_factory=set)
+    """Paths whose value the loader refused (reported already; None stands in)."""
 
     def mark(self, path: Path_ = (), *, key: bool = False) -> Mark:
         """Where the value (or, with ``key``, its key) at ``path`` was written.
@@ -99,7 +104,11 @@ class _Builder:
         self.marks: dict[Path_, Mark] = {}
         self.key_marks: dict[Path_, Mark] = {}
         self.problems: list[Diagnostic] = []
+        self.placeholders: set[Path_] = set()
+        """Paths whose value was refused (a bad tag): the schema need not complain again."""
         self.count = 0
+        # one constructor per document: its cache would otherwise keep every node alive
+        self.scalars = yaml.SafeLoader("")
 
     def m(self, node: yaml.Node) -> Mark:
         return _mark(self.display, node.start_mark)
@@ -113,7 +122,7 @@ class _Builder:
         self.marks.setdefault(path, self.m(node))
         if isinstance(node, yaml.MappingNode):
             if node.tag != _MAP:
-                return self._bad_tag(node)
+                return self._bad_tag(node, path)
             out: dict[str, Any] = {}
             for knode, vnode in node.value:
                 if not isinstance(knode, yaml.ScalarNode):
@@ -148,19 +157,29 @@ class _Builder:
             return out
         if isinstance(node, yaml.SequenceNode):
             if node.tag != _SEQ:
-                return self._bad_tag(node)
+                return self._bad_tag(node, path)
             return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
         if node.tag not in _PLAIN_TAGS:
-            return self._bad_tag(node)
+            return self._bad_tag(node, path)
         if node.tag == "tag:yaml.org,2002:timestamp":
             return node.value  # a date is kept as the text written; no field expects one
+        plain = isinstance(node, yaml.ScalarNode) and not node.style
+        if node.tag == _STR and plain and _EXPONENT_FLOAT.match(node.value):
+            return float(node.value)
         try:
-            return _scalar_constructor.construct_object(node)
+            value = self.scalars.construct_object(node)
+            if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
+                # no field means anything this large, and float() of it would overflow
+                self.placeholders.add(path)
+                self.problems.append(Diagnostic("E-value", "the number is too large", self.m(node)))
+                return None
+            return value
         except (yaml.YAMLError, ValueError) as exc:
             self.problems.append(Diagnostic("E-yaml", f"bad scalar: {exc}", self.m(node)))
             return None
 
-    def _bad_tag(self, node: yaml.Node) -> None:
+    def _bad_tag(self, node: yaml.Node, path: Path_) -> None:
+        self.placeholders.add(path)
         self.problems.append(
             Diagnostic(
                 "E-tag",
@@ -174,6 +193,9 @@ class _Builder:
 
 def _yaml_error(display: str, exc: yaml.YAMLError, source: str) -> Diagnostic:
     ymark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    context_mark = getattr(exc, "context_mark", None)
+    if ymark is not None and context_mark is not None and ymark.index >= len(source.rstrip()):
+        ymark = context_mark  # "found end of stream": the construct that is left open
     mark = _mark(display, ymark) if ymark is not None else Mark(display, 1, 1)
     problem = getattr(exc, "problem", None) or str(exc)
     context = getattr(exc, "context", None)
@@ -193,10 +215,32 @@ def _yaml_error(display: str, exc: yaml.YAMLError, source: str) -> Diagnostic:
     return Diagnostic("E-yaml", text.strip().replace("\n", " "), mark)
 
 
+def _too_deep(text: str) -> Any:
+    """The mark where nesting first exceeds :data:`MAX_DEPTH`, from the flat event stream."""
+    depth = 0
+    for event in yaml.parse(text, Loader=_Loader):
+        if isinstance(event, yaml.CollectionStartEvent):
+            depth += 1
+            if depth > MAX_DEPTH:
+                return event.start_mark
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
+    return None
+
+
 def parse_text(text: str, path: Path, display: str) -> tuple[Document | None, list[Diagnostic]]:
     """Parse YAML text into a :class:`Document`, or return the problems that prevent it."""
     start = Mark(display, 1, 1)
     try:
+        too_deep = _too_deep(text)
+        if too_deep is not None:
+            return None, [
+                Diagnostic(
+                    "E-size",
+                    f"document is nested deeper than {MAX_DEPTH} levels",
+                    _mark(display, too_deep),
+                )
+            ]
         node = yaml.compose(text, Loader=_Loader)
     except yaml.YAMLError as exc:
         return None, [_yaml_error(display, exc, text)]
@@ -209,7 +253,7 @@ def parse_text(text: str, path: Path, display: str) -> tuple[Document | None, li
         data = builder.build(node, ())
     except _TooLarge as exc:
         return None, [Diagnostic("E-size", f"document is {exc.what}", builder.m(exc.node))]
-    doc = Document(path, display, data, builder.marks, builder.key_marks)
+    doc = Document(path, display, data, builder.marks, builder.key_marks, builder.placeholders)
     return doc, builder.problems
 
 
@@ -230,7 +274,8 @@ def load_file(path: Path, display: str) -> tuple[Document | None, list[Diagnosti
     except UnicodeDecodeError as exc:
         before = raw[: exc.start]
         line = before.count(b"\n") + 1
-        col = len(before) - (before.rfind(b"\n") + 1) + 1
+        line_start = before[before.rfind(b"\n") + 1 :]
+        col = len(line_start.decode("utf-8", errors="replace")) + 1
         return None, [
             Diagnostic(
                 "E-encoding",

@@ -1,0 +1,2 @@
+class: _loop_a
+extends: _loop_c

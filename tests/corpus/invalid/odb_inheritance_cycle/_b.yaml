@@ -1,0 +1,2 @@
+class: _loop_b
+extends: _loop_a

@@ -1,0 +1,3 @@
+# the class that closes the cycle
+class: _loop_c
+extends: _loop_b

@@ -1,0 +1,5 @@
+# expect: E-path 5:25
+# why: a mesh path that climbs out of the library (path traversal) is refused.
+object: green_mug
+class: _mug
+geometry: {mesh: {file: ../../../../etc/passwd}}
