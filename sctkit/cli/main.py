@@ -7,6 +7,7 @@ files or arguments; 3 internal failure (a bug in sctkit).
 from __future__ import annotations
 
 import functools
+import os
 import sys
 import traceback
 from collections.abc import Callable, Sequence
@@ -19,7 +20,7 @@ from sctkit import __version__
 from sctkit.errors import DslError, SctError, UsageError
 
 EXIT_OK, EXIT_WARNINGS, EXIT_ERRORS, EXIT_INTERNAL = 0, 1, 2, 3
-ISSUES_URL = "https://github.com/sctkit/sctkit/issues"
+ISSUES_URL = "the sctkit issue tracker"
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -38,12 +39,16 @@ def _handle_errors(fn: F) -> F:
         except SctError as exc:
             click.echo(f"sct: error: {exc}", err=True)
             sys.exit(EXIT_ERRORS)
+        except BrokenPipeError:  # `sct ... | head`: the reader has gone, which is not an error
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            sys.exit(EXIT_OK)
         except (click.exceptions.Exit, click.ClickException, SystemExit, KeyboardInterrupt):
             raise
         except Exception as exc:  # a bug: say so, and how to report it
             click.echo(
                 f"sct: internal error: {type(exc).__name__}: {exc}\n"
-                f"This is a bug in sctkit {__version__}; please report it at {ISSUES_URL} with "
+                f"This is a bug in sctkit {__version__}; please report it on {ISSUES_URL} with "
                 "the command and the details below.\n" + traceback.format_exc(),
                 err=True,
             )
@@ -286,6 +291,195 @@ def reference(output: Path | None) -> None:
     if output is None:
         click.echo(text, nl=False)
     else:
+        write_artefacts({output.name: text}, output.parent)
+
+
+def _runtime_library(world: str | None, library: Path | None) -> tuple[Any, str]:
+    """The runtime library, with a world file given by path checked alongside it."""
+    from sctkit.runtime.library import RuntimeLibrary
+
+    worlds = [world] if world else []
+    rl = _checked((library,) if library else (), None, worlds)
+    name = _world_names(rl, worlds)[0] if world else "kitchen"
+    if not world and library is None:
+        return RuntimeLibrary.bundled(), name
+    return RuntimeLibrary.from_resolved(rl), name
+
+
+def _vector(text: str | None, n: int, what: str) -> list[float] | None:
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise UsageError(f"{what} '{text}': expected {n} comma-separated numbers") from None
+    if len(values) != n or not all(map(_finite, values)):
+        raise UsageError(f"{what} '{text}': expected {n} finite comma-separated numbers")
+    return values
+
+
+def _finite(v: float) -> bool:
+    import math
+
+    return math.isfinite(v)
+
+
+@cli.command()
+@click.option(
+    "--world", "world", default="kitchen", show_default=True, help="World name or world file."
+)
+@click.option("--ee", default=None, help="EE position x,y,z in the base frame (m).")
+@LIBRARY
+@FORMAT
+@_handle_errors
+def tasks(world: str, ee: str | None, library: Path | None, fmt: str) -> None:
+    """Task inference once: offered tasks with distances and residuals, and why not the rest."""
+    import json
+
+    import numpy as np
+
+    from sctkit.runtime import se3
+    from sctkit.runtime.inference import TaskInference
+    from sctkit.runtime.world_state import WorldState
+
+    lib, name = _runtime_library(world, library)
+    ws = WorldState.from_world(lib, name)
+    xyz = _vector(ee, 3, "--ee") or [0.55, -0.25, 0.85]
+    result = TaskInference(lib, ws).cycle(se3.make(np.array(xyz)))
+    statuses = result.statuses
+    if fmt == "json":
+        click.echo(
+            json.dumps(
+                {
+                    "world": name,
+                    "ee": xyz,
+                    "autostart": result.autostart.id if result.autostart else None,
+                    "tasks": [
+                        {
+                            "task": s.task.id,
+                            "offered": s.applicable,
+                            "distance": None
+                            if np.isnan(s.distance)
+                            else round(float(s.distance), 4),
+                            "residual": None
+                            if s.residual is None or np.isnan(s.residual)
+                            else round(float(s.residual), 4),
+                            "why_not": list(s.why_not),
+                        }
+                        for s in statuses
+                    ],
+                },
+                indent=2,
+            )
+        )
+        return
+    offered = [s for s in statuses if s.applicable]
+    offered.sort(key=lambda s: s.distance)
+    click.echo(f"world {name}, EE at ({', '.join(f'{v:g}' for v in xyz)}) m in the base frame")
+    click.echo(f"offered ({len(offered)}), most likely first:")
+    width = max((len(s.task.id) for s in offered), default=0)
+    for s in offered:
+        res = "-" if s.residual is None or np.isnan(s.residual) else f"{s.residual:.3f}"
+        auto = (
+            "  <- autostart" if result.autostart is not None and s.task == result.autostart else ""
+        )
+        note = f"  ({'; '.join(s.why_not)})" if s.why_not else ""
+        click.echo(
+            f"  {s.task.id:<{width}}  distance {s.distance:.3f} m  residual {res}{auto}{note}"
+        )
+    rest = [s for s in statuses if not s.applicable]
+    click.echo(f"not offered ({len(rest)}):")
+    for s in rest:
+        click.echo(f"  {s.task.id}: {'; '.join(s.why_not)}")
+
+
+@cli.command()
+@click.argument("template")
+@click.option("--object", "obj", required=True, help="The object the template runs for.")
+@click.option(
+    "--input",
+    "input_file",
+    required=True,
+    type=click.Path(path_type=Path, dir_okay=False),
+    help="CSV of timed user commands and readings (see docs/runtime.md).",
+)
+@click.option(
+    "--world", "world", default="kitchen", show_default=True, help="World name or world file."
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Write the state and X_sct sequence here (CSV) instead of printing it.",
+)
+@LIBRARY
+@_handle_errors
+def step(
+    template: str, obj: str, input_file: Path, world: str, output: Path | None, library: Path | None
+) -> None:
+    """Run the SCT interpreter alone over an input file (no physics): states and X_sct."""
+    from sctkit.compile.artefacts import write_artefacts
+    from sctkit.runtime import se3
+    from sctkit.runtime.input_file import read_input_file
+    from sctkit.runtime.world_state import WorldState
+    from sctkit.testing import start_scripted
+
+    lib, name = _runtime_library(world, library)
+    ws = WorldState.from_world(lib, name)
+    fsm = lib.fsm(template, ws.object(obj).object)
+    rows = read_input_file(input_file, int(fsm["inputs"]))
+    run = start_scripted(lib, template, obj, ws)
+    lines = ["t,state,entered,x,y,z,qw,qx,qy,qz,problems"]
+
+    def line(t: float, st: Any) -> str:
+        q = se3.matrix_to_quat(st.x[:3, :3])
+        vals = ",".join(f"{v:.9g}" for v in (*st.x[:3, 3], *q))
+        return f"{t:.6g},{st.state},{st.entered or ''},{vals},{'; '.join(st.problems)}"
+
+    previous = rows[0].t - run.interpreter.dt if rows else 0.0
+    for row in rows:
+        run.interpreter.dt = row.t - previous
+        previous = row.t
+        lines.append(line(row.t, run.step(row.u, row.readings)))
+    text = "\n".join(lines) + "\n"
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        write_artefacts({output.name: text}, output.parent)
+    click.echo(
+        f"{template}({obj}): {len(rows)} steps, final state {run.interpreter.state}"
+        f"{' (end)' if run.finished else ''}",
+        err=True,
+    )
+
+
+@cli.command()
+@click.option(
+    "--only",
+    multiple=True,
+    type=click.Choice(["validate_cold", "sct_step", "inference_cycle"]),
+    help="Run only these benchmarks.",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Also write the JSON to this file.",
+)
+@_handle_errors
+def bench(only: tuple[str, ...], output: Path | None) -> None:
+    """Measure the performance budgets side by side in one run; print JSON."""
+    import json
+
+    from sctkit.bench import run_all
+    from sctkit.compile.artefacts import write_artefacts
+
+    result = run_all(set(only) or None, progress=lambda n: click.echo(f"bench: {n} ...", err=True))
+    text = json.dumps(result, indent=2) + "\n"
+    click.echo(text, nl=False)
+    if output is not None:
         write_artefacts({output.name: text}, output.parent)
 
 

@@ -46,20 +46,24 @@ def matrix_to_quat(r: Array) -> Array:
     tr = m[0, 0] + m[1, 1] + m[2, 2]
     if tr > 0:
         s = 2.0 * math.sqrt(tr + 1.0)
-        q = np.array([0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s,
-                      (m[1, 0] - m[0, 1]) / s])
+        q = np.array(
+            [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+        )
     elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
         s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        q = np.array([(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s,
-                      (m[0, 2] + m[2, 0]) / s])
+        q = np.array(
+            [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+        )
     elif m[1, 1] > m[2, 2]:
         s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        q = np.array([(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s,
-                      (m[1, 2] + m[2, 1]) / s])
+        q = np.array(
+            [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+        )
     else:
         s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        q = np.array([(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s,
-                      (m[1, 2] + m[2, 1]) / s, 0.25 * s])
+        q = np.array(
+            [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+        )
     q /= np.linalg.norm(q)
     return -q if q[0] < 0 else q
 
@@ -141,9 +145,14 @@ def rotation_between(a: Array, b: Array) -> Array:
 
 
 def rotation_angle(r: Array) -> float:
-    """The angle of a rotation matrix, in [0, π]."""
-    c = (r[0, 0] + r[1, 1] + r[2, 2] - 1.0) / 2.0
-    return math.acos(min(1.0, max(-1.0, c)))
+    """The angle of a rotation matrix, in [0, π].
+
+    ``atan2(sin θ, cos θ)`` from the skew part and the trace: ``acos`` of the trace alone
+    loses small angles (it returns 0 below ~1e-8 rad, where ``cos θ`` rounds to 1).
+    """
+    c = r[0, 0] + r[1, 1] + r[2, 2] - 1.0
+    s = math.hypot(r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1])
+    return math.atan2(s, c)
 
 
 def distance(a: Array, b: Array) -> tuple[float, float]:
@@ -156,14 +165,15 @@ def distance(a: Array, b: Array) -> tuple[float, float]:
 
 def slerp(q0: Array, q1: Array, t: float) -> Array:
     """Spherical linear interpolation of unit quaternions (Shoemake), shortest path."""
-    d = float(np.dot(q0, q1))
-    if d < 0:
-        q1, d = -q1, -d
-    if d > 0.9995:  # nearly equal: normalised lerp is exact to rounding
+    q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
+    if float(np.dot(q0, q1)) < 0:
+        q1 = -q1
+    # the angle between the two 4-vectors, accurate when small (acos of the dot product is not)
+    theta = 2.0 * math.atan2(float(np.linalg.norm(q1 - q0)), float(np.linalg.norm(q1 + q0)))
+    s = math.sin(theta)
+    if s < 1e-12:  # equal to rounding: normalised lerp
         q = q0 + t * (q1 - q0)
         return q / np.linalg.norm(q)
-    theta = math.acos(d)
-    s = math.sin(theta)
     return (math.sin((1 - t) * theta) * q0 + math.sin(t * theta) * q1) / s
 
 

@@ -1,0 +1,149 @@
+"""``sct bench``: the performance budgets of DESIGN.md, measured side by side in one run.
+
+Each benchmark returns a JSON-ready dict with its figures, the budget and whether it is met.
+Timings are medians over many repetitions (the machine is shared and noisy); nothing here is
+asserted in tests.
+"""
+
+from __future__ import annotations
+
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+BUDGETS = {
+    "validate_cold_s": 1.0,
+    "sct_step_us": 100.0,
+    "inference_cycle_ms": 2.0,
+}
+"""The budgets of DESIGN.md that this module measures."""
+
+
+def validate_cold(runs: int = 7) -> dict[str, Any]:
+    """``sct validate`` of the bundled library in fresh processes (wall time)."""
+    sct = shutil.which("sct")
+    cmd = [sct, "validate"] if sct else [sys.executable, "-m", "sctkit", "validate"]
+    times = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        times.append(time.perf_counter() - t0)
+    median = statistics.median(times)
+    return {
+        "median_s": round(median, 4),
+        "min_s": round(min(times), 4),
+        "runs": runs,
+        "budget_s": BUDGETS["validate_cold_s"],
+        "ok": median <= BUDGETS["validate_cold_s"],
+    }
+
+
+def fifty_objects(lib: Any) -> Any:
+    """The kitchen world with 43 more instances of the bundled objects: 50 objects."""
+    from sctkit.runtime import se3
+    from sctkit.runtime.world_state import WorldState
+
+    ws = WorldState.from_world(lib, "kitchen")
+    extra = [
+        ("red_mug", 15),
+        ("lab_bottle", 15),
+        ("table", 5),
+        ("kitchen_drawer", 4),
+        ("fridge", 2),
+        ("room_door", 2),
+    ]
+    i = 0
+    for obj, n in extra:
+        for _ in range(n):
+            ws.anchor(obj, pose=se3.make([0.8 + 0.15 * (i % 6), -0.6 + 0.2 * (i // 6), 0.75]))
+            i += 1
+    tables = [o.name for o in ws.objects_of("_table")]
+    for k, graspable in enumerate(ws.objects_of("_graspable")):
+        if not any(f[0] == "on" for f in ws.facts_about(graspable.name)):
+            ws.add_fact(("on", graspable.name, tables[k % len(tables)]))
+    return ws
+
+
+def sct_steps(lib: Any, *, min_samples: int = 600) -> dict[str, Any]:
+    """Median µs of one SCT step per bundled template, over scripted runs to the end state."""
+    from sctkit.runtime.scripted import ScriptedUser
+    from sctkit.testing import start_scripted
+
+    per_template: dict[str, float] = {}
+    for template, obj in sorted({t: (t, o) for t, o in sorted(lib.fsms)}.values()):
+        samples: list[float] = []
+        while len(samples) < min_samples:
+            run = start_scripted(lib, template, obj)
+            user = ScriptedUser(run.interpreter)
+            for _ in range(3000):
+                u, readings = user.command()
+                t0 = time.perf_counter()
+                step = run.step(u, readings)
+                samples.append(time.perf_counter() - t0)
+                if step.finished:
+                    break
+        per_template[template] = round(statistics.median(samples) * 1e6, 2)
+    worst = max(per_template.values())
+    return {
+        "median_us": per_template,
+        "worst_us": worst,
+        "budget_us": BUDGETS["sct_step_us"],
+        "ok": worst <= BUDGETS["sct_step_us"],
+    }
+
+
+def inference_cycle(lib: Any, *, cycles: int = 400) -> dict[str, Any]:
+    """One task-inference cycle with 50 objects and all templates; steady and after a move."""
+    from sctkit.runtime import se3
+    from sctkit.runtime.inference import TaskInference
+
+    ws = fifty_objects(lib)
+    ti = TaskInference(lib, ws)
+    x = se3.make([0.75, -0.3, 0.8])
+    ti.cycle(x)
+    steady: list[float] = []
+    moved: list[float] = []
+    for k in range(cycles):
+        if k % 2:
+            ws.move("red_mug", se3.make([0.85, -0.10 + 1e-4 * k, 0.75]))
+        t0 = time.perf_counter()
+        ti.cycle(x)
+        (moved if k % 2 else steady).append(time.perf_counter() - t0)
+    s, m = statistics.median(steady) * 1e3, statistics.median(moved) * 1e3
+    return {
+        "objects": len(ws.objects),
+        "grounded_tasks": len(ti.tasks),
+        "median_ms": round(s, 4),
+        "median_ms_after_a_pose_change": round(m, 4),
+        "budget_ms": BUDGETS["inference_cycle_ms"],
+        "ok": max(s, m) <= BUDGETS["inference_cycle_ms"],
+    }
+
+
+def run_all(
+    only: set[str] | None = None, progress: Callable[[str], None] | None = None
+) -> dict[str, Any]:
+    """Every benchmark (or those named in ``only``), in one process, one after the other."""
+    from sctkit.runtime.library import RuntimeLibrary
+
+    lib = RuntimeLibrary.bundled()
+    table: dict[str, Callable[[], dict[str, Any]]] = {
+        "validate_cold": validate_cold,
+        "sct_step": lambda: sct_steps(lib),
+        "inference_cycle": lambda: inference_cycle(lib),
+    }
+    out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
+    for name, fn in table.items():
+        if only and name not in only:
+            continue
+        if progress:
+            progress(name)
+        out[name] = fn()
+    out["all_ok"] = all(v["ok"] for v in out.values() if isinstance(v, dict))
+    return out

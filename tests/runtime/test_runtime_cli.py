@@ -1,0 +1,88 @@
+"""``sct tasks``, ``sct step`` and ``sct bench`` as users run them, and bad input files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from sctkit.cli.main import cli
+from sctkit.runtime.input_file import InputFileError, read_input_file
+
+
+def run(*args: str) -> tuple[int, str, str]:
+    result = CliRunner().invoke(cli, list(args), catch_exceptions=False)
+    return result.exit_code, result.stdout, result.stderr
+
+
+def test_tasks_offers_pick_near_the_mug_and_says_why_not_the_rest() -> None:
+    code, out, _ = run("tasks", "--ee", "0.7,-0.05,0.8", "--format", "json")
+    assert code == 0
+    data = json.loads(out)
+    assert data["autostart"] == "pick(red_mug, table, edan_hand)"
+    by_task = {t["task"]: t for t in data["tasks"]}
+    assert by_task["pick(red_mug, table, edan_hand)"]["offered"]
+    place = by_task["place(red_mug, table, edan_hand)"]
+    assert not place["offered"] and "not grasped red_mug edan_hand" in place["why_not"]
+    code, text, _ = run("tasks")
+    assert code == 0 and "not offered" in text and "most likely first" in text
+
+
+@pytest.mark.parametrize("ee", ["1,2", "a,b,c", "nan,0,0"])
+def test_tasks_rejects_a_bad_ee(ee: str) -> None:
+    code, _, err = run("tasks", "--ee", ee)
+    assert code == 2 and "--ee" in err and "Traceback" not in err
+
+
+def test_step_runs_an_input_file(tmp_path: Path) -> None:
+    path = tmp_path / "in.csv"
+    rows = ["t,u0,u1,u2,trigger,hand,sensor.tof"]
+    rows += [f"{(i + 1) / 30:.4f},1,0,0,0,," for i in range(30)]
+    path.write_text("\n".join(rows) + "\n")
+    out = tmp_path / "out.csv"
+    code, _, err = run("step", "pick", "--object", "red_mug", "--input", str(path), "-o", str(out))
+    assert code == 0 and "30 steps" in err
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith("t,state,entered,x,y,z")
+    xs = [float(line.split(",")[3]) for line in lines[1:]]
+    assert xs[-1] > xs[0]  # u0 pushes along base x
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("t,u0,u1\n0.1,1,0\n", "missing u2"),
+        ("t,u0,u1,u2,speed\n0.1,1,0,0,3\n", "unknown column 'speed'"),
+        ("t,u0,u1,u2\n0.2,1,0,0\n0.1,1,0,0\n", "does not increase"),
+        ("t,u0,u1,u2\n0.1,nan,0,0\n", "must be finite"),
+        ("t,u0,u1,u2\n0.1,x,0,0\n", "not a number"),
+        ("t,u0,u1,u2\n0.1,1,0\n", "3 values for 4 columns"),
+        ("t,u0,u1,u2,hand\n0.1,1,0,0,shut\n", "hand 'shut'"),
+        ("", "empty"),
+    ],
+)
+def test_bad_input_files_are_one_clear_line(tmp_path: Path, text: str, words: str) -> None:
+    path = tmp_path / "in.csv"
+    path.write_text(text)
+    with pytest.raises(InputFileError, match=words):
+        read_input_file(path, 3)
+    code, _, err = run("step", "pick", "--object", "red_mug", "--input", str(path))
+    assert code == 2 and words in err and len(err.strip().splitlines()) == 1
+
+
+def test_step_unknown_pair_and_object(tmp_path: Path) -> None:
+    path = tmp_path / "in.csv"
+    path.write_text("t,u0,u1,u2\n0.1,0,0,0\n")
+    code, _, err = run("step", "pick", "--object", "fridge", "--input", str(path))
+    assert code == 2 and "open_fridge/fridge" in err
+    code, _, err = run("step", "pick", "--object", "blue_cup", "--input", str(path))
+    assert code == 2 and "blue_cup" in err
+
+
+def test_bench_prints_the_budgets_as_json() -> None:
+    code, out, _ = run("bench", "--only", "inference_cycle")
+    data = json.loads(out)
+    assert code == 0 and data["inference_cycle"]["objects"] == 50
+    assert {"median_ms", "budget_ms", "ok"} <= set(data["inference_cycle"])

@@ -1,0 +1,80 @@
+"""Every bundled template, stepped with a scripted user, reaches its end state, and the world
+state afterwards carries the template's effects (no physics)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sctkit.runtime import se3
+from sctkit.runtime.events import Readings
+from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.scripted import ScriptedUser
+from sctkit.runtime.task import TaskRun
+from sctkit.runtime.world_state import WorldState
+from sctkit.testing import start_scripted
+
+LIB = RuntimeLibrary.bundled()
+MAX_STEPS = 3000  # 100 s at 30 Hz
+
+
+def _setup(template: str, obj: str) -> tuple[WorldState, TaskRun, np.ndarray]:
+    world = WorldState.from_world(LIB, "kitchen")
+    run = start_scripted(LIB, template, obj, world)
+    return world, run, run.interpreter.x.copy()
+
+
+PAIRS = sorted(LIB.fsms)
+
+
+@pytest.mark.parametrize(("template", "obj"), PAIRS, ids=[f"{t}-{o}" for t, o in PAIRS])
+def test_scripted_run_reaches_the_end_with_the_effects(template: str, obj: str) -> None:
+    world, run, _ = _setup(template, obj)
+    user = ScriptedUser(run.interpreter)
+    visited = [run.interpreter.state]
+    for _ in range(MAX_STEPS):
+        u, readings = user.command()
+        step = run.step(u, readings)
+        assert not step.problems, step.problems
+        assert se3.is_rigid(step.x)
+        if step.entered:
+            visited.append(step.entered)
+        if step.finished:
+            break
+    assert run.finished, f"stuck in {run.interpreter.state} after {visited}"
+    args = {"object": obj, **{k: v for k, v in run.bindings.items() if k != "object"}}
+    for lit in LIB.templates[template].effect:
+        fact = (lit.predicate, *(args[a] for a in lit.args))
+        assert world.holds(*fact) == lit.positive, (lit, sorted(world.facts))
+
+
+def test_a_scripted_pick_ends_with_grasped_and_the_mug_moves_with_the_hand() -> None:
+    world, run, _ = _setup("pick", "red_mug")
+    user = ScriptedUser(run.interpreter)
+    while not run.finished:
+        run.step(*user.command())
+    assert world.holds("grasped", "red_mug", "edan_hand")
+    assert not world.holds("free", "edan_hand")
+    before = world.pose_in_base("red_mug", run.interpreter.x)
+    assert world.object("red_mug").held_by == "edan_hand"
+    moved = run.interpreter.x.copy()
+    moved[2, 3] += 0.1
+    after = world.pose_in_base("red_mug", moved)
+    np.testing.assert_allclose(after[:3, 3] - before[:3, 3], [0, 0, 0.1], atol=1e-12)
+
+
+@pytest.mark.parametrize("bad", [None, [np.nan, 0, 0], [0, 0], [np.inf, 0, 0]])
+def test_bad_input_holds_the_pose_and_says_why(bad: object) -> None:
+    _, run, x0 = _setup("pick", "red_mug")
+    start = run.start(x0)  # again, to have the start step
+    step = run.step(bad)  # type: ignore[arg-type]
+    assert step.problems and step.state == start.state
+    np.testing.assert_array_equal(step.x, start.x)
+    good = run.step([1.0, 0.0, 0.0])
+    assert not good.problems
+
+
+def test_non_finite_reading_holds_and_fires_nothing() -> None:
+    _, run, _ = _setup("pick", "red_mug")
+    step = run.step([0.0, 0.0, 0.0], Readings(sensors={"tof": float("nan")}, trigger=True))
+    assert step.problems and step.entered is None
