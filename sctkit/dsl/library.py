@@ -9,6 +9,7 @@ a definition in them replaces the bundled one of the same kind and name, so that
 
 from __future__ import annotations
 
+import hashlib
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -17,7 +18,7 @@ from pathlib import Path
 
 from sctkit.dsl.diagnostics import Diagnostic, Mark, Report
 from sctkit.dsl.schema import FILE_KINDS, validate_document
-from sctkit.dsl.yaml_loader import Document, load_file
+from sctkit.dsl.yaml_loader import MAX_BYTES, Document, load_file
 
 LIBRARY_FOLDERS = ("object_db", "templates", "domains", "robot", "worlds")
 """Sub-folders that make a folder a library root."""
@@ -99,18 +100,19 @@ class Library:
 
 
 _Loaded = tuple[Document | None, list[Diagnostic], list[Diagnostic]]
-_CACHE: dict[tuple[Path, int, int, str], _Loaded] = {}
-"""Parsed and schema-checked files by (path, mtime, size, shown name): documents are never
-modified after loading, so a long-lived process (the editor, the test suite) reads each
-unchanged file once."""
+_CACHE: dict[tuple[Path, str, bytes], _Loaded] = {}
+"""Parsed and schema-checked files by (path, shown name, content digest): documents are never
+modified after loading, so a long-lived process (the editor, the test suite) parses each
+unchanged file once. Keyed by content, not by modification time, which tools may keep."""
 
 
 def _load_checked(path: Path) -> _Loaded:
     """A file parsed and schema-checked: the document, its loading and its schema problems."""
     shown = _shown(path)
     try:
-        st = path.stat()
-        key = (path.resolve(), st.st_mtime_ns, st.st_size, shown)
+        if path.stat().st_size > MAX_BYTES:
+            raise OSError  # too large: load_file reports it; not worth caching
+        key = (path.resolve(), shown, hashlib.blake2b(path.read_bytes()).digest())
     except OSError:
         key = None
     if key is not None and key in _CACHE:
