@@ -65,6 +65,13 @@ FORMAT = click.option(
     show_default=True,
     help="Output as text lines or JSON.",
 )
+OUTPUT_FILE = click.option(
+    "-o",
+    "--output",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Write to this file (atomically) instead of standard output.",
+)
 PATHS = click.argument("paths", nargs=-1, type=click.Path(path_type=Path))
 LIBRARY = click.option(
     "--library",
@@ -72,6 +79,19 @@ LIBRARY = click.option(
     default=None,
     help="Library that loose files are checked against (default: the bundled one).",
 )
+
+
+def _emit(text: str, output: Path | None) -> None:
+    """Print ``text``, or write it atomically to ``output``."""
+    from sctkit.compile.artefacts import write_artefacts
+
+    if output is None:
+        click.echo(text, nl=False)
+        return
+    try:
+        write_artefacts({output.name: text}, output.parent)
+    except OSError as exc:
+        raise UsageError(f"cannot write {output}: {exc.strerror or exc}") from exc
 
 
 def _check(paths: Sequence[Path], library: Path | None) -> Any:
@@ -185,25 +205,16 @@ def compile_(
 @cli.command()
 @LIBRARY
 @click.option("--world", "world", default=None, help="Print the problem of this world instead.")
-@click.option(
-    "-o",
-    "--output",
-    type=click.Path(path_type=Path, dir_okay=False),
-    default=None,
-    help="Write to this file instead of standard output.",
-)
+@OUTPUT_FILE
 @_handle_errors
 def pddl(library: Path | None, world: str | None, output: Path | None) -> None:
     """Print the PDDL domain (or a world's problem) of the library."""
-    from sctkit.compile.artefacts import domain_text, problem_text, write_artefacts
+    from sctkit.compile.artefacts import domain_text, problem_text
 
     worlds = [world] if world else []
     rl = _checked((library,) if library else (), None, worlds)
     text = problem_text(rl, _world_names(rl, worlds)[0]) if world else domain_text(rl)
-    if output is None:
-        click.echo(text, nl=False)
-    else:
-        write_artefacts({output.name: text}, output.parent)
+    _emit(text, output)
 
 
 @cli.command()
@@ -274,24 +285,14 @@ def show(name: str, library: Path | None, fmt: str) -> None:
 
 
 @cli.command()
-@click.option(
-    "-o",
-    "--output",
-    type=click.Path(path_type=Path, dir_okay=False),
-    default=None,
-    help="Write to this file instead of standard output.",
-)
+@OUTPUT_FILE
 @_handle_errors
 def reference(output: Path | None) -> None:
     """Print the key-by-key DSL reference, generated from the JSON Schemas (Markdown)."""
-    from sctkit.compile.artefacts import write_artefacts
     from sctkit.dsl.reference import render_reference
 
     text = render_reference()
-    if output is None:
-        click.echo(text, nl=False)
-    else:
-        write_artefacts({output.name: text}, output.parent)
+    _emit(text, output)
 
 
 def _runtime_library(world: str | None, library: Path | None) -> tuple[Any, str]:
@@ -406,20 +407,18 @@ def tasks(world: str, ee: str | None, library: Path | None, fmt: str) -> None:
 @click.option(
     "--world", "world", default="kitchen", show_default=True, help="World name or world file."
 )
-@click.option(
-    "-o",
-    "--output",
-    type=click.Path(path_type=Path, dir_okay=False),
-    default=None,
-    help="Write the state and X_sct sequence here (CSV) instead of printing it.",
-)
+@OUTPUT_FILE
 @LIBRARY
 @_handle_errors
 def step(
     template: str, obj: str, input_file: Path, world: str, output: Path | None, library: Path | None
 ) -> None:
-    """Run the SCT interpreter alone over an input file (no physics): states and X_sct."""
-    from sctkit.compile.artefacts import write_artefacts
+    """Run the SCT interpreter alone over an input file (no physics): states and X_sct.
+
+    Writes CSV (t, state, entered, x, y, z, qw, qx, qy, qz, problems) to standard output or
+    ``-o``; the EE starts 15 cm back from the task's target, or holding the object for tasks
+    that need it held.
+    """
     from sctkit.runtime import se3
     from sctkit.runtime.input_file import read_input_file
     from sctkit.runtime.world_state import WorldState
@@ -443,10 +442,7 @@ def step(
         previous = row.t
         lines.append(line(row.t, run.step(row.u, row.readings)))
     text = "\n".join(lines) + "\n"
-    if output is None:
-        click.echo(text, nl=False)
-    else:
-        write_artefacts({output.name: text}, output.parent)
+    _emit(text, output)
     click.echo(
         f"{template}({obj}): {len(rows)} steps, final state {run.interpreter.state}"
         f"{' (end)' if run.finished else ''}",
@@ -461,26 +457,16 @@ def step(
     type=click.Choice(["validate_cold", "sct_step", "inference_cycle"]),
     help="Run only these benchmarks.",
 )
-@click.option(
-    "-o",
-    "--output",
-    type=click.Path(path_type=Path, dir_okay=False),
-    default=None,
-    help="Also write the JSON to this file.",
-)
+@OUTPUT_FILE
 @_handle_errors
 def bench(only: tuple[str, ...], output: Path | None) -> None:
     """Measure the performance budgets side by side in one run; print JSON."""
     import json
 
     from sctkit.bench import run_all
-    from sctkit.compile.artefacts import write_artefacts
 
     result = run_all(set(only) or None, progress=lambda n: click.echo(f"bench: {n} ...", err=True))
-    text = json.dumps(result, indent=2) + "\n"
-    click.echo(text, nl=False)
-    if output is not None:
-        write_artefacts({output.name: text}, output.parent)
+    _emit(json.dumps(result, indent=2) + "\n", output)
 
 
 def main(argv: Sequence[str] | None = None) -> None:
