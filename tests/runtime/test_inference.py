@@ -28,16 +28,6 @@ PLACE_MUG = "place(red_mug, table, edan_hand)"
 RELEASE_MUG = "release(red_mug, table, edan_hand)"
 
 
-@pytest.fixture(scope="module")
-def lib() -> RuntimeLibrary:
-    return RuntimeLibrary.bundled()
-
-
-@pytest.fixture
-def ws(lib: RuntimeLibrary) -> WorldState:
-    return WorldState.from_world(lib, "kitchen")
-
-
 @pytest.fixture
 def ti(lib: RuntimeLibrary, ws: WorldState) -> Iterator[TaskInference]:
     inference = TaskInference(lib, ws)

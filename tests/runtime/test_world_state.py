@@ -26,16 +26,6 @@ from sctkit.runtime.world_state import (
 )
 
 
-@pytest.fixture(scope="module")
-def lib() -> RuntimeLibrary:
-    return RuntimeLibrary.bundled()
-
-
-@pytest.fixture
-def ws(lib: RuntimeLibrary) -> WorldState:
-    return WorldState.from_world(lib, "kitchen")
-
-
 def recorder(ws: WorldState) -> list[Change]:
     changes: list[Change] = []
     ws.subscribe(changes.append)
