@@ -23,6 +23,7 @@ FILE_KINDS: dict[str, str] = {
     "vocabulary": "the predicate vocabulary",
     "robot": "the robot's frames, sensors and elbow targets",
     "world": "a world state",
+    "controller": "the controller's parameters",
 }
 """Every file kind, by the first key of its files."""
 

@@ -502,6 +502,19 @@ def _worlds(rl: ResolvedLibrary, report: Report) -> None:
                 check_literal(rl, lit, mark, bindings, report, what="instance")
 
 
+def _controllers(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
+    """Controller files name an elbow target of the robot."""
+    for _name, doc in sorted(lib.valid("controller").items()):
+        target = _mapping(doc.data.get("null_space")).get("elbow_target")
+        if isinstance(target, str) and target not in rl.robot.elbow_targets:
+            report.error(
+                "E-reference",
+                f"unknown elbow target '{target}'",
+                doc.mark(("null_space", "elbow_target")),
+                did_you_mean(target, rl.robot.elbow_targets),
+            )
+
+
 def check_library(lib: Library, report: Report) -> ResolvedLibrary:
     """Resolve inheritance and check every cross-file reference; problems go to ``report``."""
     from sctkit.dsl.templates import check_templates
@@ -543,5 +556,6 @@ def check_library(lib: Library, report: Report) -> ResolvedLibrary:
             _check_odb_entry(rl, odoc, rl.objects[oname], report)
     _applies(rl, report)
     _worlds(rl, report)
+    _controllers(lib, rl, report)
     check_templates(rl, report)
     return rl

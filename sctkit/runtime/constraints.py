@@ -31,6 +31,7 @@ import numpy as np
 from sctkit.runtime import se3
 from sctkit.runtime.frames import (
     AXIS_INDEX,
+    MIN_DISTANCE,
     CompiledError,
     FrameContext,
     reattach,
@@ -58,7 +59,7 @@ __all__ = [
 EPS = 1e-12
 """Slack (m, rad) within which a pose counts as satisfying a constraint and is kept as is."""
 
-NEAR_AXIS = 1e-6
+NEAR_AXIS = MIN_DISTANCE
 """Closer than this (m) to its axis, a cylinder takes the radial direction from the feature's
 x axis, not from the position (whose rounding error would turn the orientation)."""
 
@@ -148,15 +149,17 @@ def _clip(v: float, bounds: tuple[float, float] | None) -> float:
 def matrix_to_rpy(r: Array) -> tuple[float, float, float]:
     """Fixed-axis roll, pitch, yaw of ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (docs/dsl.md, Poses).
 
-    ``pitch ∈ [−π/2, π/2]``; at gimbal lock (``cos pitch ≈ 0``) yaw is 0 and roll takes the
-    whole turn about the vertical, so that ``rpy_matrix(*matrix_to_rpy(R)) == R`` always.
+    ``yaw = atan2(R₁₀, R₀₀)``, then roll and pitch from ``Rz(−yaw) R = Ry(pitch) Rx(roll)``, so
+    that ``rpy_matrix(*matrix_to_rpy(R)) == R`` to rounding even near gimbal lock
+    (``pitch = ±π/2``, where the split between roll and yaw is ill-determined: roll makes up
+    for whatever yaw is found, 0 at exact lock). ``pitch ∈ [−π/2, π/2]``.
     """
-    (m00, _m01, _m02), (m10, m11, m12), (m20, m21, m22) = r[:3, :3].tolist()
-    cp = math.hypot(m00, m10)
-    pitch = math.atan2(-m20, cp)
-    if cp > 1e-9:
-        return math.atan2(m21, m22), pitch, math.atan2(m10, m00)
-    return math.atan2(-m12, m11), pitch, 0.0
+    (m00, m01, m02), (m10, m11, m12), (m20, _m21, _m22) = r[:3, :3].tolist()
+    yaw = math.atan2(m10, m00)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    pitch = math.atan2(-m20, cy * m00 + sy * m10)
+    roll = math.atan2(sy * m02 - cy * m12, cy * m11 - sy * m01)
+    return roll, pitch, yaw
 
 
 # --- the base class ---------------------------------------------------------------------------
@@ -411,7 +414,8 @@ class Cone(ActiveConstraint):
         h = _dot(a, rel)
         q = _sub(rel, _scaled(a, h))
         r = _norm(q)
-        if r * self._cos - h * self._sin <= EPS:  # = |p| sin(angle − α): inside
+        # |p| sin(angle − α) ≤ 0 inside; the sign test misses "straight behind" when α = 0
+        if r * self._cos - h * self._sin <= EPS and (h >= -EPS or self._cos < 0.0):
             return None
         # on the axis, behind: any radial direction will do (it matters only for α > π/2)
         e = _radial(q, a) if r > EPS else _axis(cols, (self._k + 1) % 3, 1.0)

@@ -26,11 +26,11 @@ from sctkit.runtime.se3 import Array
 __all__ = [
     "AXIS_INDEX",
     "IDENTITY",
+    "MIN_DISTANCE",
     "ORIENTATION_WEIGHT",
     "CompiledError",
     "FrameContext",
     "FrameError",
-    "axis_vector",
     "reattach",
     "residual_between",
     "turn_toward",
@@ -44,7 +44,11 @@ ORIENTATION_WEIGHT = 0.1
 """Metres of residual per radian of orientation error (docs/runtime.md, Active constraints)."""
 
 _EPS = 1e-12
-"""Below this (m, or unit-vector components) two directions or points count as the same."""
+"""Below this (unit-vector components) two directions count as the same."""
+
+MIN_DISTANCE = 1e-6
+"""Closer than this (m), two points give no direction: rounding would turn frames at random,
+so a frame is then not turned (a dynamic feature at its target, a cone feature at the apex)."""
 
 AXIS_INDEX: dict[str, tuple[int, float]] = {
     name: (i, sign)
@@ -63,20 +67,6 @@ class FrameError(SctError, LookupError):
 
 class CompiledError(SctError, ValueError):
     """A compiled mapping or constraint the runtime cannot build: unknown type, bad value."""
-
-
-def axis_vector(name: str) -> Array:
-    """The unit vector of a signed axis name (``x`` ... ``-z``).
-
-    Raises:
-        CompiledError: ``name`` is not one of the six axis names.
-    """
-    try:
-        return se3.AXES[name].copy()
-    except (KeyError, TypeError):
-        raise CompiledError(
-            f"unknown axis {name!r}; expected one of {', '.join(se3.AXES)}"
-        ) from None
 
 
 def _describe(ref: Mapping[str, Any]) -> str:
@@ -99,7 +89,7 @@ def turn_toward(f: Array, k: int, sign: float, target: Array) -> Array:
     (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = f.tolist()
     dx, dy, dz = target[0, 3] - px, target[1, 3] - py, target[2, 3] - pz
     n = math.sqrt(dx * dx + dy * dy + dz * dz)
-    if n < _EPS:
+    if n < MIN_DISTANCE:
         return f
     dx, dy, dz = dx / n, dy / n, dz / n
     col = ((r00, r10, r20), (r01, r11, r21), (r02, r12, r22))[k]
@@ -249,7 +239,7 @@ class FrameContext:
 
         A dynamic feature ``{"dynamic": true, "frame": r, "point_at": p, "axis": a}`` is the pose
         of ``r`` turned about its origin by the smallest rotation that makes its axis ``a`` point
-        at the origin of ``p`` (unchanged when the two origins coincide).
+        at the origin of ``p`` (unchanged when the origins are within :data:`MIN_DISTANCE`).
 
         Raises:
             FrameError: the reference names an unknown frame.

@@ -213,7 +213,9 @@ def in_g(p: list[float], r: np.ndarray | None = None) -> np.ndarray:
 
 
 def g_coords(f: np.ndarray) -> np.ndarray:
-    return (se3.inverse(ROT) @ f)[:3, 3]
+    """The origin of ``f`` in ``ROT``'s frame."""
+    out: np.ndarray = (se3.inverse(ROT) @ f)[:3, 3]
+    return out
 
 
 def test_plane() -> None:
@@ -252,6 +254,22 @@ def test_cone_apex_axis_and_half_angle() -> None:
         g_coords(c.project_feature(in_g([0.0, 0.0, -1.0]), ROT)), 0, atol=1e-12
     )
     assert c.residual_feature(in_g([0, 0, -1.0]), ROT) == pytest.approx(1.0)
+
+
+def test_cone_degenerate_angles() -> None:
+    ray = Cone(frame=BASE, axis="x", half_angle=0.0)  # a ray from the apex
+    on = in_g([0.4, 0.0, 0.0])
+    assert ray.project_feature(on, ROT) is on
+    np.testing.assert_allclose(g_coords(ray.project_feature(in_g([0.4, 0.3, 0]), ROT)), [0.4, 0, 0])
+    behind = ray.project_feature(in_g([-0.4, 0.0, 0.0]), ROT)
+    np.testing.assert_allclose(g_coords(behind), 0, atol=1e-12)
+    half = Cone(frame=BASE, axis="x", half_angle=math.pi / 2)  # a half space
+    np.testing.assert_allclose(
+        g_coords(half.project_feature(in_g([-0.4, 0.3, 0]), ROT)), [0, 0.3, 0], atol=1e-12
+    )
+    wide = Cone(frame=BASE, axis="x", half_angle=3.0)  # all but a thin cone behind
+    beside = in_g([-0.4, 0.3, 0.0])
+    assert wide.project_feature(beside, ROT) is beside
 
 
 def test_cone_orient_faces_the_apex() -> None:
