@@ -56,7 +56,8 @@ states:
       hand: hold
       whole_body: {enabled: true, x_min: 0.30, r_x: 0.80, y_min: -0.30, y_max: 0.30}
     input_mappings:
-      - {type: linear, frame: base, axes: {x: tx, y: ty}, gain: {translation: 6cm/s}}
+      # the tangent of the circle (§2.6.1): x turns the hand about the hinge, with the door
+      - {type: linear, frame: local, feature: object.hinge, axes: {x: rz}, gain: {rotation: 0.3rad/s}}
     active_constraints:
       - {type: arc, frame: object.hinge, axis: z, radius: object.handle_radius, range: [0, 110deg]}
     transitions:
@@ -73,7 +74,8 @@ states:
       whole_body: {enabled: true, x_min: 0.25, r_x: 0.60, y_min: -0.20, y_max: 0.20}
     effects: [open object]
     input_mappings:
-      - {type: linear, frame: base, axes: {x: tx, y: ty}, gain: {translation: 8cm/s}}
+      # the tangent of the circle (§2.6.1): x turns the hand about the hinge, with the door
+      - {type: linear, frame: local, feature: object.hinge, axes: {x: rz}, gain: {rotation: 0.3rad/s}}
     active_constraints:
       - type: arc
         frame: object.hinge

@@ -53,7 +53,8 @@ states:
       elbow: outward
       hand: hold
     input_mappings:
-      - {type: linear, frame: base, axes: {x: tx, y: ty}, gain: {translation: 6cm/s}}
+      # the tangent of the circle (§2.6.1): x turns the hand about the hinge, with the door
+      - {type: linear, frame: local, feature: object.hinge, axes: {x: rz}, gain: {rotation: 0.3rad/s}}
     active_constraints:
       - type: arc
         frame: object.hinge

@@ -78,3 +78,44 @@ def test_non_finite_reading_holds_and_fires_nothing() -> None:
     _, run, _ = _setup("pick", "red_mug")
     step = run.step([0.0, 0.0, 0.0], Readings(sensors={"tof": float("nan")}, trigger=True))
     assert step.problems and step.entered is None
+
+
+@pytest.mark.parametrize("template", ["open_fridge", "open_door"])
+def test_the_hand_turns_with_the_door(template: str) -> None:
+    """In the swing state, input x turns the EE about the hinge: position and orientation
+    rotate by the same angle, and the distance to the hinge axis stays."""
+    obj = {"open_fridge": "fridge", "open_door": "room_door"}[template]
+    _, run, _ = _setup(template, obj)
+    it = run.interpreter
+    swing = next(
+        name
+        for name, s in it.states.items()
+        if any(m.feature is not None and m.feature.get("frame") == "hinge" for m in s.mappings)
+    )
+    hinge = run.ctx.resolve({"object": "object", "frame": "hinge"}, it.x)
+    # put the EE on the handle's circle, as after grasping the handle
+    handle = run.ctx.resolve({"object": "object", "frame": "handle"}, it.x)
+    it.x = handle.copy()
+    it.state = swing
+    before = run.step([0.0, 0.0, 0.0]).x  # onto the arc's circle (the handle radius, rounded)
+    for _ in range(10):
+        step = run.step([1.0, 0.0, 0.0])
+        assert not step.problems
+    after = step.x
+    axis = hinge[:3, 2]
+    rel = se3.inverse(hinge)
+
+    def radius(x: np.ndarray) -> float:
+        p = (rel @ x)[:3, 3]
+        return float(np.hypot(p[0], p[1]))
+
+    assert radius(after) == pytest.approx(radius(before), abs=1e-9)
+    turn = after[:3, :3] @ before[:3, :3].T  # the rotation the hand made, in base axes
+    angle = se3.rotation_angle(turn)
+    assert angle > 0.05
+    # it is a rotation about the hinge axis
+    np.testing.assert_allclose(turn @ axis, axis, atol=1e-9)
+    p0 = (rel @ before)[:3, 3]
+    p1 = (rel @ after)[:3, 3]
+    swept = abs(np.arctan2(p1[1], p1[0]) - np.arctan2(p0[1], p0[0]))
+    assert swept == pytest.approx(angle, abs=1e-9)
