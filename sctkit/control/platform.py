@@ -1,0 +1,232 @@
+"""Platform motion control of §2.3.2: boundary springs, admittance, wheel PI loop, odometry.
+
+- Activation boundaries, ``(x_E, y_E)`` the EE position w.r.t. the manipulator base W
+  (parameters ``[x_min; r_x]``, ``[y_min; y_max]``), exactly as the spec's piecewise
+  definitions, cases tried in the order written::
+
+      h1(x_E, y_E) = sqrt(x_E² + y_E²) − r_x   if sqrt(x_E² + y_E²) ≥ r_x
+                     x_E − x_min                 if x_E < x_min
+                     0                           else
+      h2(y_E)      = y_E − y_max                 if y_E ≥ y_max
+                     y_E − y_min                 if y_E < y_min
+                     0                           else
+
+- Commanded platform forces ``τ_b = K_WB diag(h1, h2)``, taken as the 2-vector
+  ``τ_b = [K_WB,1 h1, K_WB,2 h2]``: the forward force (from h1) and the rotational torque
+  about z (from h2).
+- Admittance ``M_adm η̇_d + D_adm η_d = τ_b + τ_b^ext`` (diagonal ``M_adm``, ``D_adm``),
+  integrated at the control rate with the exact discretization of the first-order lag
+  (``η_d ← η_∞ + (η_d − η_∞) e^{−Δt D/M}``, ``η_∞ = (τ_b + τ_b^ext)/D_adm``; unconditionally
+  stable), giving the desired chair twist ``η_d = (v, ω)``, clamped to the velocity limits.
+  With a constant input it converges to ``(τ_b + τ_b^ext)/D_adm``.
+- Differential drive (rear axle, wheel radius ``r``, track ``b`` read from the MJCF):
+  ``φ̇_l = (v − ω b/2)/r``, ``φ̇_r = (v + ω b/2)/r``.
+- PI loop on the wheel velocities: ``u = k_p e + k_i ∫e``, ``e = φ̇_d − φ̇``, clamped to the
+  wheel motors' ``ctrlrange``, with anti-windup (the integrator does not grow while the output
+  saturates in the direction of the error).
+- Odometry: ``v = r (φ̇_r + φ̇_l)/2``, ``ω = r (φ̇_r − φ̇_l)/b`` and the planar pose
+  ``(x, y, θ)`` integrated from them (midpoint heading).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from sctkit.control.gains import PlatformGains
+from sctkit.sim.model import RobotModelError
+
+__all__ = [
+    "DiffDrive",
+    "Odometry",
+    "PlatformController",
+    "WheelPI",
+    "h1",
+    "h2",
+    "platform_forces",
+]
+
+Array = NDArray[np.float64]
+
+
+def h1(x_e: float, y_e: float, x_min: float, r_x: float) -> float:
+    """The forward/backward activation of §2.3.2 (the arc ``r_x`` and the line ``x_min``)."""
+    dist = math.hypot(x_e, y_e)
+    if dist >= r_x:
+        return dist - r_x
+    if x_e < x_min:
+        return x_e - x_min
+    return 0.0
+
+
+def h2(y_e: float, y_min: float, y_max: float) -> float:
+    """The rotational activation of §2.3.2 (the lines ``y_min`` and ``y_max``)."""
+    if y_e >= y_max:
+        return y_e - y_max
+    if y_e < y_min:
+        return y_e - y_min
+    return 0.0
+
+
+def platform_forces(ee_in_w: Array, gains: PlatformGains) -> Array:
+    """``τ_b = [K_WB,1 h1(x_E, y_E), K_WB,2 h2(y_E)]`` for the EE position in W."""
+    x_e, y_e = float(ee_in_w[0]), float(ee_in_w[1])
+    return np.array(
+        [
+            gains.stiffness[0] * h1(x_e, y_e, gains.x_min, gains.r_x),
+            gains.stiffness[1] * h2(y_e, gains.y_min, gains.y_max),
+        ]
+    )
+
+
+@dataclass(frozen=True)
+class DiffDrive:
+    """The chair's differential drive: wheel radius and track (m)."""
+
+    radius: float
+    track: float
+
+    def wheel_velocities(self, v: float, omega: float) -> Array:
+        """``(φ̇_l, φ̇_r)`` (rad/s) for the chair twist ``(v, ω)``."""
+        half = 0.5 * omega * self.track
+        return np.array([(v - half) / self.radius, (v + half) / self.radius])
+
+    def twist(self, wl: float, wr: float) -> tuple[float, float]:
+        """``(v, ω)`` of the chair from the wheel velocities (odometry model)."""
+        return self.radius * (wr + wl) / 2.0, self.radius * (wr - wl) / self.track
+
+    @classmethod
+    def from_model(
+        cls, mj_model: Any, left: str = "wheel_left", right: str = "wheel_right", prefix: str = ""
+    ) -> DiffDrive:
+        """Radius (the tyre cylinder's) and track (distance of the wheel bodies) of the MJCF."""
+        ids = [
+            mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_BODY, prefix + n) for n in (left, right)
+        ]
+        if min(ids) < 0:
+            raise RobotModelError(f"no wheel bodies {left!r}, {right!r} in the model")
+        track = float(np.linalg.norm(mj_model.body_pos[ids[0]] - mj_model.body_pos[ids[1]]))
+        radius = 0.0
+        for g in range(mj_model.ngeom):
+            if (
+                mj_model.geom_bodyid[g] == ids[0]
+                and mj_model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER
+            ):
+                radius = float(mj_model.geom_size[g, 0])
+        if radius <= 0:
+            raise RobotModelError(f"wheel {left!r} has no cylinder geom")
+        return cls(radius, track)
+
+
+class Odometry:
+    """Chair twist and planar pose ``(x, y, θ)`` integrated from the wheel velocities."""
+
+    def __init__(self, drive: DiffDrive, pose: tuple[float, float, float] = (0.0, 0.0, 0.0)):
+        self.drive = drive
+        self.x, self.y, self.theta = pose
+        self.v = 0.0
+        self.omega = 0.0
+
+    def update(self, wl: float, wr: float, dt: float) -> tuple[float, float, float]:
+        """Advance by ``dt`` with the wheel velocities; returns the pose."""
+        self.v, self.omega = self.drive.twist(wl, wr)
+        heading = self.theta + 0.5 * self.omega * dt
+        self.x += self.v * math.cos(heading) * dt
+        self.y += self.v * math.sin(heading) * dt
+        self.theta += self.omega * dt
+        return self.x, self.y, self.theta
+
+
+class WheelPI:
+    """PI on the two wheel velocities, output torques clamped to ``[lo, hi]`` (anti-windup)."""
+
+    def __init__(self, kp: float, ki: float, lo: Array, hi: Array) -> None:
+        self.kp, self.ki = kp, ki
+        self.lo, self.hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+        self.integral = np.zeros(2)
+
+    def reset(self) -> None:
+        self.integral = np.zeros(2)
+
+    def step(self, desired: Array, measured: Array, dt: float) -> Array:
+        err = np.asarray(desired, dtype=float) - np.asarray(measured, dtype=float)
+        raw = self.kp * err + self.ki * (self.integral + err * dt)
+        out: Array = np.clip(raw, self.lo, self.hi)
+        # Integrate only where the output is not saturated in the error's direction.
+        free = ~(((raw > self.hi) & (err > 0)) | ((raw < self.lo) & (err < 0)))
+        self.integral = self.integral + np.where(free, err * dt, 0.0)
+        return out
+
+
+class PlatformController:
+    """τ_b from the EE in W, the admittance to ``η_d = (v, ω)``, wheel PI, odometry."""
+
+    def __init__(
+        self,
+        gains: PlatformGains,
+        drive: DiffDrive,
+        torque_limits: tuple[Array, Array] = (np.array([-60.0, -60.0]), np.array([60.0, 60.0])),
+    ) -> None:
+        self.gains = gains
+        self.drive = drive
+        self.mass = np.asarray(gains.admittance_mass, dtype=float)
+        self.damping = np.asarray(gains.admittance_damping, dtype=float)
+        self.limits = np.array([gains.max_linear, gains.max_angular])
+        self.eta = np.zeros(2)
+        """The desired chair twist ``η_d = (v, ω)``."""
+        self.tau_b = np.zeros(2)
+        self.pi = WheelPI(gains.wheel_kp, gains.wheel_ki, *torque_limits)
+        self.odometry = Odometry(drive)
+        self.enabled = True
+        """Whole-body mode; when off, ``η_d`` decays to zero (the chair is brought to rest)."""
+
+    @classmethod
+    def from_model(
+        cls, mj_model: Any, gains: PlatformGains, prefix: str = ""
+    ) -> PlatformController:
+        """Drive geometry and wheel torque limits (motors ``wheel_l``, ``wheel_r``) of the MJCF."""
+        lo, hi = [], []
+        for name in ("wheel_l", "wheel_r"):
+            aid = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + name)
+            if aid < 0:
+                raise RobotModelError(f"no wheel motor {prefix + name!r}")
+            lo.append(float(mj_model.actuator_ctrlrange[aid, 0]))
+            hi.append(float(mj_model.actuator_ctrlrange[aid, 1]))
+        return cls(
+            gains, DiffDrive.from_model(mj_model, prefix=prefix), (np.array(lo), np.array(hi))
+        )
+
+    def admittance(self, tau: Array, dt: float) -> Array:
+        """One exact step of ``M η̇ + D η = τ``; returns ``η_d`` (clamped to the limits)."""
+        eta_inf = np.asarray(tau, dtype=float) / self.damping
+        decay = np.exp(-dt * self.damping / self.mass)
+        self.eta = np.clip(eta_inf + (self.eta - eta_inf) * decay, -self.limits, self.limits)
+        return self.eta
+
+    def step(
+        self,
+        ee_in_w: Array,
+        wheel_velocities: Array,
+        dt: float,
+        tau_ext: Array | None = None,
+    ) -> Array:
+        """One control tick: the wheel torques ``(u_l, u_r)`` (N m).
+
+        Args:
+            ee_in_w: The EE position in the manipulator base W (x, y used).
+            wheel_velocities: Measured ``(φ̇_l, φ̇_r)`` (rad/s).
+            dt: The tick (s).
+            tau_ext: ``τ_b^ext`` (forward force, torque), e.g. from an external force observer.
+        """
+        self.tau_b = platform_forces(ee_in_w, self.gains) if self.enabled else np.zeros(2)
+        tau = self.tau_b if tau_ext is None or not self.enabled else self.tau_b + tau_ext
+        eta = self.admittance(tau, dt)
+        wl, wr = float(wheel_velocities[0]), float(wheel_velocities[1])
+        self.odometry.update(wl, wr, dt)
+        desired = self.drive.wheel_velocities(float(eta[0]), float(eta[1]))
+        return self.pi.step(desired, np.array([wl, wr]), dt)

@@ -1,0 +1,203 @@
+"""Virtual workspace boundaries, §2.3.3: ``f_Vi = K_Vi (x − x_d,VE) + D_Vi ẋ``, ``τ = Σ Jᵀ f_Vi``.
+
+Planes, spheres and cylinders mark zones a point of the robot shall not enter (set per user).
+For each boundary and each of its points (the EE site ``ee`` and other points of the arm, e.g.
+the ``elbow`` site) that penetrates it, ``x_d,VE`` is the projection of the point ``x`` onto the
+boundary surface and ``n`` the surface normal pointing out of the forbidden zone.
+
+**Sign.** The wrench is the one that *pushes the point out*: with penetration depth
+``p = (x_d,VE − x)·n > 0``,
+
+    f_Vi = −K_Vi (x − x_d,VE) − D_Vi (ẋ·n) n = K_Vi p n − D_Vi (ẋ·n) n,
+
+i.e. the spec's ``K_Vi (x − x_d,VE) + D_Vi ẋ`` taken as the spring-damper's *reaction*, so that
+``τ_d,VE = Σ J_iᵀ f_Vi`` (``J_i`` the 3×n linear Jacobian of the point) drives the point back.
+This is the sign §2.3.4's ``c(f_V, ẋ_d)`` expects: integration stops when ``−f_V·ẋ_d > 0``,
+i.e. when the command points into the wall, against ``f_V``. The damping acts along the normal
+only and the wrench is unilateral (``f·n ≥ 0``: the boundary pushes, never pulls).
+Translational only: no boundary torque.
+
+:attr:`WorkspaceBoundaries.total_force` is the summed boundary force ``f_V = Σ f_Vi`` on the
+EE (the velocity integration of §2.3.4 uses it).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sctkit.control.gains import ControllerConfigError, WorkspaceGains
+
+__all__ = ["Boundary", "Cylinder", "Plane", "Sphere", "WorkspaceBoundaries", "boundary_from_dict"]
+
+Array = NDArray[np.float64]
+
+
+def _unit(v: Sequence[float] | Array, what: str) -> Array:
+    arr = np.asarray(v, dtype=float)
+    norm = float(np.linalg.norm(arr))
+    if arr.shape != (3,) or not np.isfinite(norm) or norm < 1e-12:
+        raise ControllerConfigError(f"workspace boundary: {what} must be a non-zero 3-vector")
+    return arr / norm
+
+
+@dataclass
+class Boundary:
+    """A forbidden zone. ``stiffness``/``damping`` ``None`` take :class:`WorkspaceGains`'."""
+
+    name: str = ""
+    points: tuple[str, ...] = ("ee",)
+    stiffness: float | None = None
+    damping: float | None = None
+
+    def penetration(self, x: Array) -> tuple[float, Array]:
+        """``(p, n)``: depth ``p > 0`` inside the zone (else ``≤ 0``) and the outward normal."""
+        raise NotImplementedError
+
+
+@dataclass
+class Plane(Boundary):
+    """The half-space behind a plane: forbidden where ``(x − point)·normal < 0``."""
+
+    point: Array = field(default_factory=lambda: np.zeros(3))
+    normal: Array = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+
+    def __post_init__(self) -> None:
+        self.point = np.asarray(self.point, dtype=float)
+        self.normal = _unit(self.normal, "plane normal")
+
+    def penetration(self, x: Array) -> tuple[float, Array]:
+        return float(-(x - self.point) @ self.normal), self.normal
+
+
+@dataclass
+class Sphere(Boundary):
+    """The inside of a sphere."""
+
+    center: Array = field(default_factory=lambda: np.zeros(3))
+    radius: float = 0.1
+
+    def __post_init__(self) -> None:
+        self.center = np.asarray(self.center, dtype=float)
+
+    def penetration(self, x: Array) -> tuple[float, Array]:
+        r = x - self.center
+        dist = float(np.linalg.norm(r))
+        n = r / dist if dist > 1e-12 else np.array([0.0, 0.0, 1.0])
+        return self.radius - dist, n
+
+
+@dataclass
+class Cylinder(Boundary):
+    """The inside of a cylinder of axis ``axis`` through ``center`` (``half_length`` ∞ if None)."""
+
+    center: Array = field(default_factory=lambda: np.zeros(3))
+    axis: Array = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+    radius: float = 0.1
+    half_length: float | None = None
+
+    def __post_init__(self) -> None:
+        self.center = np.asarray(self.center, dtype=float)
+        self.axis = _unit(self.axis, "cylinder axis")
+
+    def penetration(self, x: Array) -> tuple[float, Array]:
+        r = x - self.center
+        along = float(r @ self.axis)
+        radial = r - along * self.axis
+        dist = float(np.linalg.norm(radial))
+        n_side = radial / dist if dist > 1e-12 else _perpendicular(self.axis)
+        side = self.radius - dist
+        if self.half_length is None:
+            return side, n_side
+        cap = self.half_length - abs(along)
+        if side <= cap:  # the nearest surface is the mantle (or the point is outside)
+            return min(side, cap), n_side
+        return cap, self.axis * (1.0 if along >= 0 else -1.0)
+
+
+def _perpendicular(a: Array) -> Array:
+    v = np.cross(a, [1.0, 0.0, 0.0])
+    if np.linalg.norm(v) < 1e-6:
+        v = np.cross(a, [0.0, 1.0, 0.0])
+    out: Array = v / np.linalg.norm(v)
+    return out
+
+
+def boundary_from_dict(spec: Mapping[str, Any]) -> Boundary:
+    """A boundary from a mapping: ``{type: plane|sphere|cylinder, ...fields}`` (world frame)."""
+    spec = dict(spec)
+    kind = spec.pop("type", None)
+    classes: dict[str, type[Boundary]] = {"plane": Plane, "sphere": Sphere, "cylinder": Cylinder}
+    if kind not in classes:
+        raise ControllerConfigError(f"workspace boundary: unknown type {kind!r}")
+    if "points" in spec:
+        spec["points"] = tuple(spec["points"])
+    try:
+        return classes[kind](**spec)
+    except TypeError as exc:
+        raise ControllerConfigError(f"workspace boundary {kind}: {exc}") from exc
+
+
+@dataclass
+class Contact:
+    """One penetrating point of the last :meth:`WorkspaceBoundaries.torque`."""
+
+    boundary: str
+    point: str
+    depth: float
+    force: Array
+
+
+class WorkspaceBoundaries:
+    """The virtual environment of one user: its boundaries and ``τ_d,VE``."""
+
+    def __init__(self, gains: WorkspaceGains, boundaries: Sequence[Boundary] = ()) -> None:
+        self.gains = gains
+        self.boundaries: list[Boundary] = list(boundaries)
+        self.total_force = np.zeros(3)
+        """``f_V = Σ f_Vi`` on the EE point at the last :meth:`torque` (world)."""
+        self.contacts: list[Contact] = []
+        """Penetrations at the last :meth:`torque`."""
+
+    @property
+    def points(self) -> tuple[str, ...]:
+        """The robot points any boundary applies to."""
+        seen: dict[str, None] = {}
+        for b in self.boundaries:
+            for p in b.points:
+                seen[p] = None
+        return tuple(seen)
+
+    def torque(
+        self, states: Mapping[str, tuple[Array, Array, Array]], n: int, ee: str = "ee"
+    ) -> Array:
+        """``τ_d,VE = Σ J_iᵀ f_Vi`` over the arm joints.
+
+        Args:
+            states: For each point name: ``(x, ẋ, J)``, position and linear velocity (world)
+                and its 3×n linear Jacobian over the arm joints.
+            n: Number of arm joints.
+            ee: The point whose summed force is :attr:`total_force`.
+        """
+        tau = np.zeros(n)
+        self.total_force = np.zeros(3)
+        self.contacts = []
+        for b in self.boundaries:
+            k = self.gains.stiffness if b.stiffness is None else b.stiffness
+            d = self.gains.damping if b.damping is None else b.damping
+            for name in b.points:
+                x, xd, jac = states[name]
+                depth, normal = b.penetration(x)
+                if depth <= 0:
+                    continue
+                mag = max(k * depth - d * float(xd @ normal), 0.0)
+                force = mag * normal
+                tau += jac.T @ force
+                if name == ee:
+                    self.total_force += force
+                self.contacts.append(Contact(b.name, name, depth, force))
+        return tau
