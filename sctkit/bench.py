@@ -21,6 +21,8 @@ BUDGETS = {
     "validate_cold_s": 1.0,
     "sct_step_us": 100.0,
     "inference_cycle_ms": 2.0,
+    "control_tick_over_mj_step": 5.0,
+    "closed_loop_real_time_factor": 10.0,
 }
 """The budgets of DESIGN.md that this module measures."""
 
@@ -126,6 +128,88 @@ def inference_cycle(lib: Any, *, cycles: int = 400) -> dict[str, Any]:
     }
 
 
+def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
+    """Bare ``mj_step`` of the kitchen scene, the 1 kHz control tick (interpolator + impedance
+    controller, without ``mj_step``) side by side, their ratio, and the real-time factor of
+    plant + control + SCT step (30 Hz) + task inference (10 Hz) on one core."""
+    import mujoco
+
+    from sctkit.control.impedance import ImpedanceController
+    from sctkit.control.interpolator import FrameInterpolator
+    from sctkit.runtime.inference import TaskInference
+    from sctkit.runtime.scripted import ScriptedUser
+    from sctkit.runtime.world_state import WorldState
+    from sctkit.sim.scene import build_scene
+    from sctkit.testing import start_scripted
+
+    world = WorldState.from_world(lib, "kitchen")
+    scene = build_scene(lib, world)
+    m, d = scene.model, scene.make_data("home")
+    bare = []
+    for _ in range(ticks):
+        t0 = time.perf_counter()
+        mujoco.mj_step(m, d)
+        bare.append(time.perf_counter() - t0)
+    d = scene.make_data("home")
+    ctl = ImpedanceController(m)
+    ctl.compute(d.qpos, d.qvel, 0.0)
+    home = ctl.last["ee_pose"].copy()
+    interp = FrameInterpolator(home, t0=0.0)
+    ctl.set_target(home, 0.0)
+    tick = []
+    for k in range(ticks):
+        t = k * m.opt.timestep
+        t0 = time.perf_counter()
+        if k % 33 == 0:
+            interp.set_target(home, t)
+        pose, _ = interp.step(t)
+        ctl.set_target(pose, t)
+        tau = ctl.compute(d.qpos, d.qvel, t)
+        d.ctrl[ctl.actuators] = tau / ctl.gear
+        tick.append(time.perf_counter() - t0)
+        mujoco.mj_step(m, d)
+    # closed loop: everything at its rate, for `ticks` simulated milliseconds
+    d = scene.make_data("home")
+    interp.reset(home, 0.0)
+    ctl = ImpedanceController(m)
+    ctl.set_target(home, 0.0)
+    run = start_scripted(lib, "pick", "red_mug", world)
+    user = ScriptedUser(run.interpreter)
+    inference = TaskInference(lib, world)
+    t_start = time.perf_counter()
+    for k in range(ticks):
+        t = k * m.opt.timestep
+        if k % 100 == 0:
+            inference.cycle(run.interpreter.x)
+        if k % 33 == 0 and not run.finished:
+            run.step(*user.command())
+            interp.set_target(home, t)
+        pose, _ = interp.step(t)
+        ctl.set_target(pose, t)
+        d.ctrl[ctl.actuators] = ctl.compute(d.qpos, d.qvel, t) / ctl.gear
+        mujoco.mj_step(m, d)
+    wall = time.perf_counter() - t_start
+    rtf = ticks * m.opt.timestep / wall
+    step_us = statistics.median(bare) * 1e6
+    tick_us = statistics.median(tick) * 1e6
+    ratio = tick_us / step_us
+    return {
+        "scene": "kitchen",
+        "nq": int(m.nq),
+        "nv": int(m.nv),
+        "mj_step_us": round(step_us, 2),
+        "control_tick_us": round(tick_us, 2),
+        "ratio": round(ratio, 2),
+        "ratio_budget": BUDGETS["control_tick_over_mj_step"],
+        "closed_loop_real_time_factor": round(rtf, 2),
+        "real_time_factor_budget": BUDGETS["closed_loop_real_time_factor"],
+        "ok": ratio <= BUDGETS["control_tick_over_mj_step"]
+        and rtf >= BUDGETS["closed_loop_real_time_factor"],
+        "note": "closed loop: the SCT target drives the interpolator only from issue 5 on; "
+        "here the controller tracks the home pose while the SCT and inference run at rate",
+    }
+
+
 def run_all(
     only: set[str] | None = None, progress: Callable[[str], None] | None = None
 ) -> dict[str, Any]:
@@ -137,6 +221,7 @@ def run_all(
         "validate_cold": validate_cold,
         "sct_step": lambda: sct_steps(lib),
         "inference_cycle": lambda: inference_cycle(lib),
+        "control_loop": lambda: control_loop(lib),
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
     for name, fn in table.items():

@@ -454,7 +454,7 @@ def step(
 @click.option(
     "--only",
     multiple=True,
-    type=click.Choice(["validate_cold", "sct_step", "inference_cycle"]),
+    type=click.Choice(["validate_cold", "sct_step", "inference_cycle", "control_loop"]),
     help="Run only these benchmarks.",
 )
 @OUTPUT_FILE
