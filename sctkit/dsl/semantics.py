@@ -502,9 +502,56 @@ def _worlds(rl: ResolvedLibrary, report: Report) -> None:
                 check_literal(rl, lit, mark, bindings, report, what="instance")
 
 
+def _cholesky_ok(m: list[list[float]], *, strict: bool) -> bool:
+    """Whether a symmetric matrix is positive definite (``strict``) or semi-definite."""
+    n = len(m)
+    eps = 1e-12
+    a = [[float(v) for v in row] for row in m]
+    for j in range(n):
+        d = a[j][j] - sum(a[j][k] ** 2 for k in range(j))
+        if d < -eps or (strict and d <= eps):
+            return False
+        root = max(d, 0.0) ** 0.5
+        for i in range(j + 1, n):
+            if root > eps:
+                a[i][j] = (a[i][j] - sum(a[i][k] * a[j][k] for k in range(j))) / root
+            else:
+                a[i][j] = 0.0
+    return True
+
+
+def _check_stiffness(
+    doc: Document, path: tuple[str, str], n: int, strict: bool, report: Report
+) -> None:
+    value = _at(doc.data, path)
+    if value is None:
+        return
+    mark = doc.mark(path)
+    what = "positive definite" if strict else "positive semi-definite"
+    if all(isinstance(v, int | float) for v in value):
+        sign = "positive" if strict else "non-negative"
+        if len(value) != n or any(v < 0 or (strict and v == 0) for v in value):
+            report.error("E-value", f"{'.'.join(path)}: expected {n} {sign} diagonal entries", mark)
+        return
+    if len(value) != n or any(not isinstance(r, list) or len(r) != n for r in value):
+        report.error("E-value", f"{'.'.join(path)}: expected {n} numbers or a {n}×{n} matrix", mark)
+        return
+    if any(
+        abs(value[i][j] - value[j][i]) > 1e-9 * (1 + abs(value[i][j]))
+        for i in range(n)
+        for j in range(n)
+    ):
+        report.error("E-value", f"{'.'.join(path)} must be symmetric", mark)
+    elif not _cholesky_ok(value, strict=strict):
+        report.error("E-value", f"{'.'.join(path)} must be {what}", mark)
+
+
 def _controllers(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
-    """Controller files name an elbow target of the robot."""
+    """Controller files: stiffnesses symmetric and positive (semi-)definite, the elbow target
+    one of the robot's, the platform's y_min below y_max."""
     for _name, doc in sorted(lib.valid("controller").items()):
+        _check_stiffness(doc, ("impedance", "stiffness"), 6, True, report)
+        _check_stiffness(doc, ("null_space", "stiffness"), 3, False, report)
         target = _mapping(doc.data.get("null_space")).get("elbow_target")
         if isinstance(target, str) and target not in rl.robot.elbow_targets:
             report.error(
@@ -513,6 +560,10 @@ def _controllers(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
                 doc.mark(("null_space", "elbow_target")),
                 did_you_mean(target, rl.robot.elbow_targets),
             )
+        platform = _mapping(doc.data.get("platform"))
+        lo, hi = platform.get("y_min"), platform.get("y_max")
+        if isinstance(lo, int | float) and isinstance(hi, int | float) and lo >= hi:
+            report.error("E-value", "platform: y_min must be below y_max", doc.mark(("platform",)))
 
 
 def check_library(lib: Library, report: Report) -> ResolvedLibrary:

@@ -1,0 +1,40 @@
+# expect: E-value 10:14
+# why: a negative diagonal stiffness; the controller file is checked before any simulation step.
+# yaml-language-server: $schema=../schemas/controller.schema.json
+# Parameters of the 1 kHz whole-body impedance controller (§2.3), loaded and validated by
+# sctkit/control/gains.py. SI units: N/m, N m/rad, m, s. Stiffnesses are either a list of
+# diagonal entries or a full symmetric positive definite matrix (list of rows).
+controller: edan
+impedance:
+  # K_x: translational x y z (N/m), then rotational about x y z (N m/rad), world axes.
+  stiffness: [800, 800, -800, 60, 60, 60]
+  # ζ of the factorization damping design D_x = A ζ K1 + K1 ζ A (Λ = A A, K_x = K1 K1).
+  damping_ratio: 1.0
+  # A target older than this holds the current pose (watchdog).
+  stale_after: 0.1
+null_space:
+  # K_e on the elbow position (N/m), translational only.
+  stiffness: [100, 100, 100]
+  damping_ratio: 1.0
+  # Initial elbow target: a name of robot/edan.yaml's elbow_targets.
+  elbow_target: outward
+workspace:
+  # Defaults of the virtual boundaries (§2.3.3); each boundary may override them.
+  stiffness: 20000.0
+  damping: 200.0
+platform:
+  # Boundaries of Fig. 6, in W (m): [x_min, r_x], [y_min, y_max].
+  x_min: 0.35
+  r_x: 0.80
+  y_min: -0.35
+  y_max: 0.35
+  # K_WB (N/m forward, N m/m rotational), admittance M_adm, D_adm (forward, rotation).
+  stiffness: [300.0, 150.0]
+  admittance_mass: [60.0, 10.0]
+  admittance_damping: [300.0, 60.0]
+  # PI loop on the wheel velocities: wheel torque = kp e + ki ∫e (N m s/rad, N m/rad).
+  wheel_kp: 20.0
+  wheel_ki: 100.0
+  # Desired base velocity limits (m/s, rad/s).
+  max_linear: 0.5
+  max_angular: 0.8
