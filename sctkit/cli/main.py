@@ -452,6 +452,32 @@ def step(
 
 @cli.command()
 @click.option(
+    "--world", "world", default="kitchen", show_default=True, help="World name or world file."
+)
+@OUTPUT_FILE
+@LIBRARY
+@_handle_errors
+def scene(world: str, output: Path | None, library: Path | None) -> None:
+    """Build the MuJoCo scene of a world (robot + objects) and print it as MJCF.
+
+    Overlapping, unreachable or unknown objects are refused here, before any simulation step.
+    """
+    from sctkit.runtime.world_state import WorldState
+    from sctkit.sim.scene import build_scene
+
+    lib, name = _runtime_library(world, library)
+    built = build_scene(lib, WorldState.from_world(lib, name))
+    m = built.model
+    _emit(built.spec.to_xml(), output)
+    click.echo(
+        f"scene of world '{name}': {m.nbody} bodies, {m.njnt} joints, nq {m.nq}, nv {m.nv}"
+        + "".join(f"\nnote: {n}" for n in built.notes),
+        err=True,
+    )
+
+
+@cli.command()
+@click.option(
     "--only",
     multiple=True,
     type=click.Choice(["validate_cold", "sct_step", "inference_cycle", "control_loop"]),
