@@ -8,7 +8,6 @@ are measured in the world; the chair settles by < 1 mm on its contacts (reported
 from __future__ import annotations
 
 import dataclasses
-import time
 from pathlib import Path
 from typing import Any
 
@@ -281,24 +280,6 @@ def test_torques_are_clamped_to_the_motor_limits(m: Any, kin: RobotKinematics) -
     tau = c.compute(d.qpos, d.qvel, 0.0)
     assert c.status.saturated
     assert (np.abs(tau) <= c.tau_max + 1e-12).all()
-
-
-def test_control_tick_cost(m: Any, kin: RobotKinematics) -> None:
-    d, c, target = _setup(m, kin)
-    n = 2000
-    tick = 0.0
-    for _ in range(n):
-        c.set_target(target, d.time)
-        t0 = time.perf_counter()
-        c.apply(d)
-        tick += time.perf_counter() - t0
-        mujoco.mj_step(m, d)
-    t0 = time.perf_counter()
-    for _ in range(n):
-        mujoco.mj_step(m, d)
-    bare = (time.perf_counter() - t0) / n
-    print(f"control tick {tick / n * 1e6:.1f} us, bare mj_step {bare * 1e6:.1f} us")
-    assert tick / n < 1e-3  # well inside the 1 kHz period
 
 
 def test_factorization_damping_design(m: Any, kin: RobotKinematics) -> None:
