@@ -31,12 +31,15 @@ over the seven arm joints ``a1..a7`` only (the wheelchair's wheels are driven by
 
 from __future__ import annotations
 
+import importlib
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import mujoco
 import numpy as np
+import pinocchio as pin
 import yaml
 from numpy.typing import NDArray
 
@@ -45,7 +48,6 @@ from sctkit.control.kinematics import RobotKinematics
 from sctkit.control.null_space import NullSpaceElbow
 from sctkit.control.workspace import WorkspaceBoundaries
 from sctkit.dsl.library import bundled_root
-from sctkit.runtime.se3 import matrix_to_quat
 from sctkit.sim.model import RobotModelError
 
 __all__ = [
@@ -62,14 +64,97 @@ Array = NDArray[np.float64]
 ARM_JOINTS = ("a1", "a2", "a3", "a4", "a5", "a6", "a7")
 """The arm joints the controller drives."""
 
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def _scipy_lapack() -> tuple[Any, Any, Any]:
+    """LAPACK's drivers without numpy.linalg's per-call overhead (~5 µs on a 6×6), when scipy
+    is installed; ``None`` otherwise and numpy.linalg runs the same factorizations."""
+    try:
+        lapack: Any = importlib.import_module("scipy.linalg.lapack")
+    except ImportError:  # pragma: no cover - scipy is optional
+        return None, None, None
+    return lapack.dpotrf, lapack.dtrtrs, lapack.dsyev
+
+
+_dpotrf, _dtrtrs, _dsyev = _scipy_lapack()
+
 
 def pose_error(pose: Array, target: Array) -> Array:
-    """``x̃ = [p − p_d; 2 sgn(w) v]``, ``(w, v)`` the quaternion of ``R R_dᵀ`` (world axes)."""
-    quat = matrix_to_quat(pose[:3, :3] @ target[:3, :3].T)  # w >= 0
-    out = np.empty(6)
-    out[:3] = pose[:3, 3] - target[:3, 3]
-    out[3:] = 2.0 * quat[1:]
+    """``x̃ = [p − p_d; 2 sgn(w) v]``, ``(w, v)`` the quaternion of ``R R_dᵀ`` (world axes).
+
+    The quaternion is :func:`sctkit.runtime.se3.matrix_to_quat`'s (Shepperd's method, unit,
+    ``w ≥ 0``), here on Python floats: on a 3×3 matrix numpy's per-call overhead dominates.
+    """
+    (a00, a01, a02, ax), (a10, a11, a12, ay), (a20, a21, a22, az), _ = pose.tolist()
+    (b00, b01, b02, bx), (b10, b11, b12, by), (b20, b21, b22, bz), _ = target.tolist()
+    # R R_dᵀ
+    r00 = a00 * b00 + a01 * b01 + a02 * b02
+    r01 = a00 * b10 + a01 * b11 + a02 * b12
+    r02 = a00 * b20 + a01 * b21 + a02 * b22
+    r10 = a10 * b00 + a11 * b01 + a12 * b02
+    r11 = a10 * b10 + a11 * b11 + a12 * b12
+    r12 = a10 * b20 + a11 * b21 + a12 * b22
+    r20 = a20 * b00 + a21 * b01 + a22 * b02
+    r21 = a20 * b10 + a21 * b11 + a22 * b12
+    r22 = a20 * b20 + a21 * b21 + a22 * b22
+    tr = r00 + r11 + r22
+    if tr > 0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        w, x, y, z = 0.25 * s, (r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s
+    elif r00 > r11 and r00 > r22:
+        s = 2.0 * math.sqrt(1.0 + r00 - r11 - r22)
+        w, x, y, z = (r21 - r12) / s, 0.25 * s, (r01 + r10) / s, (r02 + r20) / s
+    elif r11 > r22:
+        s = 2.0 * math.sqrt(1.0 + r11 - r00 - r22)
+        w, x, y, z = (r02 - r20) / s, (r01 + r10) / s, 0.25 * s, (r12 + r21) / s
+    else:
+        s = 2.0 * math.sqrt(1.0 + r22 - r00 - r11)
+        w, x, y, z = (r10 - r01) / s, (r02 + r20) / s, (r12 + r21) / s, 0.25 * s
+    k = 2.0 / math.sqrt(w * w + x * x + y * y + z * z)
+    if w < 0:
+        k = -k
+    return np.array((ax - bx, ay - by, az - bz, k * x, k * y, k * z))
+
+
+def _all_finite(x: Array) -> bool:
+    """Whether every entry is finite."""
+    return bool(np.isfinite(x).all())
+
+
+def _inverse_product(mat: Array, jac: Array) -> Array:
+    """``J M⁻¹ Jᵀ`` for a symmetric positive definite ``M`` given by its upper triangle.
+
+    With the Cholesky factor ``M = Uᵀ U`` and ``X = U⁻ᵀ Jᵀ`` (one triangular solve),
+    ``J M⁻¹ Jᵀ = Xᵀ X``.
+    """
+    if _dpotrf is not None and _dtrtrs is not None:
+        chol, info = _dpotrf(mat, lower=0, clean=0)
+        if info == 0:
+            x, info = _dtrtrs(chol, jac.T, lower=0, trans=1)
+            if info == 0:
+                out: Array = x.T @ x
+                return out
+    sym = np.triu(mat) + np.triu(mat, 1).T
+    out = jac @ np.linalg.solve(sym, jac.T)
     return out
+
+
+def _eigh(mat: Array) -> tuple[Array, Array]:
+    """Eigenvalues (ascending) and eigenvectors of a symmetric matrix (its lower triangle)."""
+    if _dsyev is not None:
+        w, v, info = _dsyev(mat, lower=1)
+        if info == 0:
+            return w, v
+    w, v = np.linalg.eigh(mat)
+    return w, v
+
+
+def _as_slice(index: NDArray[np.intp]) -> slice | NDArray[np.intp]:
+    """``index`` as a slice when it is a run of consecutive integers (a view, not a copy)."""
+    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
 
 
 def _sym_sqrt(mat: Array) -> Array:
@@ -164,6 +249,36 @@ class ImpedanceController:
         """The EE target (4×4 world) being tracked (the held pose under a fault)."""
         self.last_update = -np.inf
         self._last_gravity = np.zeros(len(ARM_JOINTS))
+        # -- the tick's precomputed indices and constants (pinocchio's vectors) --
+        joints = self.kin.joints
+        pin_arm = joints.v_of_dof[self.arm]
+        self._pin_arm: slice | NDArray[np.intp] = _as_slice(pin_arm)
+        """Pinocchio's velocity indices of the arm joints."""
+        if isinstance(self._pin_arm, slice):
+            self._m_block: Any = (self._pin_arm, self._pin_arm)
+        else:  # keep the upper triangle of M the upper one of the block: ascending indices
+            if not (np.diff(pin_arm) > 0).all():
+                raise RobotModelError("the arm joints must come in pinocchio's dof order")
+            self._m_block = np.ix_(pin_arm, pin_arm)
+        self._v_src = np.empty(self.kin.model.nv, dtype=np.intp)
+        self._v_src[joints.v_of_dof] = joints.dof_index
+        lin = joints.v_of_dof[joints.free_linear]
+        self._pin_lin: slice | NDArray[np.intp] | None = _as_slice(lin) if len(lin) else None
+        self._fid_ee = self.kin.frame_id(ee_site)
+        self._fid_elbow = self.kin.frame_id(elbow_site)
+        self._fid_base = self.kin.frame_id(base_body)
+        self._jst = np.zeros((9, len(ARM_JOINTS)))
+        self._gain_terms: tuple[Array, float, Array, Array] = (
+            self.stiffness,
+            self.damping_ratio,
+            -self.stiffness,
+            self.damping_ratio * self._k_sqrt,
+        )
+        """``K_x`` and ζ they were made from, ``−K_x`` and ``ζ K₁``."""
+        self._f_null = np.zeros(9)
+        self._free_columns = np.eye(6, 3)
+        self._free_columns_linear = np.eye(3)
+        self._limits = list(zip(self.tau_min.tolist(), self.tau_max.tolist(), strict=True))
         self.last: dict[str, Array] = {}
         """Terms of the last :meth:`compute`: ``error``, ``imp``, ``null``, ``ve``, ``g``, ``tau``,
         ``ee_pose``, ``ee_vel``, ``damping``."""
@@ -172,7 +287,7 @@ class ImpedanceController:
     def set_target(self, pose: Array, time: float) -> bool:
         """A new EE target (4×4 world) at ``time`` (s). Returns whether it was accepted."""
         pose = np.asarray(pose, dtype=float)
-        if pose.shape != (4, 4) or not np.isfinite(pose).all():
+        if pose.shape != (4, 4) or not _all_finite(pose):
             self._fault("non-finite target", "target rejected (non-finite); holding", time)
             return False
         self.target = pose.copy()
@@ -193,8 +308,16 @@ class ImpedanceController:
 
     # ------------------------------------------------------------------ the control law
     def compute(self, qpos: Array, qvel: Array, time: float) -> Array:
-        """The arm torques (7, N m, clamped) for the model's full ``qpos``, ``qvel`` at ``time``."""
-        if not (np.isfinite(qpos).all() and np.isfinite(qvel).all()):
+        """The arm torques (7, N m, clamped) for the model's full ``qpos``, ``qvel`` at ``time``.
+
+        One tick costs a handful of pinocchio passes (joint Jacobians and frame placements, CRBA,
+        gravity) and ~30 small numpy calls: the arm block of ``M`` is factored once (Cholesky),
+        ``J M⁻¹`` of the EE and the elbow are formed once and shared by ``Λ``, the elbow's
+        Cartesian mass and the null-space projector, and the 3-vector algebra is plain floats.
+        """
+        qpos = np.asarray(qpos, dtype=float)
+        qvel = np.asarray(qvel, dtype=float)
+        if not (_all_finite(qpos) and _all_finite(qvel)):
             if self.status.fault != "non-finite state":
                 self._fault("non-finite state", "non-finite state; sending gravity torques", time)
             return np.clip(self._last_gravity, self.tau_min, self.tau_max)
@@ -206,55 +329,92 @@ class ImpedanceController:
             age = time - self.last_update
             self._fault("stale target", f"target {age * 1e3:.0f} ms old; holding", time)
         kin = self.kin
+        model, data = kin.model, kin.data
         kin.update(qpos)
-        v = np.asarray(qvel, dtype=float)[self.dof_index]
-        arm = self.arm
-        pose = kin.frame_pose(self.ee_site)
-        jac_full = kin.frame_jacobian(self.ee_site)
-        jac = jac_full[:, arm]
-        xd = jac_full @ v
+        # MuJoCo's velocities in pinocchio's order. The chair's linear dofs are world
+        # translations in MuJoCo: their Jacobian columns are [I; 0] for every frame
+        # (J_mj = J_pin T, and pinocchio's LOCAL_WORLD_ALIGNED columns are [R; 0], R Rᵀ = I)
+        v = qvel[self._v_src]
+        lin = self._pin_lin
+        sa = self._pin_arm
+        # stacked arm Jacobians: rows 0-5 the EE's, rows 6-8 the elbow's linear ones
+        jst = self._jst
+        jee = pin.getFrameJacobian(model, data, self._fid_ee, _LWA)
+        if lin is not None:
+            jee[:, lin] = self._free_columns
+        xd = jee @ v
+        jst[:6] = jee[:, sa]
+        jac = jst[:6]
+        pose: Array = data.oMf[self._fid_ee].homogeneous  # a copy
         if self.target is None:
             self.target = pose.copy()
         err = pose_error(pose, self.target)
-        m_arm = kin.mass_matrix()[self._arm_block]
-        m_inv: Array = np.asarray(np.linalg.inv(m_arm), dtype=np.float64)
+        elbow = self.null_space.target_in_base is not None
+        if elbow:
+            je = pin.getFrameJacobian(model, data, self._fid_elbow, _LWA)[:3]
+            if lin is not None:
+                je[:, lin] = self._free_columns_linear
+            ve = je @ v
+            jst[6:] = je[:, sa]
+            js = jst
+        else:
+            js = jac
+        # [J; J_e] M⁻¹ [J; J_e]ᵀ (Λ⁻¹, J M⁻¹ J_eᵀ, J_e M⁻¹ J_eᵀ) by a Cholesky factorization
+        # of the arm block of M (its upper triangle, which CRBA fills)
+        jmj = _inverse_product(pin.crba(model, data, kin.q)[self._m_block], js)
         # One eigen-decomposition of Λ⁻¹ = J M⁻¹ Jᵀ = V S Vᵀ gives Λ = V S⁻¹ Vᵀ and its
         # square root A = V S^-1/2 Vᵀ; eigenvalues floored near singularities.
-        w, vec = np.linalg.eigh(jac @ m_inv @ jac.T)
-        w = np.maximum(w, 1e-6 * max(float(w[-1]), 1e-12))
-        lam = (vec / w) @ vec.T
-        a = (vec / np.sqrt(w)) @ vec.T
-        ak = a @ self._k_sqrt
-        damping = self.damping_ratio * (ak + ak.T)
-        tau_imp = -jac.T @ (self.stiffness @ err + damping @ xd)
-        g = kin.gravity()[arm]
-        tau_null = np.zeros(len(arm))
-        if self.null_space.target_in_base is not None:
-            jac_e_full = kin.frame_jacobian(self.elbow_site)[:3]
-            tau_null = self.null_space.torque(
-                kin.frame_pose(self.base_body),
-                kin.frame_pose(self.elbow_site)[:3, 3],
-                jac_e_full @ v,
-                jac_e_full[:, arm],
-                jac,
-                lam,
-                m_inv,
+        w, vec = _eigh(jmj[:6, :6])
+        floor = 1e-6 * max(float(w[-1]), 1e-12)
+        if w[0] < floor:
+            w = np.maximum(w, floor)
+        vs = vec / np.sqrt(w)  # V S^-1/2
+        a = vs @ vec.T
+        lam = vs @ vs.T
+        k_neg, k_sqrt_zeta = self._gains()
+        ak = a @ k_sqrt_zeta  # ζ A K₁;  (ζ A K₁)ᵀ = ζ K₁ A
+        damping = ak + ak.T
+        tau_imp: Array = jac.T @ (k_neg @ err - damping @ xd)
+        g = pin.computeGeneralizedGravity(model, data, kin.q)[sa]
+        if elbow:
+            # τ_null = −N J_eᵀ f_e = −(τ₀ − Jᵀ Λ J M⁻¹ τ₀), τ₀ = J_eᵀ f_e, with
+            # J M⁻¹ τ₀ = (J M⁻¹ J_eᵀ) f_e: τ_null = [J; J_e]ᵀ [Λ (J M⁻¹ J_eᵀ) f_e; −f_e]
+            f_e = self.null_space.elbow_force(
+                data.oMf[self._fid_base],
+                data.oMf[self._fid_elbow].translation,
+                ve,
+                jmj.diagonal()[6:],
             )
-        tau_ve = np.zeros(len(arm))
-        if self.workspace.boundaries:
-            states: dict[str, tuple[Array, Array, Array]] = {}
-            for name in self.workspace.points:
-                jl = jac_full[:3] if name == self.ee_site else kin.frame_jacobian(name)[:3]
-                x = pose[:3, 3] if name == self.ee_site else kin.frame_pose(name)[:3, 3]
-                states[name] = (x, jl @ v, jl[:, arm])
-            tau_ve = self.workspace.torque(states, len(arm), ee=self.ee_site)
-        tau = tau_imp + tau_null + tau_ve + g
-        if not np.isfinite(tau).all():
-            self._fault("non-finite torque", "non-finite torque; sending gravity torques", time)
-            return np.clip(self._last_gravity, self.tau_min, self.tau_max)
+            fn = self._f_null
+            fn[:6] = lam @ (jmj[:6, 6:] @ f_e)
+            fn[6:] = f_e
+            fn[6:] *= -1.0
+            tau_null: Array = jst.T @ fn
+            tau = tau_imp + tau_null
+        else:
+            tau_null = np.zeros(len(self.arm))
+            tau = tau_imp.copy()
+        tau_ve = self._workspace_torque(pose, xd, jee, qvel)
+        if tau_ve is not None:
+            tau += tau_ve
+        else:
+            tau_ve = np.zeros(len(self.arm))
+        tau += g
+        # the finiteness check and the clamp (np.clip) on floats
+        saturated = False
+        clamped = tau.tolist()
+        for i, (lo, hi) in enumerate(self._limits):
+            x = clamped[i]
+            if not -math.inf < x < math.inf:  # NaN or ±inf
+                self._fault("non-finite torque", "non-finite torque; sending gravity torques", time)
+                return np.clip(self._last_gravity, self.tau_min, self.tau_max)
+            if x < lo:
+                clamped[i], saturated = lo, True
+            elif x > hi:
+                clamped[i], saturated = hi, True
         self._last_gravity = g
-        out: Array = np.clip(tau, self.tau_min, self.tau_max)
-        self.status.saturated = bool((out != tau).any())
+        out = np.array(clamped) if saturated else tau
+        self.status.saturated = saturated
         self.last = {
             "error": err,
             "imp": tau_imp,
@@ -267,6 +427,46 @@ class ImpedanceController:
             "damping": damping,
         }
         return out
+
+    def _gains(self) -> tuple[Array, Array]:
+        """``−K_x`` and ``ζ K₁``, remade if :attr:`stiffness` or :attr:`damping_ratio` changed."""
+        k, zeta, k_neg, k_sqrt_zeta = self._gain_terms
+        if k is not self.stiffness or zeta != self.damping_ratio:
+            if k is not self.stiffness:
+                self._k_sqrt = _sym_sqrt(self.stiffness)
+            k, zeta = self.stiffness, self.damping_ratio
+            k_neg, k_sqrt_zeta = -k, zeta * self._k_sqrt
+            self._gain_terms = (k, zeta, k_neg, k_sqrt_zeta)
+        return k_neg, k_sqrt_zeta
+
+    def _workspace_torque(self, pose: Array, xd: Array, jee: Array, qvel: Array) -> Array | None:
+        """``τ_d,VE``, or ``None`` when no point penetrates any boundary (the sum is then 0).
+
+        The early-out is exact: a boundary acts only on a penetrating point (depth > 0), so
+        when none does, only the positions are needed (no Jacobian) and the term is zero.
+        """
+        ws = self.workspace
+        if not ws.boundaries:
+            return None
+        kin = self.kin
+        ee = self.ee_site
+        positions = {
+            name: pose[:3, 3] if name == ee else kin.frame_pose(name)[:3, 3] for name in ws.points
+        }
+        if not ws.any_penetration(positions):
+            ws.total_force = np.zeros(3)
+            ws.contacts = []
+            return None
+        arm = self.arm
+        v = qvel[self.dof_index]
+        states: dict[str, tuple[Array, Array, Array]] = {}
+        for name, x in positions.items():
+            if name == ee:
+                states[name] = (x, xd[:3], jee[:3, self._pin_arm])
+            else:
+                jl = kin.frame_jacobian(name)[:3]
+                states[name] = (x, jl @ v, jl[:, arm])
+        return ws.torque(states, len(arm), ee=ee)
 
     def apply(self, d: Any, time: float | None = None) -> Array:
         """:meth:`compute` on MuJoCo data ``d`` and write the arm motors' ``ctrl``."""

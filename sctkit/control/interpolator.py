@@ -263,11 +263,17 @@ class FrameInterpolator:
     @property
     def pose(self) -> Array:
         """The output pose of the last tick."""
-        out = np.empty((4, 4))
-        out[:3, :3] = se3.quat_to_matrix(self._q)
-        out[:3, 3] = self._p
-        out[3] = (0.0, 0.0, 0.0, 1.0)
-        return out
+        # se3.quat_to_matrix's expressions, and the translation, in one array construction
+        w, x, y, z = self._q
+        px, py, pz = self._p
+        return np.array(
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), px],
+                [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), py],
+                [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), pz],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )
 
     @property
     def twist(self) -> Array:
@@ -389,13 +395,20 @@ def _filter_exact(
     Returns:
         The error to the reference at the end of the step and the output velocity there.
     """
-    e1: list[float] = []
-    v1: list[float] = []
-    for i in range(3):
-        e_ss = -2.0 * rd[i] / wn
-        a = e0[i] - e_ss
-        b = v0[i] - rd[i]
-        c = b + wn * a
-        e1.append(e_ss + decay * (a + c * dt))
-        v1.append(rd[i] + decay * (b - wn * dt * c))
-    return (e1[0], e1[1], e1[2]), (v1[0], v1[1], v1[2])
+    # the same per-axis expressions, unrolled (this runs twice per 1 kHz tick)
+    e_ss0, e_ss1, e_ss2 = -2.0 * rd[0] / wn, -2.0 * rd[1] / wn, -2.0 * rd[2] / wn
+    a0, a1, a2 = e0[0] - e_ss0, e0[1] - e_ss1, e0[2] - e_ss2
+    b0, b1, b2 = v0[0] - rd[0], v0[1] - rd[1], v0[2] - rd[2]
+    c0, c1, c2 = b0 + wn * a0, b1 + wn * a1, b2 + wn * a2
+    return (
+        (
+            e_ss0 + decay * (a0 + c0 * dt),
+            e_ss1 + decay * (a1 + c1 * dt),
+            e_ss2 + decay * (a2 + c2 * dt),
+        ),
+        (
+            rd[0] + decay * (b0 - wn * dt * c0),
+            rd[1] + decay * (b1 - wn * dt * c1),
+            rd[2] + decay * (b2 - wn * dt * c2),
+        ),
+    )

@@ -241,13 +241,30 @@ class RobotKinematics:
         self._lin: slice | None = slice(int(lin[0]), int(lin[0]) + 3) if len(lin) else None
         self._lower = np.tril_indices(self.model.nv, -1)
         self._q = pin.neutral(self.model)
-        self._rotation = np.eye(3)
+        self._rotation: Array | None = np.eye(3)
         self._check_against(mj_model)
 
     @property
     def nv(self) -> int:
         """Number of robot dofs (columns of the Jacobians)."""
         return self.joints.nv
+
+    @property
+    def q(self) -> Array:
+        """pinocchio's configuration of the last :meth:`update`."""
+        out: Array = self._q
+        return out
+
+    @property
+    def base_rotation(self) -> Array:
+        """World orientation ``R`` of the free joint's body at the last :meth:`update`
+        (identity without a free joint); read from pinocchio's data on first use."""
+        rot = self._rotation
+        if rot is None:
+            fj = self.joints.free_joint
+            rot = np.eye(3) if fj is None else self.data.oMi[fj].rotation.copy()
+            self._rotation = rot
+        return rot
 
     def pin_configuration(self, qpos: Array) -> Array:
         """pinocchio's ``q`` for MuJoCo's ``qpos`` (the model's full vector)."""
@@ -272,8 +289,7 @@ class RobotKinematics:
         self._q = self.pin_configuration(qpos)
         pin.computeJointJacobians(self.model, self.data, self._q)
         pin.updateFramePlacements(self.model, self.data)
-        if self.joints.free_joint is not None:
-            self._rotation = self.data.oMi[self.joints.free_joint].rotation.copy()
+        self._rotation = None  # base_rotation reads it when needed
 
     def frame_id(self, name: str) -> int:
         """pinocchio's frame of a site (preferred) or body of the MJCF.
@@ -311,7 +327,7 @@ class RobotKinematics:
         )
         out = np.array(jac) if self._order is None else jac[:, self._order]
         if self._lin is not None:
-            out[:, self._lin] = out[:, self._lin] @ self._rotation.T
+            out[:, self._lin] = out[:, self._lin] @ self.base_rotation.T
         return out
 
     def gravity(self) -> Array:
@@ -324,7 +340,7 @@ class RobotKinematics:
         g = pin.computeGeneralizedGravity(self.model, self.data, self._q)
         out = np.array(g) if self._order is None else g[self._order]
         if self._lin is not None:
-            out[self._lin] = self._rotation @ out[self._lin]
+            out[self._lin] = self.base_rotation @ out[self._lin]
         return out
 
     def mass_matrix(self) -> Array:
@@ -338,7 +354,7 @@ class RobotKinematics:
         if self._order is not None:
             out = out[np.ix_(self._order, self._order)]
         if self._lin is not None:
-            rot, lin = self._rotation, self._lin
+            rot, lin = self.base_rotation, self._lin
             out[lin, :] = rot @ out[lin, :]
             out[:, lin] = out[:, lin] @ rot.T
         return out

@@ -17,7 +17,9 @@ space is one-dimensional, so the elbow moves *towards* its target as far as the 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -108,3 +110,38 @@ class NullSpaceElbow:
         tau0 = jac_e.T @ f_e
         out: Array = -(tau0 - jac.T @ (lam @ (jac @ (m_inv @ tau0))))
         return out
+
+    def elbow_force(
+        self, base_pose: Any, elbow_pos: Array, elbow_vel: Array, lam_e_inv_diag: Array
+    ) -> Array:
+        """``f_e = K_e x̃_e + D_e ẋ_e`` (world), the force of :meth:`torque`, on Python floats.
+
+        Args:
+            base_pose: pinocchio's ``SE3`` world pose of the base frame C.
+            elbow_pos: Elbow position (world).
+            elbow_vel: Elbow linear velocity (world).
+            lam_e_inv_diag: ``diag(J_e M⁻¹ J_eᵀ)``.
+        """
+        assert self.target_in_base is not None
+        rot = base_pose.rotation.tolist()
+        px, py, pz = base_pose.translation.tolist()
+        tx, ty, tz = self.target_in_base.tolist()
+        ex, ey, ez = elbow_pos.tolist()
+        err = (
+            ex - (rot[0][0] * tx + rot[0][1] * ty + rot[0][2] * tz + px),
+            ey - (rot[1][0] * tx + rot[1][1] * ty + rot[1][2] * tz + py),
+            ez - (rot[2][0] * tx + rot[2][1] * ty + rot[2][2] * tz + pz),
+        )
+        self.last_error = np.array(err)
+        zeta2 = 2.0 * self.damping_ratio
+        f = []
+        for row, k, li, vi in zip(
+            self.stiffness.tolist(),
+            self._k_diag.tolist(),
+            lam_e_inv_diag.tolist(),
+            elbow_vel.tolist(),
+            strict=True,
+        ):
+            d = zeta2 * math.sqrt(k * (1.0 / max(li, 1e-9)))
+            f.append(row[0] * err[0] + row[1] * err[1] + row[2] * err[2] + d * vi)
+        return np.array(f)

@@ -172,6 +172,16 @@ class WorkspaceBoundaries:
                 seen[p] = None
         return tuple(seen)
 
+    def any_penetration(self, positions: Mapping[str, Array]) -> bool:
+        """Whether some point penetrates some boundary (depth > 0) at the given positions.
+
+        When none does, :meth:`torque` is exactly zero (each boundary acts only on a
+        penetrating point), so the caller may skip it and the points' Jacobians.
+        """
+        return any(
+            b.penetration(positions[name])[0] > 0 for b in self.boundaries for name in b.points
+        )
+
     def torque(
         self, states: Mapping[str, tuple[Array, Array, Array]], n: int, ee: str = "ee"
     ) -> Array:

@@ -1,0 +1,265 @@
+"""The 1 kHz closed loop: interpolator → impedance controller (+ platform) → ``mj_step``.
+
+One :meth:`ControlLoop.step` is one control tick at the model's ``timestep``:
+
+1. the desired EE pose: the :class:`~sctkit.control.interpolator.FrameInterpolator`'s output
+   at the current time when one is given (feed it with its ``set_target`` at 30 Hz), else the
+   pose last given to :meth:`ControlLoop.set_target` (re-sent every tick, so the controller's
+   stale-target watchdog only fires when nobody drives the loop); with neither, the
+   controller holds the current pose;
+2. the arm torques (:meth:`ImpedanceController.apply`);
+3. with a :class:`~sctkit.control.platform.PlatformController`: the EE position in the
+   manipulator base W (body ``arm_base``) and the measured wheel velocities (sensors
+   ``wheel_l_vel``, ``wheel_r_vel``) give the wheel motor torques (``wheel_l``, ``wheel_r``);
+4. ``mj_step``, then the **divergence guard**.
+
+**Divergence guard.** After every step the loop raises :class:`SimulationDiverged` when
+
+- an entry of ``qpos``, ``qvel`` or ``qacc`` is not finite, or MuJoCo's own check fired
+  (``mjWARN_BADQPOS``/``BADQVEL``/``BADQACC``: MuJoCo then *resets* the data silently, which
+  would otherwise hide the blow-up and restart the clock at 0);
+- the kinetic energy (``d.energy[1]``, MuJoCo's ``mj_energyVel``; the loop enables
+  ``mjENBL_ENERGY`` in the model's ``opt.enableflags``) exceeds ``max_energy`` (1e4 J; the
+  chair at full speed has ~15 J), or grows by more than ``energy_jump`` (×100) in one tick
+  above ``energy_floor`` (1 J).
+
+The message is one line: the simulated time and where, the joint (by name, with the
+component for a free joint) of the first non-finite entry or of the largest velocity.
+:meth:`ControlLoop.run` takes a bounded number of ticks (``ceil(seconds / timestep)``) and
+never waits on anything else, so a loop cannot hang.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from sctkit.control.impedance import ImpedanceController
+from sctkit.control.interpolator import FrameInterpolator
+from sctkit.control.platform import PlatformController
+from sctkit.control.workspace import WorkspaceBoundaries
+from sctkit.errors import SctError
+from sctkit.sim.model import RobotModelError
+
+__all__ = ["ControlLoop", "SimulationDiverged", "dof_name", "qpos_name"]
+
+Array = NDArray[np.float64]
+
+MAX_KINETIC_ENERGY = 1e4
+"""Kinetic energy (J) above which the simulation counts as diverged."""
+
+ENERGY_JUMP = 100.0
+"""Growth factor of the kinetic energy within one tick that counts as a blow-up."""
+
+ENERGY_FLOOR = 1.0
+"""Energy (J) below which no jump is judged (starting from rest every growth is large)."""
+
+_FREE_QPOS = ("x", "y", "z", "qw", "qx", "qy", "qz")
+_FREE_DOF = ("vx", "vy", "vz", "wx", "wy", "wz")
+_BALL_QPOS = ("qw", "qx", "qy", "qz")
+_BALL_DOF = ("wx", "wy", "wz")
+
+
+class SimulationDiverged(SctError):
+    """The simulation blew up (non-finite state or energy); the message says when and where."""
+
+    def __init__(self, message: str, time: float, where: str) -> None:
+        super().__init__(message)
+        self.time = time
+        """Simulated time (s) of the tick that diverged."""
+        self.where = where
+        """The joint (and component) named in the report."""
+
+
+def _joint_label(m: Any, jid: int, offset: int, names: tuple[str, ...]) -> str:
+    name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, jid) or f"joint {jid}"
+    jtype = int(m.jnt_type[jid])
+    if jtype == mujoco.mjtJoint.mjJNT_FREE:
+        return f"{name}.{names[offset]}"
+    if jtype == mujoco.mjtJoint.mjJNT_BALL:
+        return f"{name}.{(_BALL_QPOS if len(names) == 7 else _BALL_DOF)[offset]}"
+    return name
+
+
+def dof_name(m: Any, dof: int) -> str:
+    """The joint of velocity index ``dof`` by name (``floating_base.vx`` for a free joint)."""
+    jid = int(m.dof_jntid[dof])
+    return _joint_label(m, jid, dof - int(m.jnt_dofadr[jid]), _FREE_DOF)
+
+
+def qpos_name(m: Any, index: int) -> str:
+    """The joint of position index ``index`` by name (``floating_base.qw`` for a free joint)."""
+    adr = np.asarray(m.jnt_qposadr)
+    jid = int(np.searchsorted(adr, index, side="right") - 1)
+    return _joint_label(m, jid, index - int(adr[jid]), _FREE_QPOS)
+
+
+def _id(m: Any, kind: Any, name: str) -> int:
+    i = int(mujoco.mj_name2id(m, kind, name))
+    if i < 0:
+        raise RobotModelError(f"the control loop needs {name!r} in the model")
+    return i
+
+
+class ControlLoop:
+    """The closed loop at the model's timestep (1 kHz for ``robot/edan.xml``).
+
+    Args:
+        model: The MuJoCo model (the robot or a scene holding it, names with ``prefix``).
+        data: Its data, in the state to start from.
+        controller: The arm's impedance controller.
+        platform: Whole-body mode: the platform controller drives the wheels; ``None`` leaves
+            the wheel motors' ``ctrl`` alone.
+        workspace: Virtual boundaries, installed as the controller's ``workspace``.
+        interpolator: The frame interpolator whose output is the controller's target.
+        prefix: The robot's name prefix in ``model``.
+        max_energy: Kinetic energy (J) that counts as divergence.
+        energy_jump: Growth factor of the kinetic energy in one tick that counts as divergence.
+        energy_floor: Energy (J) below which the growth is not judged.
+    """
+
+    def __init__(
+        self,
+        model: Any,
+        data: Any,
+        controller: ImpedanceController,
+        *,
+        platform: PlatformController | None = None,
+        workspace: WorkspaceBoundaries | None = None,
+        interpolator: FrameInterpolator | None = None,
+        prefix: str = "",
+        max_energy: float = MAX_KINETIC_ENERGY,
+        energy_jump: float = ENERGY_JUMP,
+        energy_floor: float = ENERGY_FLOOR,
+    ) -> None:
+        self.model, self.data, self.controller = model, data, controller
+        self.platform, self.interpolator = platform, interpolator
+        if workspace is not None:
+            controller.workspace = workspace
+        self.workspace = controller.workspace
+        self.max_energy, self.energy_jump, self.energy_floor = (
+            float(max_energy),
+            float(energy_jump),
+            float(energy_floor),
+        )
+        self.dt = float(model.opt.timestep)
+        model.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
+        self.target: Array | None = None
+        """The pose re-sent to the controller every tick when there is no interpolator."""
+        self.energy = 0.0
+        """Kinetic energy (J) at the last tick."""
+        self.ticks = 0
+        self._warnings = (
+            int(mujoco.mjtWarning.mjWARN_BADQPOS),
+            int(mujoco.mjtWarning.mjWARN_BADQVEL),
+            int(mujoco.mjtWarning.mjWARN_BADQACC),
+        )
+        if platform is not None:
+            self._arm_base = _id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + "arm_base")
+            self._ee = _id(model, mujoco.mjtObj.mjOBJ_SITE, prefix + controller.ee_site)
+            self._wheels = np.array(
+                [
+                    _id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + n)
+                    for n in ("wheel_l", "wheel_r")
+                ]
+            )
+            self._wheel_sensors = np.array(
+                [
+                    int(model.sensor_adr[_id(model, mujoco.mjtObj.mjOBJ_SENSOR, prefix + n)])
+                    for n in ("wheel_l_vel", "wheel_r_vel")
+                ]
+            )
+
+    # ------------------------------------------------------------------ inputs
+    def set_target(self, pose: Array) -> None:
+        """The EE target (4×4 world) sent every tick (used without an interpolator)."""
+        self.target = np.array(pose, dtype=float)
+
+    def ee_in_w(self) -> Array:
+        """The EE position in the manipulator base W (body ``arm_base``), as in §2.3.2."""
+        d = self.data
+        rot = d.xmat[self._arm_base].reshape(3, 3)
+        out: Array = rot.T @ (d.site_xpos[self._ee] - d.xpos[self._arm_base])
+        return out
+
+    # ------------------------------------------------------------------ the tick
+    def step(self) -> None:
+        """One control tick and ``mj_step``; raises :class:`SimulationDiverged` on a blow-up."""
+        m, d = self.model, self.data
+        t = float(d.time)
+        if self.interpolator is not None:
+            pose, _ = self.interpolator.step(t)
+            self.controller.set_target(pose, t)
+        elif self.target is not None:
+            self.controller.set_target(self.target, t)
+        self.controller.apply(d, t)
+        if self.platform is not None:
+            # site_xpos is from the last mj_step's forward pass: the state of this tick.
+            wheel_vel = d.sensordata[self._wheel_sensors]
+            d.ctrl[self._wheels] = self.platform.step(self.ee_in_w(), wheel_vel, self.dt)
+        before = [int(d.warning[w].number) for w in self._warnings]
+        qvel = d.qvel.copy()  # MuJoCo resets the data on a blow-up: keep the culprit
+        mujoco.mj_step(m, d)
+        self.ticks += 1
+        self._check(t, before, qvel)
+
+    def run(self, seconds: float) -> None:
+        """``ceil(seconds / timestep)`` ticks (bounded: it never hangs)."""
+        if not (math.isfinite(seconds) and seconds >= 0):
+            raise ValueError(f"run: seconds must be finite and non-negative, got {seconds!r}")
+        for _ in range(math.ceil(seconds / self.dt - 1e-9)):
+            self.step()
+
+    # ------------------------------------------------------------------ the guard
+    def _fail(self, t: float, what: str, where: str) -> SimulationDiverged:
+        return SimulationDiverged(f"simulation diverged at t = {t:.3f} s: {what}", t, where)
+
+    def _fastest(self, qvel: Array) -> tuple[str, str]:
+        """The joint of the first non-finite velocity, else of the largest; and a phrase."""
+        bad = np.flatnonzero(~np.isfinite(qvel))
+        dof = int(bad[0]) if bad.size else int(np.argmax(np.abs(qvel)))
+        name = dof_name(self.model, dof)
+        kind = "non-finite" if bad.size else "fastest"
+        return name, f"{kind} joint {name!r} (qvel {float(qvel[dof]):.3g})"
+
+    def _check(self, t: float, warnings_before: list[int], qvel_before: Array) -> None:
+        m, d = self.model, self.data
+        for w, n0, what in zip(
+            self._warnings, warnings_before, ("qpos", "qvel", "qacc"), strict=True
+        ):
+            if int(d.warning[w].number) > n0:
+                index = int(d.warning[w].lastinfo)
+                name = qpos_name(m, index) if what == "qpos" else dof_name(m, index)
+                culprit, phrase = self._fastest(qvel_before)
+                raise self._fail(
+                    t,
+                    f"MuJoCo found a non-finite or huge {what} at joint {name!r} "
+                    f"(index {index}) and reset the data; before the step: {phrase}",
+                    culprit if what != "qpos" else name,
+                )
+        for what, arr in (("qpos", d.qpos), ("qvel", d.qvel), ("qacc", d.qacc)):
+            bad = np.flatnonzero(~np.isfinite(arr))
+            if bad.size:
+                index = int(bad[0])
+                name = qpos_name(m, index) if what == "qpos" else dof_name(m, index)
+                raise self._fail(
+                    t, f"non-finite {what} ({arr[index]}) at joint {name!r} (index {index})", name
+                )
+        energy = float(d.energy[1])
+        previous, self.energy = self.energy, energy
+        blown = energy > self.max_energy or not math.isfinite(energy)
+        jumped = energy > self.energy_floor and energy > self.energy_jump * max(
+            previous, self.energy_floor
+        )
+        if blown or jumped:
+            name, phrase = self._fastest(qvel_before)
+            why = (
+                f"kinetic energy {energy:.3g} J > {self.max_energy:.3g} J"
+                if blown
+                else f"kinetic energy jumped from {previous:.3g} J to {energy:.3g} J in one tick"
+            )
+            raise self._fail(t, f"{why}; {phrase}", name)
