@@ -23,6 +23,7 @@ EE (the velocity integration of §2.3.4 uses it).
 
 from __future__ import annotations
 
+import abc
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -46,7 +47,7 @@ def _unit(v: Sequence[float] | Array, what: str) -> Array:
 
 
 @dataclass
-class Boundary:
+class Boundary(abc.ABC):
     """A forbidden zone. ``stiffness``/``damping`` ``None`` take :class:`WorkspaceGains`'."""
 
     name: str = ""
@@ -54,9 +55,9 @@ class Boundary:
     stiffness: float | None = None
     damping: float | None = None
 
+    @abc.abstractmethod
     def penetration(self, x: Array) -> tuple[float, Array]:
         """``(p, n)``: depth ``p > 0`` inside the zone (else ``≤ 0``) and the outward normal."""
-        raise NotImplementedError
 
 
 @dataclass

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sctkit
@@ -29,6 +29,7 @@ from sctkit.runtime.constraints import (
     matrix_to_rpy,
 )
 from sctkit.runtime.frames import CompiledError, FrameContext, residual_between
+from tests.runtime.strategies import poses, rotations
 
 SETTINGS = settings(deadline=None, max_examples=40)
 TOL = 1e-9
@@ -37,24 +38,7 @@ BASE: dict[str, Any] = {"robot": "base"}
 G_REF: dict[str, Any] = {"object": "target", "frame": "g"}
 TIP: dict[str, Any] = {"object": "object", "frame": "tip"}
 
-unit = st.floats(-1.0, 1.0, allow_nan=False)
 lengths = st.floats(0.0, 0.5)
-
-
-@st.composite
-def rotations(draw: st.DrawFn) -> np.ndarray:
-    q = np.array([draw(unit) for _ in range(4)])
-    n = float(np.linalg.norm(q))
-    assume(n > 1e-3)
-    return se3.quat_to_matrix(q / n)
-
-
-@st.composite
-def poses(draw: st.DrawFn, scale: float = 1.0) -> np.ndarray:
-    t = np.eye(4)
-    t[:3, :3] = draw(rotations())
-    t[:3, 3] = [draw(st.floats(-scale, scale)) for _ in range(3)]
-    return t
 
 
 @st.composite

@@ -22,6 +22,7 @@ from sctkit.runtime.mappings import (
     apply_dead_zone,
     mapping_from_json,
 )
+from tests.runtime.strategies import poses, unit
 
 SETTINGS = settings(deadline=None, max_examples=40)
 DT = 1 / 30
@@ -30,25 +31,6 @@ TIP: dict[str, Any] = {"object": "object", "frame": "tip"}
 OPENING: dict[str, Any] = {"object": "target", "frame": "opening"}
 DYNAMIC: dict[str, Any] = {"dynamic": True, "frame": TIP, "point_at": OPENING, "axis": "x"}
 IDENTITY_A = [[1, 0, 0], [0, 1, 0], [0, 0, 1], [0, 0, 0], [0, 0, 0], [0, 0, 0]]
-
-unit = st.floats(-1.0, 1.0, allow_nan=False)
-
-
-@st.composite
-def rotations(draw: st.DrawFn) -> np.ndarray:
-    q = np.array([draw(unit) for _ in range(4)])
-    n = float(np.linalg.norm(q))
-    assume(n > 1e-3)
-    return se3.quat_to_matrix(q / n)
-
-
-@st.composite
-def poses(draw: st.DrawFn, scale: float = 1.0) -> np.ndarray:
-    t = np.eye(4)
-    t[:3, :3] = draw(rotations())
-    t[:3, 3] = [draw(st.floats(-scale, scale)) for _ in range(3)]
-    return t
-
 
 inputs = st.lists(unit, min_size=3, max_size=3).map(np.array)
 
