@@ -295,16 +295,12 @@ def reference(output: Path | None) -> None:
     _emit(text, output)
 
 
-def _runtime_library(world: str | None, library: Path | None) -> tuple[Any, str]:
-    """The runtime library, with a world file given by path checked alongside it."""
+def _runtime_library(world: str, library: Path | None) -> tuple[Any, str]:
+    """The runtime library (checked once), with a world given by name or file."""
     from sctkit.runtime.library import RuntimeLibrary
 
-    worlds = [world] if world else []
-    rl = _checked((library,) if library else (), None, worlds)
-    name = _world_names(rl, worlds)[0] if world else "kitchen"
-    if not world and library is None:
-        return RuntimeLibrary.bundled(), name
-    return RuntimeLibrary.from_resolved(rl), name
+    rl = _checked((library,) if library else (), None, [world])
+    return RuntimeLibrary.from_resolved(rl), _world_names(rl, [world])[0]
 
 
 def _vector(text: str | None, n: int, what: str) -> list[float] | None:

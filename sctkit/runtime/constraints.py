@@ -34,6 +34,7 @@ from sctkit.runtime.frames import (
     MIN_DISTANCE,
     CompiledError,
     FrameContext,
+    build_from_registry,
     reattach,
     residual_between,
     turn_toward,
@@ -805,18 +806,8 @@ def constraint_from_json(d: Mapping[str, Any]) -> ActiveConstraint:
     Raises:
         CompiledError: an unknown ``type``, a missing key or a bad value.
     """
-    kind = d.get("type")
-    cls = CONSTRAINT_BY_TYPE.get(kind) if isinstance(kind, str) else None
-    if cls is None:
-        raise CompiledError(
-            f"unknown active constraint type {kind!r}; known: {', '.join(CONSTRAINT_BY_TYPE)}"
-        )
-    try:
-        return cls.from_json(d)
-    except (KeyError, TypeError, ValueError) as exc:
-        if isinstance(exc, CompiledError):
-            raise
-        raise CompiledError(f"{kind} constraint {dict(d)}: bad or missing key {exc}") from None
+    built: ActiveConstraint = build_from_registry(CONSTRAINT_BY_TYPE, d, "active constraint")
+    return built
 
 
 def apply_all(constraints: Sequence[ActiveConstraint], x: Array, ctx: FrameContext) -> Array:

@@ -69,6 +69,26 @@ class CompiledError(SctError, ValueError):
     """A compiled mapping or constraint the runtime cannot build: unknown type, bad value."""
 
 
+def build_from_registry(registry: Mapping[str, Any], d: Mapping[str, Any], what: str) -> Any:
+    """``registry[d["type"]].from_json(d)``, every failure a :class:`CompiledError`.
+
+    Args:
+        registry: Compiled ``type`` -> class with a ``from_json`` class method.
+        d: The compiled dict.
+        what: What is built, for messages ("input mapping", "active constraint").
+    """
+    kind = d.get("type")
+    cls = registry.get(kind) if isinstance(kind, str) else None
+    if cls is None:
+        raise CompiledError(f"unknown {what} type {kind!r}; known: {', '.join(registry)}")
+    try:
+        return cls.from_json(d)
+    except CompiledError:
+        raise
+    except (KeyError, TypeError, IndexError, ValueError) as exc:
+        raise CompiledError(f"{kind} {what} {dict(d)}: bad or missing key {exc}") from None
+
+
 def _describe(ref: Mapping[str, Any]) -> str:
     """A frame reference as the DSL spells it (``ee``, ``object.tip``)."""
     if "robot" in ref:

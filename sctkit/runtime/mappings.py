@@ -29,6 +29,7 @@ from sctkit.runtime.frames import (
     IDENTITY,
     CompiledError,
     FrameContext,
+    build_from_registry,
     reattach,
 )
 from sctkit.runtime.se3 import Array
@@ -362,15 +363,5 @@ def mapping_from_json(d: Mapping[str, Any]) -> InputMapping:
     Raises:
         CompiledError: an unknown ``type``, a missing key or a bad value.
     """
-    kind = d.get("type")
-    cls = MAPPING_BY_TYPE.get(kind) if isinstance(kind, str) else None
-    if cls is None:
-        raise CompiledError(
-            f"unknown input mapping type {kind!r}; known: {', '.join(MAPPING_BY_TYPE)}"
-        )
-    try:
-        return cls.from_json(d)
-    except (KeyError, TypeError, IndexError, ValueError) as exc:
-        if isinstance(exc, CompiledError):
-            raise
-        raise CompiledError(f"{kind} mapping {dict(d)}: bad or missing key {exc}") from None
+    built: InputMapping = build_from_registry(MAPPING_BY_TYPE, d, "input mapping")
+    return built

@@ -24,19 +24,8 @@ from sctkit.control.impedance import ImpedanceController, factorization_damping,
 from sctkit.control.kinematics import RobotKinematics
 from sctkit.control.null_space import null_space_projector
 from sctkit.control.workspace import Cylinder, Plane, Sphere, WorkspaceBoundaries
-from sctkit.sim.model import load_robot_model
 
 K_TRANS = 800.0  # robot/controller.yaml
-
-
-@pytest.fixture(scope="module")
-def m() -> Any:
-    return load_robot_model()
-
-
-@pytest.fixture(scope="module")
-def kin(m: Any) -> RobotKinematics:
-    return RobotKinematics(m)
 
 
 def _setup(m: Any, kin: RobotKinematics, **kw: Any) -> tuple[Any, ImpedanceController, np.ndarray]:

@@ -20,27 +20,12 @@ from sctkit.control.interpolator import (
     _qmul,
 )
 from sctkit.runtime import se3
+from tests.strategies import poses, unit_quats
 
 SETTINGS = settings(deadline=None, max_examples=25)
 DT = 1e-3
 REL = 1e-9  # relative tolerance on the limits (rounding)
 ABS = 1e-12
-
-coord = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
-
-
-@st.composite
-def unit_quats(draw: st.DrawFn) -> np.ndarray:
-    q = np.array([draw(coord) for _ in range(4)])
-    n = float(np.linalg.norm(q))
-    assume(n > 1e-3)
-    return q / n
-
-
-@st.composite
-def poses(draw: st.DrawFn) -> np.ndarray:
-    xyz = [draw(coord) for _ in range(3)]
-    return se3.make(xyz, draw(unit_quats()))
 
 
 @dataclass

@@ -29,7 +29,7 @@ from sctkit.runtime.constraints import (
     matrix_to_rpy,
 )
 from sctkit.runtime.frames import CompiledError, FrameContext, residual_between
-from tests.runtime.strategies import poses, rotations
+from tests.strategies import poses, rotations
 
 SETTINGS = settings(deadline=None, max_examples=40)
 TOL = 1e-9

@@ -22,7 +22,7 @@ from sctkit.runtime.mappings import (
     apply_dead_zone,
     mapping_from_json,
 )
-from tests.runtime.strategies import poses, unit
+from tests.strategies import poses, unit
 
 SETTINGS = settings(deadline=None, max_examples=40)
 DT = 1 / 30

@@ -9,39 +9,14 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
 from sctkit.runtime import se3
+from tests.strategies import poses, unit_quats, unit_vectors
 
 SETTINGS = settings(deadline=None, max_examples=60)
-
-finite = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
-
-
-@st.composite
-def unit_quats(draw: st.DrawFn) -> np.ndarray:
-    """A unit quaternion (w, x, y, z), any sign."""
-    q = np.array([draw(finite) for _ in range(4)])
-    n = float(np.linalg.norm(q))
-    assume(n > 1e-3)
-    return q / n
-
-
-@st.composite
-def unit_vectors(draw: st.DrawFn) -> np.ndarray:
-    v = np.array([draw(finite) for _ in range(3)])
-    n = float(np.linalg.norm(v))
-    assume(n > 1e-3)
-    return v / n
-
-
-@st.composite
-def poses(draw: st.DrawFn) -> np.ndarray:
-    xyz = [draw(st.floats(-2.0, 2.0)) for _ in range(3)]
-    return se3.make(xyz, draw(unit_quats()))
-
 
 angles = st.floats(-math.pi, math.pi)
 
@@ -176,7 +151,7 @@ def test_slerp_ends_and_shortest_path() -> None:
 
 
 @SETTINGS
-@given(poses())
+@given(poses(2.0))
 def test_inverse(t: np.ndarray) -> None:
     inv = se3.inverse(t)
     np.testing.assert_allclose(inv, np.linalg.inv(t), atol=1e-12)
@@ -185,7 +160,7 @@ def test_inverse(t: np.ndarray) -> None:
 
 
 @SETTINGS
-@given(poses(), poses())
+@given(poses(2.0), poses(2.0))
 def test_distance_matches_scipy(a: np.ndarray, b: np.ndarray) -> None:
     dp, da = se3.distance(a, b)
     assert dp == pytest.approx(float(np.linalg.norm(a[:3, 3] - b[:3, 3])), abs=1e-12)

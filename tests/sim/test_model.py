@@ -31,16 +31,6 @@ FINGERS = ("thumb", "finger_1", "finger_2")
 SITES = ("ee", "elbow", "camera", "tof", "mouth")
 
 
-@pytest.fixture(scope="module")
-def m() -> Any:
-    return load_robot_model()
-
-
-@pytest.fixture(scope="module")
-def kin(m: Any) -> RobotKinematics:
-    return RobotKinematics(m)
-
-
 def _home(m: Any) -> Any:
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("home").id)

@@ -1,4 +1,5 @@
-"""Hypothesis strategies shared by the runtime's property tests: rotations, poses, inputs."""
+"""Hypothesis strategies shared by the property tests: unit quaternions and vectors, rotations,
+poses, inputs."""
 
 from __future__ import annotations
 
@@ -13,12 +14,27 @@ unit = st.floats(-1.0, 1.0, allow_nan=False)
 
 
 @st.composite
-def rotations(draw: st.DrawFn) -> np.ndarray:
-    """A rotation matrix from a random (normalised) quaternion."""
+def unit_quats(draw: st.DrawFn) -> np.ndarray:
+    """A unit quaternion (w, x, y, z), any sign."""
     q = np.array([draw(unit) for _ in range(4)])
     n = float(np.linalg.norm(q))
     assume(n > 1e-3)
-    return se3.quat_to_matrix(q / n)
+    return q / n
+
+
+@st.composite
+def unit_vectors(draw: st.DrawFn) -> np.ndarray:
+    """A unit 3-vector."""
+    v = np.array([draw(unit) for _ in range(3)])
+    n = float(np.linalg.norm(v))
+    assume(n > 1e-3)
+    return v / n
+
+
+@st.composite
+def rotations(draw: st.DrawFn) -> np.ndarray:
+    """A rotation matrix from a random unit quaternion."""
+    return se3.quat_to_matrix(draw(unit_quats()))
 
 
 @st.composite
