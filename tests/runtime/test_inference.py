@@ -234,10 +234,15 @@ def test_pick_starts_automatically_at_its_target_facing_the_grasp(
     status = r.status(PICK_MUG)
     assert status.distance == pytest.approx(0.05)
     assert status.residual == pytest.approx(0, abs=1e-9) and status.why_not == ()
-    # the bottle's pick is near too, but outside its cone
+    # the bottle's pick is 40 cm away: beyond twice the autostart distance, its constraints
+    # are not even evaluated
     bottle = r.status(PICK_BOTTLE)
-    assert bottle.residual is not None and bottle.residual > 0.05
-    assert bottle.why_not == (f"constraint residual {bottle.residual:.3f} not below 0.050",)
+    assert bottle.distance is not None and bottle.distance > 0.40
+    assert bottle.residual is None
+    assert bottle.why_not == (
+        f"{bottle.distance:.3f} m from its target, beyond 2 × the autostart distance 0.200 m: "
+        "constraints not checked",
+    )
     assert r.likely[0] is r.autostart
     assert ti.start(r.autostart) is r.autostart
 
