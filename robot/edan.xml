@@ -161,26 +161,28 @@
                            a half turn about (1, 0, 1)/√2. -->
                       <body name="hand" pos="0 0 0.045" quat="0 0.70710678 0 0.70710678">
                         <inertial pos="0.05 0 0" mass="0.9" diaginertia="0.00136 0.00136 0.00122"/>
-                        <geom name="palm" type="box" pos="0.045 0 0" size="0.045 0.045 0.05"
+                        <geom name="palm" type="box" pos="0.045 0 0" size="0.045 0.045 0.035"
                               rgba="0.3 0.3 0.32 1"/>
                         <!-- E: the centre of the palm's inner face. -->
                         <site name="ee" pos="0.09 0 0"/>
                         <!-- Time-of-flight sensor between the fingers, looking along EE x. -->
                         <site name="tof" pos="0.09 0 0" zaxis="1 0 0" size="0.005"/>
                         <!-- Open at 0: each finger splayed 20° outwards; closing turns it
-                             inwards by up to 70°. The thumb is on +z, the two fingers on -z. -->
-                        <body name="thumb_link" pos="0.09 0 0.04" euler="0 -20 0">
-                          <joint name="thumb" class="finger" axis="0 1 0"/>
+                             inwards by up to 70°. The thumb is on +y, the two fingers on -y
+                             (one above the other): they close in the palm's x-y plane, so in
+                             a side grasp (EE z up) they wrap around an upright object. -->
+                        <body name="thumb_link" pos="0.09 0.04 0" euler="0 0 20">
+                          <joint name="thumb" class="finger" axis="0 0 -1"/>
                           <inertial pos="0.045 0 0" mass="0.08" diaginertia="4.84e-6 5.64e-5 5.64e-5"/>
                           <geom class="finger" fromto="0 0 0 0.09 0 0"/>
                         </body>
-                        <body name="finger_1_link" pos="0.09 0.025 -0.04" euler="0 20 0">
-                          <joint name="finger_1" class="finger" axis="0 -1 0"/>
+                        <body name="finger_1_link" pos="0.09 -0.04 0.025" euler="0 0 -20">
+                          <joint name="finger_1" class="finger" axis="0 0 1"/>
                           <inertial pos="0.045 0 0" mass="0.08" diaginertia="4.84e-6 5.64e-5 5.64e-5"/>
                           <geom class="finger" fromto="0 0 0 0.09 0 0"/>
                         </body>
-                        <body name="finger_2_link" pos="0.09 -0.025 -0.04" euler="0 20 0">
-                          <joint name="finger_2" class="finger" axis="0 -1 0"/>
+                        <body name="finger_2_link" pos="0.09 -0.04 -0.025" euler="0 0 -20">
+                          <joint name="finger_2" class="finger" axis="0 0 1"/>
                           <inertial pos="0.045 0 0" mass="0.08" diaginertia="4.84e-6 5.64e-5 5.64e-5"/>
                           <geom class="finger" fromto="0 0 0 0.09 0 0"/>
                         </body>

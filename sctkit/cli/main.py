@@ -498,3 +498,74 @@ def main(argv: Sequence[str] | None = None) -> None:
 
 if __name__ == "__main__":
     main()
+
+
+@cli.command()
+@click.argument("task", required=False)
+@click.option("--object", "obj", help="The object the task runs for.")
+@click.option(
+    "--world", "world", default="kitchen", show_default=True, help="World name or world file."
+)
+@click.option(
+    "--user",
+    "user_model",
+    default="default",
+    show_default=True,
+    help="Simulated user: default, ideal, tremor, sluggish, idle, stubborn [:key=value,...].",
+)
+@click.option(
+    "--replay",
+    type=click.Path(path_type=Path, dir_okay=False),
+    help="Feed a recorded inputs.csv instead of the simulated user.",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the user model.")
+@click.option(
+    "--record",
+    type=click.Path(path_type=Path, file_okay=False),
+    help="Write the time series, events, inputs and summary into this folder.",
+)
+@click.option("--scenario", type=click.Path(path_type=Path, dir_okay=False), help="Scenario file.")
+@click.option(
+    "--timeout", type=float, default=60.0, show_default=True, help="Simulated s per task."
+)
+@click.option("--viewer", is_flag=True, help="Show the MuJoCo viewer (needs a display).")
+@FORMAT
+@LIBRARY
+@_handle_errors
+def run(
+    task: str | None,
+    obj: str | None,
+    world: str,
+    user_model: str,
+    replay: Path | None,
+    seed: int,
+    record: Path | None,
+    scenario: Path | None,
+    timeout: float,
+    viewer: bool,
+    fmt: str,
+    library: Path | None,
+) -> None:
+    """Run a task (or a scenario of tasks) in simulation with a simulated user.
+
+    Prints a table (task, success, duration, path length, input effort, largest constraint
+    residual and boundary penetration, and why) and exits 1 when a task fails.
+    """
+    from sctkit.cli.run_command import run_command
+
+    code = run_command(
+        task=task,
+        obj=obj,
+        world=world,
+        user_model=user_model,
+        replay=replay,
+        seed=seed,
+        record=record,
+        scenario=scenario,
+        timeout=timeout,
+        viewer=viewer,
+        fmt=fmt,
+        library=library,
+        runtime_library=_runtime_library,
+    )
+    sys.exit(code)

@@ -14,8 +14,9 @@ column              meaning
 ``joint.<binding>`` an articulated object's joint position (``joint.object``)
 ==================  ==========================================================
 
-Empty cells mean "no reading". Every problem is reported as one line naming the file, line and
-column, before anything runs.
+Leading lines starting with ``#`` are comments (``# key: value`` metadata, see
+:func:`read_input_metadata`). Empty cells mean "no reading". Every problem is reported as
+one line naming the file, line and column, before anything runs.
 """
 
 from __future__ import annotations
@@ -62,32 +63,53 @@ def read_input_file(path: Path, n_inputs: int) -> list[InputRow]:
     return list(_rows(path, text, n_inputs))
 
 
+def read_input_metadata(path: Path) -> dict[str, str]:
+    """The ``# key: value`` comment lines that may head an input file (``sct run --record``
+    writes the template, object, world and seed there)."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputFileError(f"{path}: cannot read input file: {exc}") from exc
+    out: dict[str, str] = {}
+    for line in text.splitlines():
+        if not line.startswith("#"):
+            break
+        key, sep, value = line[1:].partition(":")
+        if sep:
+            out[key.strip()] = value.strip()
+    return out
+
+
 def _rows(path: Path, text: str, n: int) -> Iterator[InputRow]:
-    reader = csv.reader(text.splitlines())
+    lines = text.splitlines()
+    skip = 0
+    while skip < len(lines) and lines[skip].startswith("#"):
+        skip += 1  # leading comment lines: metadata
+    reader = csv.reader(lines[skip:])
     header = next(reader, None)
     if not header:
-        raise InputFileError(f"{path}:1: the input file is empty; it needs a header line")
+        raise InputFileError(f"{path}:{skip + 1}: the input file is empty; it needs a header line")
     header = [h.strip() for h in header]
     for i, h in enumerate(header):
         if not _COLUMN.match(h):
             raise InputFileError(
-                f"{path}:1:{i + 1}: unknown column '{h}'; columns are t, "
+                f"{path}:{skip + 1}:{i + 1}: unknown column '{h}'; columns are t, "
                 "u0.., trigger, hand, force_x/y/z, sensor.<name>, joint.<binding>"
             )
     if len(set(header)) != len(header):
-        raise InputFileError(f"{path}:1: a column appears twice")
+        raise InputFileError(f"{path}:{skip + 1}: a column appears twice")
     if header[0] != "t":
-        raise InputFileError(f"{path}:1:1: the first column must be 't' (time in seconds)")
+        raise InputFileError(f"{path}:{skip + 1}:1: the first column must be 't' (time in seconds)")
     want = [f"u{i}" for i in range(n)]
     missing = [c for c in want if c not in header]
     extra = [c for c in header if c.startswith("u") and c not in want]
     if missing or extra:
         raise InputFileError(
-            f"{path}:1: the template takes {n} inputs ({', '.join(want)}); "
+            f"{path}:{skip + 1}: the template takes {n} inputs ({', '.join(want)}); "
             + (f"missing {', '.join(missing)}" if missing else f"unexpected {', '.join(extra)}")
         )
     last = -math.inf
-    for lineno, row in enumerate(reader, start=2):
+    for lineno, row in enumerate(reader, start=skip + 2):
         if not row or all(not c.strip() for c in row):
             continue
         if len(row) != len(header):

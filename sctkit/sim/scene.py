@@ -13,8 +13,13 @@ in SI units, :func:`sctkit.compile.artefacts.object_json`):
 * **mass and inertia**: ``attributes.mass`` with the solid primitive's inertia, given
   explicitly per body (the robot file compiles with ``inertiafromgeom="false"``, so geoms carry
   no mass).
-* **graspables** (``_graspable`` in the lineage: mug, bottle) get a free joint and contacts
-  with torsional friction (``condim`` 4) for grasping.
+* **graspables** (``_graspable`` in the lineage: mug, bottle) get a free joint, contacts
+  with torsional friction (``condim`` 4), and an inactive weld equality ``grasp/<instance>``
+  to the robot's ``hand`` body. The fingers close on the object by contact; once they touch
+  it, the simulation (:mod:`sctkit.sim.session`) activates the weld at the relative pose of
+  that moment, so a grasp holds without tuning finger friction against a 1 kHz solver. It is
+  the simulation's model of a firm power grasp, not a claim about the real hand's friction.
+  An articulated object's moving part (the handle is on it) gets the same weld.
 * **articulated objects** (a ``joint``: drawer, fridge, door) get a static carcass and a moving
   part on a slide (prismatic) or hinge (revolute) joint at ``joint.frame``, along/about its
   ``joint.axis``, limited to ``joint.range``, with ``joint.damping``, and the handle (a
@@ -68,6 +73,7 @@ from sctkit.runtime.world_state import WorldState
 from sctkit.sim.model import robot_model_path
 
 __all__ = [
+    "HAND_BODY",
     "MAX_REACH",
     "OVERLAP_TOLERANCE",
     "ROBOT_BASE_BODY",
@@ -83,6 +89,8 @@ OVERLAP_TOLERANCE = 2e-3
 """Two instances overlap when their boxes intersect deeper than this (m) along every axis."""
 ROBOT_BASE_BODY = "base"
 """The robot's top body (frame C), carrying the free joint ``floating_base``."""
+HAND_BODY = "hand"
+"""The robot's hand body: a free instance's grasp weld attaches it there."""
 
 GRASPABLE = "_graspable"
 HOUSING_THICKNESS = 0.02
@@ -130,6 +138,9 @@ class SceneObject:
     moving_body_id: int | None = None
     joint_range: tuple[float, float] | None = None
     """The articulation's range in SI (m or rad)."""
+    grasp_weld: int | None = None
+    """The weld of a free instance (or an articulated one's moving part) to the robot's hand:
+    inactive until a grasp (see the module docstring)."""
 
 
 @dataclass(frozen=True)
@@ -414,6 +425,23 @@ def _robot_penetrations(model: Any, owner: Mapping[int, str], key: int | None) -
     return [f"{g} is inside {o} (by {1000 * d:.0f} mm)" for (g, o), d in sorted(worst.items())]
 
 
+def _add_grasp_weld(spec: Any, instance: str, body: str) -> None:
+    """An inactive weld of ``body`` to the hand: the grasp (see the module docstring)."""
+    spec.add_equality(
+        type=mujoco.mjtEq.mjEQ_WELD,
+        name=f"grasp/{instance}",
+        name1=HAND_BODY,
+        name2=body,
+        objtype=mujoco.mjtObj.mjOBJ_BODY,
+        active=False,
+    )
+
+
+def _equality(model: Any, name: str) -> int | None:
+    eq = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, name))
+    return eq if eq >= 0 else None
+
+
 # --- assembly ---------------------------------------------------------------------------
 
 
@@ -611,6 +639,8 @@ def build_scene(
         rng: tuple[float, float] | None = None
         if p.kind == "articulated":
             moving, jnt, rng = _build_articulated(spec, body, p, rgba)
+            if spec.body(HAND_BODY) is not None:
+                _add_grasp_weld(spec, p.instance, moving.name)
         else:
             attrs: dict[str, Any] = {}
             if p.kind == "free":
@@ -619,6 +649,8 @@ def build_scene(
             if p.kind == "free":
                 _set_inertial(body, p.prim, _mass(p))
                 jnt = body.add_freejoint(name=f"{p.instance}/free")
+                if spec.body(HAND_BODY) is not None:
+                    _add_grasp_weld(spec, p.instance, p.instance)
         made.append((p, body, moving, jnt, rng))
 
     try:
@@ -661,6 +693,7 @@ def build_scene(
             if moving is None
             else int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, moving.name)),
             joint_range=rng,
+            grasp_weld=_equality(model, f"grasp/{p.instance}"),
         )
     return Scene(
         spec=spec,

@@ -1,0 +1,161 @@
+"""The body of ``sct run`` (kept out of ``main.py`` so that ``sct validate`` never imports
+MuJoCo or pinocchio)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import click
+
+from sctkit.errors import UsageError
+
+
+def _table(rows: list[dict[str, Any]]) -> str:
+    cols = [
+        ("task", "task"),
+        ("success", "ok"),
+        ("duration_s", "time s"),
+        ("path_m", "path m"),
+        ("effort_s", "effort s"),
+        ("max_residual", "residual"),
+        ("max_penetration_m", "wall m"),
+        ("reason", "result"),
+    ]
+    cells = [[h for _, h in cols]]
+    for r in rows:
+        cells.append([("yes" if r[k] else "NO") if k == "success" else str(r[k]) for k, _ in cols])
+    widths = [max(len(c[i]) for c in cells) for i in range(len(cols) - 1)]
+    lines = []
+    for c in cells:
+        lines.append("  ".join(v.ljust(w) for v, w in zip(c, widths, strict=False)) + "  " + c[-1])
+    return "\n".join(lines)
+
+
+def run_command(
+    *,
+    task: str | None,
+    obj: str | None,
+    world: str,
+    user_model: str,
+    replay: Path | None,
+    seed: int,
+    record: Path | None,
+    scenario: Path | None,
+    timeout: float,
+    viewer: bool,
+    fmt: str,
+    library: Path | None,
+    runtime_library: Callable[[str, Path | None], tuple[Any, str]],
+) -> int:
+    """Run, print the table, write the recording; the exit code (0 ok, 1 a task failed)."""
+    from sctkit.runtime.input_file import read_input_file, read_input_metadata
+    from sctkit.runtime.world_state import WorldState
+    from sctkit.sim.run import TaskSpec, load_scenario, run_tasks
+    from sctkit.sim.user import parse_user_model
+
+    if scenario is not None:
+        if task or obj:
+            raise UsageError("give either TASK --object NAME or --scenario FILE, not both")
+        name, world, specs = load_scenario(scenario)
+        if replay is not None:
+            raise UsageError("--replay replays one task; a scenario runs with --user")
+    else:
+        if not task or not obj:
+            raise UsageError("sct run needs TASK --object NAME, or --scenario FILE")
+        specs = [TaskSpec(task, obj)]
+        name = f"{task}({obj})"
+    if not (timeout > 0 and timeout < 1e6):
+        raise UsageError(f"--timeout must be a positive number of seconds, got {timeout}")
+    model = parse_user_model(user_model)
+    lib, world_name = runtime_library(world, library)
+    ws = WorldState.from_world(lib, world_name)
+    rows = None
+    if replay is not None:
+        meta = read_input_metadata(replay)
+        for key, want in (("template", specs[0].template), ("object", specs[0].object)):
+            if key in meta and meta[key] != want:
+                raise UsageError(
+                    f"{replay}: recorded for {key} '{meta[key]}', not '{want}'; "
+                    "replay it with the task and object it was recorded with"
+                )
+        n = int(lib.fsm(specs[0].template, ws.object(specs[0].object).object)["inputs"])
+        rows = read_input_file(replay, n)
+    if viewer:
+        raise UsageError(
+            "--viewer is not available yet: run headless and look at the figures of sct plot"
+        )
+    tty = sys.stderr.isatty()
+
+    def progress(line: str) -> None:
+        if tty:
+            click.echo("\r" + line.ljust(70), nl=False, err=True)
+            if "ok (" in line or "FAILED" in line:
+                click.echo("", err=True)
+        elif "ok (" in line or "FAILED" in line:
+            click.echo(line, err=True)
+
+    meta_out = {
+        "run": name,
+        "template": specs[0].template if len(specs) == 1 else "scenario",
+        "object": specs[0].object if len(specs) == 1 else "",
+        "world": world_name,
+        "user": user_model if replay is None else f"replay of {replay}",
+        "seed": seed,
+    }
+    from sctkit.sim.session import Simulation
+
+    sim = Simulation(lib, ws)
+    interrupted = False
+    results: list[Any] = []
+    try:
+        sim, results = run_tasks(
+            lib,
+            ws,
+            specs,
+            model=model,
+            seed=seed,
+            replay=rows,
+            timeout=timeout,
+            progress=progress,
+            sim=sim,
+        )
+    except KeyboardInterrupt:
+        interrupted = True
+        results = list(sim.results)
+    finally:
+        if record is not None:
+            from sctkit.sim.record import write_recording
+
+            n_inputs = max((len(s.u) for s in sim.samples), default=3)
+            write_recording(
+                record,
+                sim.samples,
+                sim.events,
+                sim.results,
+                n_inputs=n_inputs,
+                meta=meta_out,
+                interrupted=interrupted,
+            )
+    table = [r.row() for r in results]
+    rtf = sim.time / sim.wall if sim.wall > 0 else float("nan")
+    if fmt == "json":
+        click.echo(
+            json.dumps({**meta_out, "results": table, "real_time_factor": round(rtf, 2)}, indent=2)
+        )
+    else:
+        click.echo(_table(table))
+        click.echo(
+            f"{sum(r['success'] for r in table)}/{len(specs)} tasks succeeded; "
+            f"{sim.time:.1f} s simulated in {sim.wall:.1f} s ({rtf:.1f}x real time)"
+            + (f"; recorded in {record}" if record else ""),
+            err=True,
+        )
+    if interrupted:
+        click.echo("sct run: interrupted; the recording holds the run so far", err=True)
+        return 130
+    ok = len(table) == len(specs) and all(r["success"] for r in table)
+    return 0 if ok else 1

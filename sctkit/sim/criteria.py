@@ -1,0 +1,230 @@
+"""Success of a task judged from the physics, not from the state machine.
+
+A template reaching its end state says the user went through it; whether the task was done is
+a fact of the simulated world. One :class:`Criterion` per template, updated every SCT step and
+asked at the end:
+
+==================  =========================================================================
+template            succeeds when
+==================  =========================================================================
+pick                the object is in the hand (its grasp weld is active) and at least
+                    :data:`LIFT_MIN` above where it stood
+place, release      the object is out of the hand, upright (within :data:`UPRIGHT_MAX`),
+                    at rest, its base within :data:`REST_TOLERANCE` of the surface's top
+pour                the bottle tilted past 90° with its tip above the target's opening
+                    (horizontally within the container's radius) for :data:`POUR_MIN` in all
+drink_from_*        the drinking edge (the mug's ``opening``, the bottle's ``tip``) within
+                    :data:`MOUTH_RADIUS` of the ``mouth`` frame for :data:`SIP_MIN` in all
+open_drawer         the drawer open by at least 15 cm; close_drawer: closed within 1 cm
+open_fridge         the door open by at least 60°
+open_door           the door open by at least 60°, and the chair through the door frame
+==================  =========================================================================
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from sctkit.runtime import se3
+from sctkit.runtime.se3 import Array
+from sctkit.runtime.task import TaskRun
+
+if TYPE_CHECKING:
+    from sctkit.sim.session import Simulation
+
+__all__ = ["Criterion", "criterion_for"]
+
+LIFT_MIN = 0.03
+UPRIGHT_MAX = math.radians(10)
+REST_TOLERANCE = 0.01
+POUR_MIN = 1.0
+MOUTH_RADIUS = 0.08
+SIP_MIN = 0.5
+DRAWER_OPEN = 0.15
+DRAWER_CLOSED = 0.01
+DOOR_OPEN = math.radians(60)
+SCT_DT = 1.0 / 30.0
+
+
+class Criterion:
+    """Watches one task; :meth:`result` says whether the world shows it done, and why not."""
+
+    def __init__(self, sim: Simulation, run: TaskRun) -> None:
+        self.sim, self.run = sim, run
+        self.obj = run.bindings["object"]
+
+    def update(self, t: float) -> None:
+        """Called every SCT step with the task's elapsed time."""
+
+    def result(self) -> tuple[bool, str]:
+        raise NotImplementedError
+
+    # -- helpers
+    def pose(self, inst: str) -> Array:
+        return self.sim.scene.object_pose(self.sim.data, inst)
+
+    def frame(self, inst: str, name: str) -> Array:
+        """World pose of a frame of an instance (static pose for articulated carcasses)."""
+        data = self.sim.lib.objects[self.sim.world.object(inst).object]
+        return self.pose(inst) @ se3.from_json(data["frames"][name])
+
+    def tilt(self, inst: str) -> float:
+        z = self.pose(inst)[:3, 2]
+        return math.acos(max(-1.0, min(1.0, float(z[2]))))
+
+
+class _Pick(Criterion):
+    def __init__(self, sim: Simulation, run: TaskRun) -> None:
+        super().__init__(sim, run)
+        self.z0 = float(self.pose(self.obj)[2, 3])
+
+    def result(self) -> tuple[bool, str]:
+        rise = float(self.pose(self.obj)[2, 3]) - self.z0
+        held = self.sim.held == self.obj
+        if held and rise >= LIFT_MIN:
+            return True, f"lifted {rise * 100:.1f} cm and held"
+        if not held:
+            return False, f"'{self.obj}' is not in the hand"
+        return False, f"lifted only {rise * 100:.1f} cm (< {LIFT_MIN * 100:.0f} cm)"
+
+
+class _Place(Criterion):
+    def result(self) -> tuple[bool, str]:
+        surface = self.run.bindings["surface"]
+        top = float(self.frame(surface, "top")[2, 3])
+        pose = self.pose(self.obj)
+        gap = float(pose[2, 3]) - top
+        tilt = self.tilt(self.obj)
+        adr = self.sim.scene.objects[self.obj].dof_adr or 0
+        speed = float(np.linalg.norm(self.sim.data.qvel[adr : adr + 3]))
+        if self.sim.held == self.obj:
+            return False, f"'{self.obj}' is still in the hand"
+        if abs(gap) > REST_TOLERANCE:
+            return False, f"'{self.obj}' is {gap * 100:.1f} cm from the top of '{surface}'"
+        if tilt > UPRIGHT_MAX:
+            return False, f"'{self.obj}' stands tilted by {math.degrees(tilt):.0f}°"
+        if speed > 0.05:
+            return False, f"'{self.obj}' is still moving ({speed:.2f} m/s)"
+        return True, f"standing on '{surface}' ({gap * 1000:+.0f} mm, {math.degrees(tilt):.0f}°)"
+
+
+class _Pour(Criterion):
+    def __init__(self, sim: Simulation, run: TaskRun) -> None:
+        super().__init__(sim, run)
+        self.target = run.bindings["target"]
+        attrs = sim.lib.objects[sim.world.object(self.target).object].get("attributes", {})
+        self.radius = float(attrs.get("radius", 0.04))
+        self.poured = 0.0
+
+    def update(self, t: float) -> None:
+        tip = self.frame(self.obj, "tip")[:3, 3]
+        opening = self.frame(self.target, "opening")[:3, 3]
+        over = float(np.hypot(*(tip[:2] - opening[:2]))) <= self.radius and tip[2] > opening[2]
+        if over and self.tilt(self.obj) > math.pi / 2:
+            self.poured += SCT_DT
+
+    def result(self) -> tuple[bool, str]:
+        if self.poured >= POUR_MIN:
+            return True, f"poured over '{self.target}' for {self.poured:.1f} s"
+        return False, f"tilted over '{self.target}' for only {self.poured:.1f} s"
+
+
+class _Drink(Criterion):
+    def __init__(self, sim: Simulation, run: TaskRun, edge: str) -> None:
+        super().__init__(sim, run)
+        self.edge = edge
+        self.sipped = 0.0
+        self.closest = math.inf
+
+    def update(self, t: float) -> None:
+        edge = self.frame(self.obj, self.edge)[:3, 3]
+        mouth = self.sim.base_pose() @ self.run.ctx.resolve({"robot": "mouth"}, np.eye(4))
+        dist = float(np.linalg.norm(edge - mouth[:3, 3]))
+        self.closest = min(self.closest, dist)
+        if dist <= MOUTH_RADIUS:
+            self.sipped += SCT_DT
+
+    def result(self) -> tuple[bool, str]:
+        if self.sipped >= SIP_MIN:
+            return True, f"at the mouth for {self.sipped:.1f} s"
+        return False, (
+            f"at the mouth for only {self.sipped:.1f} s (closest {self.closest * 100:.0f} cm)"
+        )
+
+
+class _Joint(Criterion):
+    def __init__(self, sim: Simulation, run: TaskRun, bound: float, above: bool) -> None:
+        super().__init__(sim, run)
+        self.bound, self.above = bound, above
+        so = sim.scene.objects[self.obj]
+        self.revolute = (
+            so.joint_range is not None
+            and so.kind == "articulated"
+            and ("hinge" in (so.joint or ""))
+        )
+
+    def value(self) -> float:
+        return self.sim.scene.joint_position(self.sim.data, self.obj)
+
+    def _fmt(self, v: float) -> str:
+        return f"{math.degrees(v):.0f}°" if self.revolute else f"{v * 100:.1f} cm"
+
+    def result(self) -> tuple[bool, str]:
+        v = self.value()
+        ok = v >= self.bound if self.above else v <= self.bound
+        word = "open" if self.above else "closed to"
+        if ok:
+            return True, f"{word} {self._fmt(v)}"
+        need = f"{'>=' if self.above else '<='} {self._fmt(self.bound)}"
+        return False, f"{word} {self._fmt(v)}, needs {need}"
+
+
+class _Door(_Joint):
+    def __init__(self, sim: Simulation, run: TaskRun) -> None:
+        super().__init__(sim, run, DOOR_OPEN, True)
+        # the door plane: the carcass origin, its x axis the side the user starts on
+        self.door = self.pose(self.obj)
+        self.through = False
+
+    def update(self, t: float) -> None:
+        base = self.sim.base_pose()[:3, 3]
+        local = se3.inverse(self.door) @ np.append(base, 1.0)
+        if local[0] < -0.3:  # the chair's origin 30 cm past the door plane
+            self.through = True
+
+    def result(self) -> tuple[bool, str]:
+        ok, why = super().result()
+        if not ok:
+            return ok, why
+        if not self.through:
+            return False, f"{why}, but the wheelchair did not pass through the door frame"
+        return True, f"{why}, the wheelchair through the door frame"
+
+
+def criterion_for(template: str, sim: Simulation, run: TaskRun) -> Criterion:
+    """The criterion of a bundled template (an unknown template: the end state suffices)."""
+    table: dict[str, Any] = {
+        "pick": lambda: _Pick(sim, run),
+        "place": lambda: _Place(sim, run),
+        "release": lambda: _Place(sim, run),
+        "pour": lambda: _Pour(sim, run),
+        "drink_from_mug": lambda: _Drink(sim, run, "opening"),
+        "drink_from_bottle": lambda: _Drink(sim, run, "tip"),
+        "open_drawer": lambda: _Joint(sim, run, DRAWER_OPEN, True),
+        "close_drawer": lambda: _Joint(sim, run, DRAWER_CLOSED, False),
+        "open_fridge": lambda: _Joint(sim, run, DOOR_OPEN, True),
+        "open_door": lambda: _Door(sim, run),
+    }
+    make = table.get(template)
+    if make is None:
+        return _EndState(sim, run)
+    out: Criterion = make()
+    return out
+
+
+class _EndState(Criterion):
+    def result(self) -> tuple[bool, str]:
+        return True, "end state reached (no physical criterion for this template)"

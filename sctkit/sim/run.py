@@ -1,0 +1,212 @@
+"""``sct run``: tasks and scenarios in simulation, checked before the first step.
+
+A *scenario* file is YAML::
+
+    scenario: kitchen          # its name
+    world: kitchen             # a world of the library (name) or a world file
+    tasks:                     # run in order, on one simulation
+      - {task: pick, object: lab_bottle}
+      - {task: pour, object: lab_bottle, target: red_mug}   # arguments by name (optional)
+
+Everything is checked before the simulation starts (unknown tasks, objects, arguments, a task
+the object's class does not offer, a target out of the arm's reach, a replay file of another
+template or with corrupt rows), each problem one line (:class:`~sctkit.errors.UsageError`).
+
+Before each task with an ``autostart`` the user reaches for it in direct control until task
+inference starts it (:meth:`Simulation.reach`); a task that needs its object in the hand when
+none is held starts with the object put in the hand at its first grasp.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from sctkit.errors import UsageError
+from sctkit.runtime import se3
+from sctkit.runtime.inference import TaskInference
+from sctkit.runtime.input_file import InputRow
+from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.world_state import WorldState
+from sctkit.sim.session import Replay, Simulation, TaskResult
+from sctkit.sim.user import SimulatedUser, UserModel
+from sctkit.testing import needs_held_object
+
+__all__ = ["ARM_REACH", "TaskSpec", "load_scenario", "plan_tasks", "run_tasks"]
+
+ARM_REACH = 1.15
+"""How far (m) from the arm's base (body ``arm_base``) a task's target may be: the arm's
+length; beyond it the task would need the wheelchair to drive there first."""
+ARM_BASE_IN_C = np.array([0.20, -0.32, 0.70])
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """One task of a run: a template, its object and optional argument instances."""
+
+    template: str
+    object: str
+    arguments: Mapping[str, str] = field(default_factory=dict)
+
+
+def load_scenario(path: Path) -> tuple[str, str, list[TaskSpec]]:
+    """``(name, world, tasks)`` of a scenario file.
+
+    Raises:
+        UsageError: The file cannot be read or is not a scenario (the message names the
+            entry).
+    """
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise UsageError(f"{path}: cannot read the scenario: {exc.strerror or exc}") from exc
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+        raise UsageError(f"{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("tasks"), list):
+        raise UsageError(f"{path}: a scenario is a mapping with 'scenario', 'world' and 'tasks'")
+    unknown = sorted(set(data) - {"scenario", "world", "tasks", "doc"})
+    if unknown:
+        raise UsageError(f"{path}: unknown key '{unknown[0]}'; keys: scenario, world, tasks, doc")
+    tasks = []
+    for i, entry in enumerate(data["tasks"], start=1):
+        if not isinstance(entry, dict) or not {"task", "object"} <= set(entry):
+            raise UsageError(f"{path}: task {i}: needs 'task' and 'object', got {entry!r}")
+        if not all(isinstance(v, str) for v in entry.values()):
+            raise UsageError(f"{path}: task {i}: every value must be a name, got {entry!r}")
+        args = {k: v for k, v in entry.items() if k not in ("task", "object")}
+        tasks.append(TaskSpec(entry["task"], entry["object"], args))
+    name = str(data.get("scenario", path.stem))
+    return name, str(data.get("world", "kitchen")), tasks
+
+
+def _bindings(lib: RuntimeLibrary, world: WorldState, spec: TaskSpec) -> dict[str, str]:
+    inst = world.object(spec.object)  # raises a one-line error for an unknown instance
+    lib.fsm(spec.template, inst.object)  # ... and for a template the object does not offer
+    params = lib.templates[spec.template].parameters[1:]
+    names = [n for n, _ in params]
+    for key in spec.arguments:
+        if key not in names:
+            raise UsageError(
+                f"{spec.template}: no argument '{key}'; its arguments: {', '.join(names)}"
+            )
+    out = {"object": spec.object}
+    for name, cls in params:
+        given = spec.arguments.get(name)
+        if given is not None:
+            if not world.object(given).derives_from(cls):
+                raise UsageError(f"{spec.template}: argument {name}='{given}' is not a {cls}")
+            out[name] = given
+            continue
+        choices = [o.name for o in world.objects_of(cls) if o.name != spec.object]
+        if not choices:
+            raise UsageError(f"the world has no {cls} for {spec.template}'s argument '{name}'")
+        out[name] = choices[0]
+    return out
+
+
+def plan_tasks(
+    lib: RuntimeLibrary, world: WorldState, specs: Sequence[TaskSpec]
+) -> list[dict[str, str]]:
+    """The bindings of every task, checked (unknown names, reach) before anything runs."""
+    from sctkit.runtime.task import TaskRun
+
+    if not specs:
+        raise UsageError("nothing to run: no tasks")
+    out = []
+    for spec in specs:
+        bindings = _bindings(lib, world, spec)
+        pose = world.pose_in_base(spec.object)
+        if pose is not None and not needs_held_object(lib, spec.template):
+            run = TaskRun(lib, world.copy(), spec.template, bindings)
+            target = run.ctx.resolve(run.fsm["target"], np.eye(4))
+            reach = float(np.linalg.norm(target[:3, 3] - ARM_BASE_IN_C))
+            if reach > ARM_REACH:
+                raise UsageError(
+                    f"{spec.template}({spec.object}): its target is {reach:.2f} m from the "
+                    f"arm's base, beyond the arm's reach of {ARM_REACH:.2f} m (the wheelchair "
+                    "does not drive to tasks in simulation yet)"
+                )
+        out.append(bindings)
+    return out
+
+
+def _grasp_offset(lib: RuntimeLibrary, world: WorldState, obj: str) -> Any:
+    data = lib.objects[world.object(obj).object]
+    grasp = next(iter(data["grasps"].values()))
+    return se3.inverse(se3.from_json(data["frames"][grasp["frame"]]))
+
+
+def run_tasks(
+    lib: RuntimeLibrary,
+    world: WorldState,
+    specs: Sequence[TaskSpec],
+    *,
+    model: UserModel,
+    seed: int = 0,
+    replay: Sequence[InputRow] | None = None,
+    timeout: float = 60.0,
+    progress: Callable[[str], None] | None = None,
+    sim: Simulation | None = None,
+) -> tuple[Simulation, list[TaskResult]]:
+    """Run the tasks in order on one simulation (built here unless given).
+
+    A task that fails ends the run (the world is then not what the next task expects).
+    """
+    from sctkit.testing import put_in_hand
+
+    all_bindings = plan_tasks(lib, world, specs)
+    sim = sim or Simulation(lib, world)
+    inference = TaskInference(lib, world)
+    results: list[TaskResult] = []
+    spots: dict[str, Any] = {}
+    shared = Replay(replay) if replay is not None else None
+    try:
+        for spec, bindings in zip(specs, all_bindings, strict=True):
+            n = int(lib.fsm(spec.template, world.object(spec.object).object)["inputs"])
+            user: Any = shared or SimulatedUser(
+                model, n, 1.0 / 30.0, seed=seed + 7919 * len(results)
+            )
+            label = f"{spec.template}({spec.object})"
+            if needs_held_object(lib, spec.template) and sim.held != spec.object:
+                sim.release()
+                put_in_hand(lib, world, spec.object, bindings["hand"])
+                sim.put_in_hand(spec.object, _grasp_offset(lib, world, spec.object))
+            so = sim.scene.objects.get(spec.object)
+            if spec.template == "pick" and so is not None:
+                spots[spec.object] = sim.scene.object_pose(sim.data, spec.object)[:3, 3].copy()
+            started, why = sim.reach(spec.template, bindings, user=user, inference=inference)
+            if not started:
+                result = TaskResult(label, spec.template, bindings, False, why)
+                sim.results.append(result)
+                results.append(result)
+                break
+
+            def tick(t: float, label: str = label) -> None:
+                if progress is not None:
+                    state = sim.samples[-1].state if sim.samples else ""
+                    progress(f"{label}: {t:4.0f} s  {state}")
+
+            result = sim.run_task(
+                spec.template,
+                bindings,
+                user=user,
+                timeout=timeout,
+                inference=inference,
+                place_spot=spots.get(spec.object),
+                progress=tick,
+            )
+            results.append(result)
+            if progress is not None:
+                progress(f"{label}: {'ok' if result.success else 'FAILED'} ({result.reason})")
+            if not result.success:
+                break
+    finally:
+        inference.close()
+    return sim, results

@@ -1,0 +1,673 @@
+"""A template run end to end in simulation: world → scene → SCT → controller → MuJoCo → events.
+
+:class:`Simulation` holds one MuJoCo scene of a world, the arm's impedance controller, the frame
+interpolator and the 1 kHz :class:`~sctkit.sim.runner.ControlLoop`; :meth:`Simulation.run_task`
+runs one template on it, the spec's loop at its three rates:
+
+- **30 Hz, the SCT step.** The sensors are read (below); the world state learns the chair's
+  pose (odometry: the base body's pose) and the free objects' poses; the user (a
+  :class:`~sctkit.sim.user.SimulatedUser` following an :class:`~sctkit.sim.user.IntentModel`,
+  or the rows of a replay file) gives ``u`` and the trigger; the interpreter steps and its
+  ``X_sct`` (base frame) becomes, in the world, the interpolator's new target. On entering a
+  state its ``robot`` parameters are applied: stiffness and damping ratio of the impedance,
+  the elbow target of the null-space task, the hand command.
+- **10 Hz, task inference** (when a :class:`~sctkit.runtime.inference.TaskInference` is given,
+  as in a scenario): a cycle on the commanded EE pose.
+- **1 kHz, the control tick**: interpolator → impedance controller → ``mj_step`` with the
+  divergence guard (:class:`~sctkit.sim.runner.SimulationDiverged` ends the run with a report).
+
+**Sensors → readings** (:class:`~sctkit.runtime.events.Readings`):
+
+- ``force``: the external force on the hand, estimated from the contacts of the hand's bodies
+  and of the object it holds with everything else (the wrench an F/T sensor compensated for
+  the load would see), in the EE frame;
+- ``tof``: the rangefinder between the fingers (its cut-off, 2 m, when it sees nothing);
+- ``hand_closure``: the grasp tendon's position over its range, 0 (open) to 1 (closed);
+- ``hand``: ``open`` once an *open* command has opened the hand; while closing, ``grasped``
+  once at least two of thumb and fingers touch one object (a free object or an articulated
+  object's moving part), ``empty`` when the hand closed on nothing. ``grasped`` activates the
+  object's grasp weld (``grasp/<instance>``, :mod:`sctkit.sim.scene`) at the relative pose of
+  that moment; an *open* command releases it.
+- ``joints``: the joint position of each bound articulated object.
+
+A task ends when its end state is reached (then its success is judged from physics by
+:mod:`sctkit.sim.criteria`), when ``timeout`` simulated seconds pass (failed: where it was
+stuck), when the replay rows run out, or when the simulation diverges.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time as _time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from sctkit.control.impedance import ImpedanceController
+from sctkit.control.interpolator import FrameInterpolator
+from sctkit.runtime import se3
+from sctkit.runtime.events import Readings
+from sctkit.runtime.input_file import InputRow
+from sctkit.runtime.interpreter import SCT_RATE_HZ
+from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.se3 import Array
+from sctkit.runtime.task import TaskRun
+from sctkit.runtime.world_state import WorldState
+from sctkit.sim.criteria import Criterion, criterion_for
+from sctkit.sim.runner import ControlLoop, SimulationDiverged
+from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, Scene, build_scene
+from sctkit.sim.user import Intent, IntentModel, SimulatedUser
+
+__all__ = ["Replay", "ReplayEnded", "Sample", "Simulation", "Source", "TaskResult"]
+
+INFERENCE_RATE_HZ = 10.0
+HAND_EFFORT = 3.0
+"""Largest grasp synergy command (N m on the tendon): the grip force once the fingers stall."""
+HAND_SPEED = 2.0
+"""Synergy speed (rad/s of the tendon) while opening or closing: about 0.6 s end to end."""
+HAND_GAIN = 1.5
+"""Velocity loop gain of the synergy (N m per rad/s)."""
+REACH_SPEED = 0.08
+"""``k_trans`` (m/s) of direct control while reaching for a task's start."""
+REACH_BACK = 0.10
+"""The reach aims this far (m) back from the task's target along its approach axis (x)."""
+TOF_BLIND_CLOSURE = 0.3
+"""Above this closure the rangefinder's ray meets the closing fingers: it reads its cut-off."""
+FINGER_BODIES = ("thumb_link", "finger_1_link", "finger_2_link")
+HAND_BODIES = (HAND_BODY, *FINGER_BODIES)
+ARM_JOINTS = ("a1", "a2", "a3", "a4", "a5", "a6", "a7")
+
+
+@dataclass
+class Sample:
+    """One SCT step of a run, as recorded."""
+
+    t: float
+    task: int
+    state: str
+    u: Array
+    trigger: bool
+    x_sct: Array
+    """``X_sct`` in the world frame (4×4)."""
+    ee: Array
+    """The measured EE pose in the world frame (4×4)."""
+    tau: Array
+    base: Array
+    """The chair's ``(x, y, yaw)`` in the world."""
+    residual: float
+    penetration: float
+
+
+@dataclass
+class TaskResult:
+    """What one task run did."""
+
+    task: str
+    """``template(object)``."""
+    template: str
+    bindings: Mapping[str, str]
+    success: bool
+    reason: str
+    """Why it failed, or what the physics showed when it succeeded."""
+    duration: float = 0.0
+    path_length: float = 0.0
+    """Length of the measured EE path (m)."""
+    effort: float = 0.0
+    """User input effort: ``∫ |u| dt`` (s)."""
+    max_residual: float = 0.0
+    """Largest residual of the measured EE pose to the active constraints (m, 0.1 m/rad)."""
+    max_penetration: float = 0.0
+    """Largest penetration of a virtual workspace boundary (m)."""
+    states: list[tuple[float, str]] = field(default_factory=list)
+    """``(time, state)`` on every state entered."""
+    final_ee: Array | None = None
+
+    def row(self) -> dict[str, Any]:
+        """The table row (JSON-ready)."""
+        return {
+            "task": self.task,
+            "success": self.success,
+            "duration_s": round(self.duration, 3),
+            "path_m": round(self.path_length, 3),
+            "effort_s": round(self.effort, 3),
+            "max_residual": round(self.max_residual, 4),
+            "max_penetration_m": round(self.max_penetration, 4),
+            "reason": self.reason,
+        }
+
+
+class ReplayEnded(Exception):
+    """The replay file has no row for this step."""
+
+
+class Replay:
+    """Recorded input rows fed back in order, one per SCT step (``--replay``); the same
+    ``command(intent, time)`` as :class:`~sctkit.sim.user.SimulatedUser`."""
+
+    def __init__(self, rows: Sequence[InputRow]) -> None:
+        self.rows, self.used = list(rows), 0
+
+    def command(self, intent: Any, time: float) -> tuple[Array, bool]:
+        if self.used >= len(self.rows):
+            raise ReplayEnded
+        row = self.rows[self.used]
+        self.used += 1
+        return np.asarray(row.u, float), bool(row.readings.trigger)
+
+
+Source = SimulatedUser | Replay
+
+
+def _yaw(t: Array) -> float:
+    return math.atan2(float(t[1, 0]), float(t[0, 0]))
+
+
+class Simulation:
+    """One simulated world: scene, controller, interpolator and the 1 kHz loop.
+
+    Args:
+        lib: The runtime library.
+        world: The world state (its instances are placed in the scene; it is updated as the
+            simulation runs).
+        keyframe: The robot's start posture.
+    """
+
+    def __init__(self, lib: RuntimeLibrary, world: WorldState, *, keyframe: str = "home") -> None:
+        self.lib, self.world = lib, world
+        self.scene: Scene = build_scene(lib, world)
+        m = self.scene.model
+        self.model = m
+        self.data = self.scene.make_data(keyframe)
+        self.controller = ImpedanceController(m)
+        self.controller.compute(self.data.qpos, self.data.qvel, 0.0)
+        home = self.controller.last["ee_pose"].copy()
+        self.interpolator = FrameInterpolator(home, t0=0.0)
+        self.controller.set_target(home, 0.0)
+        self.loop = ControlLoop(m, self.data, self.controller, interpolator=self.interpolator)
+        self._base = self._id(mujoco.mjtObj.mjOBJ_BODY, ROBOT_BASE_BODY)
+        self._ee = self._id(mujoco.mjtObj.mjOBJ_SITE, self.controller.ee_site)
+        self._hand_act = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "hand")
+        self._tof = int(m.sensor_adr[self._id(mujoco.mjtObj.mjOBJ_SENSOR, "tof")])
+        self._tof_cutoff = float(m.sensor_cutoff[self._id(mujoco.mjtObj.mjOBJ_SENSOR, "tof")])
+        self._grasp = int(m.sensor_adr[self._id(mujoco.mjtObj.mjOBJ_SENSOR, "grasp")])
+        self._tendon = self._id(mujoco.mjtObj.mjOBJ_TENDON, "grasp")
+        thumb = self._id(mujoco.mjtObj.mjOBJ_JOINT, "thumb")
+        self._closure_range = (float(m.jnt_range[thumb, 0]), float(m.jnt_range[thumb, 1]))
+        self._hand_bodies = {self._id(mujoco.mjtObj.mjOBJ_BODY, n) for n in HAND_BODIES}
+        self._fingers = {self._id(mujoco.mjtObj.mjOBJ_BODY, n) for n in FINGER_BODIES}
+        robot_root = self._base
+        self._robot_bodies = {b for b in range(m.nbody) if int(m.body_rootid[b]) == robot_root}
+        # instance -> (bodies that count as "the object" for a grasp, its grasp weld)
+        self._graspable: dict[str, tuple[set[int], int]] = {}
+        for inst, so in self.scene.objects.items():
+            if so.grasp_weld is None:
+                continue
+            bodies = {so.moving_body_id if so.moving_body_id is not None else so.body_id}
+            self._graspable[inst] = (bodies, so.grasp_weld)
+        self._owner = {b: inst for inst, (bodies, _) in self._graspable.items() for b in bodies}
+        self.held: str | None = None
+        """The instance welded to the hand."""
+        self.hand_command = "open"
+        self._hand_state: str | None = "open"
+        self._grasp_contacts = 0
+        self._closing_since = 0.0
+        self.samples: list[Sample] = []
+        self.results: list[TaskResult] = []
+        self.events: list[tuple[float, int, str]] = []
+        """``(time, task index, state entered)``."""
+        self.wall = 0.0
+        """Wall-clock seconds spent in :meth:`run_task`."""
+
+    def _id(self, kind: Any, name: str) -> int:
+        i = int(mujoco.mj_name2id(self.model, kind, name))
+        if i < 0:
+            raise SimulationDiverged(f"the scene has no {name!r}", 0.0, name)
+        return i
+
+    # ------------------------------------------------------------------ reading the plant
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def base_pose(self) -> Array:
+        """``T_world_base`` from the simulation (the odometry of the spec)."""
+        d = self.data
+        return se3.make(np.array(d.xpos[self._base]), np.array(d.xquat[self._base]))
+
+    def ee_pose(self) -> Array:
+        """The measured EE pose in the world frame."""
+        d = self.data
+        t = np.eye(4)
+        t[:3, :3] = d.site_xmat[self._ee].reshape(3, 3)
+        t[:3, 3] = d.site_xpos[self._ee]
+        return t
+
+    def closure(self) -> float:
+        lo, hi = self._closure_range
+        return float((self.data.sensordata[self._grasp] - lo) / (hi - lo))
+
+    def _contacts(self) -> tuple[dict[str, set[int]], Array]:
+        """Finger bodies touching each graspable instance; the external force on the hand and
+        the held object (world frame)."""
+        m, d = self.model, self.data
+        touching: dict[str, set[int]] = {}
+        force = np.zeros(3)
+        held_bodies = self._graspable[self.held][0] if self.held else set()
+        mine = self._hand_bodies | held_bodies
+        wrench = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
+            for fb, ob in ((b1, b2), (b2, b1)):
+                if fb in self._fingers and ob in self._owner:
+                    touching.setdefault(self._owner[ob], set()).add(fb)
+            in1, in2 = b1 in mine, b2 in mine
+            if in1 == in2:
+                continue
+            other = b2 if in1 else b1
+            if other in self._robot_bodies:
+                continue
+            mujoco.mj_contactForce(m, d, i, wrench)
+            frame = np.asarray(c.frame).reshape(3, 3)
+            f_world = frame.T @ wrench[:3]  # force on geom2 from geom1... see below
+            # MuJoCo's contact force acts on geom2 along +normal (from geom1 to geom2): the
+            # force on "mine" is +f when mine is geom2, -f when mine is geom1.
+            force += f_world if in2 else -f_world
+        return touching, force
+
+    def readings(self, run: TaskRun) -> Readings:
+        """The sensor readings of this instant for ``run``'s bindings."""
+        d = self.data
+        touching, f_world = self._contacts()
+        ee = self.ee_pose()
+        force = ee[:3, :3].T @ f_world
+        tof = float(d.sensordata[self._tof])
+        closure = self.closure()
+        if tof < 0 or closure > TOF_BLIND_CLOSURE:  # nothing in range, or it sees the fingers
+            tof = self._tof_cutoff
+        hand = self._update_hand(touching, closure)
+        joints = {}
+        for binding, inst in run.bindings.items():
+            so = self.scene.objects.get(inst)
+            if so is not None and so.kind == "articulated":
+                joints[binding] = self.scene.joint_position(d, inst)
+        return Readings(
+            force=force,
+            sensors={"tof": tof, "hand_closure": closure},
+            hand=hand,
+            joints=joints,
+        )
+
+    def _update_hand(self, touching: Mapping[str, set[int]], closure: float) -> str | None:
+        if self.hand_command == "open":
+            self._grasp_contacts = 0
+            self._hand_state = "open" if closure < 0.1 else None
+            return self._hand_state
+        if self.held is not None:
+            return "grasped"
+        grasp = [inst for inst, fingers in touching.items() if len(fingers) >= 2]
+        self._grasp_contacts = self._grasp_contacts + 1 if grasp else 0
+        if grasp and self._grasp_contacts >= 3:  # 0.1 s of a two-finger contact
+            self._weld(grasp[0])
+            return "grasped"
+        if closure > 0.95 and self.time - self._closing_since > 0.3:
+            return "empty"
+        return None
+
+    def _weld(self, inst: str) -> None:
+        """Activate ``inst``'s grasp weld at the current relative pose."""
+        m, d = self.model, self.data
+        bodies, eq = self._graspable[inst]
+        hand = self._id(mujoco.mjtObj.mjOBJ_BODY, HAND_BODY)
+        obj = next(iter(bodies))
+        t_hand = se3.make(np.array(d.xpos[hand]), np.array(d.xquat[hand]))
+        t_obj = se3.make(np.array(d.xpos[obj]), np.array(d.xquat[obj]))
+        rel = se3.inverse(t_hand) @ t_obj
+        m.eq_data[eq, 0:3] = 0.0
+        m.eq_data[eq, 3:6] = rel[:3, 3]
+        m.eq_data[eq, 6:10] = se3.matrix_to_quat(rel[:3, :3])
+        d.eq_active[eq] = 1
+        self.held = inst
+
+    def release(self) -> None:
+        """Deactivate the grasp weld (the hand opens)."""
+        if self.held is not None:
+            self.data.eq_active[self._graspable[self.held][1]] = 0
+            self.held = None
+
+    def put_in_hand(self, inst: str, t_ee_obj: Array) -> None:
+        """Teleport ``inst`` into the closed hand at ``T_ee_obj`` and weld it (a task that
+        starts with the object held, when no pick ran before)."""
+        so = self.scene.objects[inst]
+        if so.kind != "free" or so.qpos_adr is None or so.dof_adr is None:
+            raise ValueError(f"'{inst}' cannot be put in the hand (not a free object)")
+        pose = self.ee_pose() @ t_ee_obj
+        adr = so.qpos_adr
+        self.data.qpos[adr : adr + 3] = pose[:3, 3]
+        self.data.qpos[adr + 3 : adr + 7] = se3.matrix_to_quat(pose[:3, :3])
+        self.data.qvel[so.dof_adr : so.dof_adr + 6] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self.hand_command = "hold"
+        self._weld(inst)
+
+    # ------------------------------------------------------------------ applying a state
+    def _apply_robot(self, params: Mapping[str, Any]) -> None:
+        ctl = self.controller
+        stiff = params.get("stiffness")
+        if isinstance(stiff, Mapping):
+            kt = float(stiff.get("translation", ctl.stiffness[0, 0]))
+            kr = float(stiff.get("rotation", ctl.stiffness[3, 3]))
+            ctl.stiffness = np.diag([kt, kt, kt, kr, kr, kr])
+        if "damping" in params:
+            ctl.damping_ratio = float(params["damping"])
+        elbow = params.get("elbow")
+        if isinstance(elbow, str):
+            ctl.null_space.set_named_target(elbow)
+        hand = params.get("hand")
+        command = hand.get("command") if isinstance(hand, Mapping) else hand
+        if command in ("open", "close", "hold"):
+            if command == "open":
+                self.release()
+            elif command == "close" and self.hand_command == "open":
+                self._grasp_contacts = 0
+                self._closing_since = self.time
+            self.hand_command = str(command)
+
+    def _sync_world(self, run: TaskRun) -> Array:
+        """The chair's and the free objects' poses into the world state and the task's frames;
+        returns ``T_world_base``."""
+        world = self.world
+        t_base = self.base_pose()
+        if np.abs(t_base - world.T_world_base).max() > 1e-6:
+            world.move_base(t_base)
+        t_base_world = se3.inverse(t_base)
+        ctx = run.ctx
+        for binding, inst in run.bindings.items():
+            so = self.scene.objects.get(inst)
+            if so is None or so.kind != "free" or binding in ctx.held:
+                continue
+            pose = self.scene.object_pose(self.data, inst)
+            ctx.objects[binding] = t_base_world @ pose
+        return t_base
+
+    # ------------------------------------------------------------------ reaching a task's start
+    def reach(
+        self,
+        template: str,
+        bindings: Mapping[str, str],
+        *,
+        user: Source,
+        inference: Any,
+        timeout: float = 30.0,
+    ) -> tuple[bool, str]:
+        """Direct control towards the task's target until task inference starts it.
+
+        The spec's loop: the user moves the hand freely (velocity integration, §2.3.4, in
+        translation) and task inference, at 10 Hz, auto-starts the task once the EE is within
+        its autostart distance and residual. The simulated user aims :data:`REACH_BACK` in
+        front of the target along its approach axis. Returns ``(started, why not)``; a task
+        the inference does not offer automatically skips the reach.
+        """
+        from sctkit.control.velocity_integration import VelocityIntegrator
+
+        task = next(
+            (
+                t
+                for t in inference.tasks
+                if t.template == template and dict(t.bindings) == dict(bindings)
+            ),
+            None,
+        )
+        if task is None or task.autostart is None:
+            return True, ""
+        model = user.model if isinstance(user, SimulatedUser) else None
+        run = TaskRun(self.lib, self.world, template, bindings)
+        t_base = self._sync_world(run)
+        x = se3.inverse(t_base) @ self.ee_pose()
+        target = run.ctx.resolve(run.fsm["target"], x)
+        aim = target[:3, 3] - REACH_BACK * target[:3, 0]
+        vi = VelocityIntegrator(x, k_trans=REACH_SPEED)
+        index = len(self.results)
+        self.events.append((self.time, index, "reach"))
+        t0 = self.time
+        dt_sct = 1.0 / SCT_RATE_HZ
+        next_sct = next_inf = t0
+        x_cmd = x
+        while True:
+            now = self.time
+            if now >= next_inf - 1e-9:
+                next_inf += 1.0 / INFERENCE_RATE_HZ
+                r = inference.cycle(x_cmd)
+                if r.autostart is not None and r.autostart.id == task.id:
+                    return True, ""
+            if now >= next_sct - 1e-9:
+                next_sct += dt_sct
+                t_base = self._sync_world(run)
+                gap = aim - x_cmd[:3, 3]
+                dist = float(np.linalg.norm(gap))
+                slow, fastest = (0.05, 0.3) if model is None else (model.slow_down, model.min_speed)
+                speed = min(1.0, max(fastest, dist / slow))
+                ideal = gap / max(dist, 1e-9) * speed if dist > 2e-3 else np.zeros(3)
+                try:
+                    u, _ = user.command(Intent(ideal[: run.interpreter.n_inputs]), now - t0)
+                except ReplayEnded:
+                    return False, "the replay ended while reaching"
+                uu = np.zeros(3)
+                uu[: len(u)] = u
+                x_cmd = vi.step(uu, "translation", None, dt_sct).pose
+                self.interpolator.set_target(t_base @ x_cmd, now)
+                self.samples.append(
+                    Sample(
+                        t=now,
+                        task=index,
+                        state="reach",
+                        u=np.array(u, float),
+                        trigger=False,
+                        x_sct=t_base @ x_cmd,
+                        ee=self.ee_pose(),
+                        tau=self.controller.last.get("tau", np.zeros(7)).copy(),
+                        base=np.array([t_base[0, 3], t_base[1, 3], _yaw(t_base)]),
+                        residual=0.0,
+                        penetration=self._penetration(),
+                    )
+                )
+                if now - t0 >= timeout:
+                    r = inference.cycle(x_cmd)
+                    st = r.status(task.id)
+                    return False, (
+                        f"not started by task inference after {timeout:g} s of reaching: "
+                        + "; ".join(st.why_not)
+                    )
+            self._hand_tick()
+            self.loop.step()
+
+    # ------------------------------------------------------------------ one task
+    def run_task(
+        self,
+        template: str,
+        bindings: Mapping[str, str],
+        *,
+        user: Source,
+        timeout: float = 60.0,
+        inference: Any = None,
+        place_spot: Array | None = None,
+        progress: Callable[[float], None] | None = None,
+    ) -> TaskResult:
+        """Run ``template`` on ``bindings`` until it ends, fails or times out.
+
+        Args:
+            template: The template's name.
+            bindings: ``object`` and each argument -> world instance.
+            user: The simulated user, or a :class:`Replay` of recorded rows.
+            timeout: Simulated seconds after which the task counts as failed.
+            inference: A task inference to cycle at 10 Hz (scenarios).
+            place_spot: Where a ``place`` should put the object (world xyz of its origin).
+            progress: Called with the task's elapsed simulated time, about once a second.
+        """
+        index = len(self.results)
+        run = TaskRun(self.lib, self.world, template, bindings)
+        t_base = self._sync_world(run)
+        x0 = se3.inverse(t_base) @ self.ee_pose()
+        run.start(x0)
+        it = run.interpreter
+        criterion: Criterion = criterion_for(template, self, run)
+        spot_base = None
+        if place_spot is not None:
+            spot_base = (se3.inverse(t_base) @ np.append(place_spot, 1.0))[:3]
+        intent = IntentModel(
+            it, template, joints=self._joint_frames(run, t_base), place_spot=spot_base
+        )
+        self._apply_robot(it.robot_parameters)
+        self.events.append((self.time, index, it.state))
+        states = [(0.0, it.state)]
+        t0 = self.time
+        dt_sct = 1.0 / SCT_RATE_HZ
+        next_sct = t0
+        next_inference = t0
+        next_progress = t0 + 1.0
+        n_steps = 0
+        path = effort = max_res = max_pen = 0.0
+        last_p = self.ee_pose()[:3, 3].copy()
+        reason = ""
+        finished = False
+        wall0 = _time.perf_counter()
+        try:
+            while True:
+                now = self.time
+                if now >= next_sct - 1e-9:
+                    next_sct += dt_sct
+                    t_base = self._sync_world(run)
+                    readings = self.readings(run)
+                    for binding in intent.joints:
+                        if binding in readings.joints:
+                            implied = intent._joint_value(binding, it.x)
+                            if implied is not None:
+                                intent.joint_offsets[binding] = readings.joints[binding] - implied
+                    intent.measured_x = se3.inverse(t_base) @ self.ee_pose()
+                    try:
+                        u, trigger = user.command(intent.intent(now - t0), now - t0)
+                    except ReplayEnded:
+                        reason = f"the replay ended in state '{it.state}'"
+                        break
+                    step = run.step(u, replace(readings, trigger=trigger))
+                    n_steps += 1
+                    if step.entered is not None:
+                        self._apply_robot(it.robot_parameters)
+                        self.events.append((now, index, step.entered))
+                        states.append((now - t0, step.entered))
+                    target = t_base @ step.x
+                    self.interpolator.set_target(target, now)
+                    ee = self.ee_pose()
+                    p = ee[:3, 3]
+                    path += float(np.linalg.norm(p - last_p))
+                    last_p = p.copy()
+                    effort += float(np.linalg.norm(u)) * dt_sct
+                    x_meas = se3.inverse(t_base) @ ee
+                    res = 0.0
+                    for c in it.states[it.state].constraints:
+                        with contextlib.suppress(ValueError, ArithmeticError, LookupError):
+                            res = max(res, float(c.residual(x_meas, it.ctx)))
+                    max_res = max(max_res, res)
+                    pen = self._penetration()
+                    max_pen = max(max_pen, pen)
+                    criterion.update(now - t0)
+                    self.samples.append(
+                        Sample(
+                            t=now,
+                            task=index,
+                            state=it.state,
+                            u=np.array(u, float),
+                            trigger=trigger,
+                            x_sct=target,
+                            ee=ee,
+                            tau=self.controller.last.get("tau", np.zeros(7)).copy(),
+                            base=np.array([t_base[0, 3], t_base[1, 3], _yaw(t_base)]),
+                            residual=res,
+                            penetration=pen,
+                        )
+                    )
+                    if step.finished:
+                        finished = True
+                        break
+                    if now - t0 >= timeout:
+                        reason = (
+                            f"timed out after {timeout:g} s in state '{it.state}' "
+                            f"(user input effort {effort:.1f} s)"
+                        )
+                        break
+                if inference is not None and now >= next_inference - 1e-9:
+                    next_inference += 1.0 / INFERENCE_RATE_HZ
+                    inference.cycle(it.x)
+                if progress is not None and now >= next_progress:
+                    next_progress += 1.0
+                    progress(now - t0)
+                self._hand_tick()
+                self.loop.step()
+        except SimulationDiverged as exc:
+            reason = str(exc)
+        self.wall += _time.perf_counter() - wall0
+        duration = self.time - t0
+        if finished:
+            ok, why = criterion.result()
+            success, reason = ok, why
+        else:
+            success = False
+        result = TaskResult(
+            task=f"{template}({bindings['object']})",
+            template=template,
+            bindings=dict(bindings),
+            success=success,
+            reason=reason,
+            duration=duration,
+            path_length=path,
+            effort=effort,
+            max_residual=max_res,
+            max_penetration=max_pen,
+            states=states,
+            final_ee=self.ee_pose(),
+        )
+        self.results.append(result)
+        return result
+
+    def _hand_tick(self) -> None:
+        """The synergy's velocity loop: close or open at :data:`HAND_SPEED`, at most
+        :data:`HAND_EFFORT` (the grip once the fingers stall on an object)."""
+        v_des = -HAND_SPEED if self.hand_command == "open" else HAND_SPEED
+        v = float(self.data.ten_velocity[self._tendon])
+        self.data.ctrl[self._hand_act] = min(
+            HAND_EFFORT, max(-HAND_EFFORT, HAND_GAIN * (v_des - v))
+        )
+
+    def _penetration(self) -> float:
+        ws = self.controller.workspace
+        contacts = getattr(ws, "contacts", None) or []
+        depths = [float(getattr(c, "depth", 0.0)) for c in contacts]
+        return max(depths, default=0.0)
+
+    def _joint_frames(self, run: TaskRun, t_base: Array) -> dict[str, tuple[str, Array, Array]]:
+        """Binding -> (kind, origin, axis) in the base frame of each articulated binding."""
+        out: dict[str, tuple[str, Array, Array]] = {}
+        t_base_world = se3.inverse(t_base)
+        for binding, inst in run.bindings.items():
+            so = self.scene.objects.get(inst)
+            if so is None or so.kind != "articulated" or so.joint_id is None:
+                continue
+            m, d = self.model, self.data
+            jid = so.joint_id
+            body = int(m.jnt_bodyid[jid])
+            rot = d.xmat[body].reshape(3, 3)
+            axis_w = rot @ m.jnt_axis[jid]
+            origin_w = d.xanchor[jid]
+            kind = (
+                "prismatic" if int(m.jnt_type[jid]) == mujoco.mjtJoint.mjJNT_SLIDE else "revolute"
+            )
+            out[binding] = (
+                kind,
+                (t_base_world @ np.append(origin_w, 1.0))[:3],
+                t_base_world[:3, :3] @ axis_w,
+            )
+        return out

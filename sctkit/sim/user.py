@@ -1,0 +1,482 @@
+"""A simulated person with a low-DoF interface: intent, then what a human hand makes of it.
+
+The user of §2 commands ``u ∈ [-1, 1]^n`` (n = 2 or 3 input DoFs) and a trigger. This module
+models such a person in two layers.
+
+**Intent** (:class:`Intent`): what the person wants at this SCT step, in input space. The
+person knows the task and looks at the scene: in the active state they pursue the transition
+that leads soonest to the template's end state and push the inputs in the direction that
+brings its event closer. The direction is found the way a person learns it, by its effect:
+each input axis is tried one step ahead through the state's own input mappings and active
+constraints (``u = ±e_i``), and the central difference of the event's cost gives the
+direction, ``u* = −∇c/|∇c|``, slowed to ``|u*| = clip(remaining / slow_down, min_speed, 1)``
+close to the threshold. The cost of an event:
+
+- ``distance`` between two frames below (above) a threshold: the distance (its negative);
+- ``joint`` of a grasped articulated object above (below) a value: minus (plus) the joint
+  position the EE pose implies (slide: the EE along the slide axis; hinge: the EE's angle
+  about the hinge axis);
+- ``any``: its first part that can be moved towards (a distance or joint); ``all``: likewise,
+  and the person keeps pushing past the threshold until every part fired (the drawer's
+  "close to the handle *and* touching it");
+- ``hand``, ``sensor``, ``force``, ``timer`` alone: nothing to push, ``u* = 0`` (the robot or
+  the world acts), except where a *goal* says otherwise.
+
+States left only by the trigger, and ``place``'s carry (left by the contact force), need to know
+what the person is after; :data:`GOALS` holds it: a measure of the pose to raise to a value
+(the object 8 cm up before confirming a pick; the bottle tilted 95° over the mug, for 2 s of
+pouring), after which the person holds still, waits ``hold`` seconds and presses the trigger.
+
+**The hand** (:class:`UserModel`): the intent reaches the input device late and imperfect:
+a reaction delay, a first-order low-pass of the given bandwidth, white noise, a tremor (a
+sinusoid per axis with random phase), and occasional wrong-direction episodes (a Poisson
+process; for their duration the command is reversed); the result is clipped to ``[-1, 1]``.
+The trigger is pressed ``trigger_delay`` after the intent asks for it and held for
+``trigger_hold``. Everything random comes from one ``numpy.random.Generator`` seeded by the
+run's seed: the same seed gives the same inputs.
+
+Models by name (:data:`USER_MODELS`; ``--user NAME[:key=value,...]`` overrides fields):
+``default``, ``ideal`` (no delay, noise or errors), ``tremor``, ``sluggish``, and two that fail
+on purpose for tests of failure detection: ``idle`` (gives no input) and ``stubborn`` (pushes
+along one fixed direction, whatever the task needs).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import deque
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sctkit.errors import UsageError
+from sctkit.runtime import se3
+from sctkit.runtime.frames import FrameContext
+from sctkit.runtime.interpreter import CompiledState, SctInterpreter
+from sctkit.runtime.scripted import _steps_to_end
+from sctkit.runtime.se3 import Array
+
+__all__ = [
+    "GOALS",
+    "USER_MODELS",
+    "Goal",
+    "Intent",
+    "IntentModel",
+    "SimulatedUser",
+    "UserModel",
+    "parse_user_model",
+]
+
+
+@dataclass(frozen=True)
+class UserModel:
+    """How a person's intent becomes device input (see the module docstring)."""
+
+    name: str = "default"
+    reaction_delay: float = 0.3
+    """Seconds between intent and input."""
+    bandwidth: float = 1.5
+    """Cut-off (Hz) of the first-order low-pass of the person's motor output; 0 = none."""
+    noise: float = 0.05
+    """Standard deviation of white noise added per axis and step."""
+    tremor: float = 0.04
+    """Amplitude of the tremor sinusoid per axis."""
+    tremor_frequency: float = 6.0
+    """Tremor frequency (Hz)."""
+    wrong_rate: float = 0.03
+    """Wrong-direction episodes per second."""
+    wrong_duration: float = 0.4
+    """Length of a wrong-direction episode (s)."""
+    trigger_delay: float = 0.4
+    """Seconds from wanting the trigger to pressing it."""
+    trigger_hold: float = 0.2
+    """How long the trigger is held (s)."""
+    slow_down: float = 0.05
+    """Remaining distance (m, or rad) below which the person slows down."""
+    min_speed: float = 0.3
+    """The slowest deliberate deflection."""
+    behaviour: str = "intent"
+    """``intent`` (pursue the task), ``idle`` (no input) or ``stubborn`` (a fixed push)."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, float) and (not math.isfinite(v) or v < 0):
+                raise UsageError(f"user model '{self.name}': {f.name} must be >= 0, got {v!r}")
+        if self.behaviour not in ("intent", "idle", "stubborn"):
+            raise UsageError(
+                f"user model '{self.name}': behaviour must be intent, idle or stubborn, "
+                f"got {self.behaviour!r}"
+            )
+
+
+USER_MODELS: Mapping[str, UserModel] = {
+    "default": UserModel(),
+    "ideal": UserModel(
+        name="ideal",
+        reaction_delay=0.0,
+        bandwidth=0.0,
+        noise=0.0,
+        tremor=0.0,
+        wrong_rate=0.0,
+        trigger_delay=0.0,
+    ),
+    "tremor": UserModel(name="tremor", tremor=0.25, tremor_frequency=5.0, noise=0.08),
+    "sluggish": UserModel(name="sluggish", reaction_delay=0.6, bandwidth=0.7, min_speed=0.2),
+    "idle": UserModel(name="idle", behaviour="idle"),
+    "stubborn": UserModel(name="stubborn", behaviour="stubborn"),
+}
+"""The bundled user models."""
+
+
+def parse_user_model(text: str) -> UserModel:
+    """``NAME`` or ``NAME:key=value,key=value`` (fields of :class:`UserModel`).
+
+    Raises:
+        UsageError: An unknown model or field, or a value that is not a number.
+    """
+    name, _, rest = text.partition(":")
+    base = USER_MODELS.get(name.strip())
+    if base is None:
+        raise UsageError(
+            f"unknown user model '{name}'; models: {', '.join(USER_MODELS)} "
+            "(optionally NAME:key=value,...)"
+        )
+    fields = {f.name: f for f in dataclasses.fields(UserModel) if f.name not in ("name",)}
+    changes: dict[str, Any] = {}
+    for item in filter(None, (p.strip() for p in rest.split(","))):
+        key, eq, value = item.partition("=")
+        key = key.strip()
+        if not eq or key not in fields:
+            raise UsageError(
+                f"user model '{name}': '{item}' is not key=value with a key of "
+                + ", ".join(k for k in fields if k != "behaviour")
+            )
+        if key == "behaviour":
+            changes[key] = value.strip()
+            continue
+        try:
+            changes[key] = float(value)
+        except ValueError:
+            raise UsageError(f"user model '{name}': {key}={value!r} is not a number") from None
+    return dataclasses.replace(base, **changes)
+
+
+# --- goals of states the events alone do not explain ---------------------------------------
+
+
+def _height(x: Array, ctx: FrameContext) -> float:
+    return float(x[2, 3])
+
+
+def _object_tilt(x: Array, ctx: FrameContext) -> float:
+    """Angle (rad) between the held object's z axis and the base's."""
+    z = ctx.object_pose("object", x)[:3, 2]
+    return math.acos(max(-1.0, min(1.0, float(z[2]))))
+
+
+@dataclass(frozen=True)
+class Goal:
+    """Raise ``measure`` by ``target`` from its value on entering the state (``relative``) or
+    to ``target``; then hold still ``hold`` seconds and press the trigger (``trigger``)."""
+
+    measure: Callable[[Array, FrameContext], float]
+    target: float
+    hold: float = 0.5
+    relative: bool = True
+    trigger: bool = True
+
+
+GOALS: Mapping[tuple[str, str], Goal] = {
+    ("pick", "lift"): Goal(_height, 0.08, hold=0.5),
+    ("pour", "tilt"): Goal(_object_tilt, math.radians(95), hold=2.0, relative=False),
+    ("drink_from_mug", "sip"): Goal(_object_tilt, math.radians(40), hold=1.5, relative=False),
+    ("drink_from_bottle", "sip"): Goal(_object_tilt, math.radians(40), hold=1.5, relative=False),
+    ("open_door", "pass"): Goal(_height, 0.0, hold=1.0),
+}
+"""(template, state) -> what the person is after there, for states ended by the trigger."""
+
+
+@dataclass(frozen=True)
+class Intent:
+    """What the person wants at one step."""
+
+    u: Array
+    """The ideal input (each entry in [-1, 1])."""
+    trigger: bool = False
+    """Whether they want to press the trigger now."""
+    why: str = ""
+    """What they are doing, for the record (``distance ee->object.grasp_side 0.132 m``)."""
+
+
+class IntentModel:
+    """The person's intent in a running template (see the module docstring).
+
+    Args:
+        interpreter: The running template's interpreter (read, never stepped here).
+        template: Its name (to look up :data:`GOALS`).
+        joints: Binding -> ``(kind, origin, axis)`` of a grasped articulated object: its joint
+            frame's origin and axis in the base frame (``prismatic`` or ``revolute``).
+        place_spot: Where ``place`` should put the object down (base frame xyz of the
+            object's origin), e.g. where it was picked up; straight down when ``None``.
+    """
+
+    def __init__(
+        self,
+        interpreter: SctInterpreter,
+        template: str,
+        *,
+        joints: Mapping[str, tuple[str, Array, Array]] | None = None,
+        place_spot: Array | None = None,
+        slow_down: float = 0.05,
+        min_speed: float = 0.3,
+    ) -> None:
+        self.it = interpreter
+        self.template = template
+        self.joints = dict(joints or {})
+        self.place_spot = None if place_spot is None else np.asarray(place_spot, float)
+        self.slow_down, self.min_speed = slow_down, min_speed
+        self.to_end = _steps_to_end(interpreter.fsm)
+        self._start_p = np.array(interpreter.x[:3, 3], dtype=float)
+        self.measured_x: Array | None = None
+        """The measured EE pose (base frame), set by the session: goals judge progress by it."""
+        self.joint_offsets: dict[str, float] = {}
+        """Binding -> measured joint position minus the one the EE pose implies (the session
+        sets it every step, so the cost's threshold is the event's)."""
+        self._goal_state: str | None = None
+        self._goal_start = 0.0
+        self._reached_at: float | None = None
+
+    # -- costs ----------------------------------------------------------------------------
+    def _predict(self, state: CompiledState, u: Array) -> Array:
+        x = self.it.x
+        for m in state.mappings:
+            x = m.apply(u, x, self.it.ctx, self.it.dt)
+        for c in state.constraints:
+            x = c.apply(x, self.it.ctx)
+        return x
+
+    def _joint_value(self, binding: str, x: Array) -> float | None:
+        spec = self.joints.get(binding)
+        if spec is None:
+            return None
+        kind, origin, axis = spec
+        r = x[:3, 3] - origin
+        if kind == "prismatic":
+            return float(r @ axis)
+        r = r - (r @ axis) * axis
+        ref = self._start_p - origin
+        ref = ref - (ref @ axis) * axis
+        return math.atan2(float(axis @ np.cross(ref, r)), float(ref @ r))
+
+    def _cost(self, event: Mapping[str, Any]) -> tuple[Callable[[Array], float], float] | None:
+        """``(cost of a pose, cost at which the event fires)`` or ``None`` (nothing to push)."""
+        ((kind, v),) = event.items()
+        if kind == "distance":
+            ctx = self.it.ctx
+            angle = v.get("measure", "position") == "angle"
+
+            def dist(x: Array) -> float:
+                a, b = ctx.resolve(v["from"], x), ctx.resolve(v["to"], x)
+                if angle:
+                    return se3.rotation_angle(a[:3, :3].T @ b[:3, :3])
+                return float(np.linalg.norm(a[:3, 3] - b[:3, 3]))
+
+            if "below" in v:
+                if (
+                    not angle
+                    and v["from"] == {"robot": "ee"}
+                    and v["to"] == self.it.fsm.get("target")
+                ):
+                    return self._line_up(v["to"]), float(v["below"])
+                return dist, float(v["below"])
+            return (lambda x: -dist(x)), -float(v["above"])
+        if kind == "joint" and v["of"] in self.joints:
+            binding = v["of"]
+
+            def joint(x: Array) -> float:
+                value = self._joint_value(binding, x)
+                return 0.0 if value is None else value
+
+            if "above" in v:
+                return (lambda x: -joint(x)), -float(v["above"]) + self._joint_offset(binding)
+            return joint, float(v["below"]) - self._joint_offset(binding)
+        if kind in ("any", "all"):
+            for part in v:
+                found = self._cost(part)
+                if found is not None:
+                    return found
+        return None
+
+    def _line_up(self, ref: Mapping[str, Any]) -> Callable[[Array], float]:
+        """Towards the task's target frame F the way one threads a hand onto a grasp: along its
+        approach axis (x), lining up with the axis first: ``3 |r_⊥| + |r·x|``, ``r = p − p_F``."""
+        ctx = self.it.ctx
+
+        def cost(x: Array) -> float:
+            f = ctx.resolve(ref, x)
+            r = x[:3, 3] - f[:3, 3]
+            along = float(r @ f[:3, 0])
+            lateral = float(np.linalg.norm(r - along * f[:3, 0]))
+            return 3.0 * lateral + abs(along)
+
+        return cost
+
+    def _joint_offset(self, binding: str) -> float:
+        """The joint's measured position minus what the EE pose implies (set by the session)."""
+        return float(self.joint_offsets.get(binding, 0.0))
+
+    def _place_cost(self, x0: Array) -> Callable[[Array], float]:
+        spot = self.place_spot
+
+        def cost(x: Array) -> float:
+            p = self.it.ctx.object_pose("object", x)[:3, 3]
+            if spot is not None:
+                horizontal = float(np.hypot(*(p[:2] - spot[:2])))
+                if horizontal > 0.02:
+                    return horizontal
+            return 0.02 + float(p[2])  # lower it
+
+        return cost
+
+    # -- the intent ---------------------------------------------------------------------------
+    def _direction(
+        self, state: CompiledState, cost: Callable[[Array], float], remaining: float
+    ) -> Array:
+        n = self.it.n_inputs
+        grad = np.zeros(n)
+        for i in range(n):
+            e = np.zeros(n)
+            e[i] = 1.0
+            grad[i] = cost(self._predict(state, e)) - cost(self._predict(state, -e))
+        norm = float(np.linalg.norm(grad))
+        if norm < 1e-9:
+            return np.zeros(n)
+        speed = min(1.0, max(self.min_speed, remaining / self.slow_down))
+        out: Array = -grad / norm * speed
+        return out
+
+    def intent(self, time: float) -> Intent:
+        """The intent now (``time`` in s, for the goals' hold timers)."""
+        it = self.it
+        n = it.n_inputs
+        state = it.states[it.state]
+        if not state.transitions:
+            return Intent(np.zeros(n), why="done")
+        if self._goal_state != it.state:
+            self._goal_state, self._goal_start, self._reached_at = it.state, 0.0, None
+        spec = it.fsm["states"][it.state]["transitions"]
+        best = min(spec, key=lambda t: self.to_end.get(t["to"], 10**6))
+        event = best["when"]
+        goal = GOALS.get((self.template, it.state))
+        if goal is not None and _has(event, "trigger"):
+            return self._pursue_goal(goal, state, time)
+        if self.template in ("place", "release") and state.mappings and _has(event, "force"):
+            cost = self._place_cost(it.x)
+            c0 = cost(it.x)
+            return Intent(self._direction(state, cost, c0), why=f"putting it down ({c0:.3f})")
+        found = self._cost(event)
+        if found is None or not state.mappings:
+            return Intent(
+                np.zeros(n), trigger=_has(event, "trigger") and goal is None, why="waiting"
+            )
+        cost, fires_at = found
+        c = cost(it.x)
+        remaining = max(c - fires_at, 0.0)
+        return Intent(self._direction(state, cost, max(remaining, 1e-3)), why=f"cost {c:.3f}")
+
+    def _pursue_goal(self, goal: Goal, state: CompiledState, time: float) -> Intent:
+        it = self.it
+        n = it.n_inputs
+        seen = it.x if self.measured_x is None else self.measured_x
+        value = goal.measure(seen, it.ctx)  # progress is judged by what the person sees
+        if self._reached_at is None and self._goal_start == 0.0:
+            self._goal_start = value if goal.relative else 0.0
+        progress = value - self._goal_start
+        if progress >= goal.target or self._reached_at is not None:
+            if self._reached_at is None:
+                self._reached_at = time
+            waited = time - self._reached_at
+            return Intent(
+                np.zeros(n),
+                trigger=goal.trigger and waited >= goal.hold,
+                why=f"holding ({waited:.1f} s)",
+            )
+
+        def cost(x: Array) -> float:
+            return -goal.measure(x, it.ctx)
+
+        remaining = goal.target - progress
+        return Intent(self._direction(state, cost, remaining), why=f"goal {progress:.3f}")
+
+
+def _has(event: Mapping[str, Any], kind: str) -> bool:
+    ((k, v),) = event.items()
+    if k == kind:
+        return True
+    if k in ("any", "all"):
+        return any(_has(p, kind) for p in v)
+    return False
+
+
+class SimulatedUser:
+    """Intent → device input with the imperfections of :class:`UserModel`, seeded.
+
+    Call :meth:`command` once per SCT step with the intent of that step.
+    """
+
+    def __init__(self, model: UserModel, n_inputs: int, dt: float, seed: int = 0) -> None:
+        self.model, self.n, self.dt = model, int(n_inputs), float(dt)
+        self.rng = np.random.default_rng(seed)
+        self._phase = self.rng.uniform(0, 2 * math.pi, self.n)
+        delay_steps = round(model.reaction_delay / self.dt)
+        self._queue: deque[Intent] = deque(maxlen=delay_steps + 1)
+        self._lpf = np.zeros(self.n)
+        self._alpha = (
+            1.0 if model.bandwidth <= 0 else 1.0 - math.exp(-2 * math.pi * model.bandwidth * dt)
+        )
+        self._wrong_until = -1.0
+        self._trigger_wanted_at: float | None = None
+        self._trigger_until = -1.0
+        self._stubborn = self.rng.normal(size=self.n)
+        self._stubborn /= max(float(np.linalg.norm(self._stubborn)), 1e-9)
+        self.wrong_episodes = 0
+
+    def command(self, intent: Intent, time: float) -> tuple[Array, bool]:
+        """``(u, trigger)`` for this step."""
+        m = self.model
+        if m.behaviour == "idle":
+            return np.zeros(self.n), False
+        if m.behaviour == "stubborn":
+            return self._stubborn.copy(), False
+        self._queue.append(intent)
+        delayed = self._queue[0]
+        ideal = np.asarray(delayed.u, float)
+        wrong = m.wrong_rate > 0 and time >= self._wrong_until
+        if wrong and self.rng.random() < m.wrong_rate * self.dt:
+            self._wrong_until = time + m.wrong_duration
+            self.wrong_episodes += 1
+        if time < self._wrong_until:
+            ideal = -ideal
+        self._lpf = self._lpf + self._alpha * (ideal - self._lpf)
+        u = self._lpf.copy()
+        if m.noise > 0:
+            u += self.rng.normal(0.0, m.noise, self.n)
+        if m.tremor > 0:
+            u += m.tremor * np.sin(2 * math.pi * m.tremor_frequency * time + self._phase)
+        np.clip(u, -1.0, 1.0, out=u)
+        trigger = False
+        if delayed.trigger:
+            if self._trigger_wanted_at is None:
+                self._trigger_wanted_at = time
+            if time - self._trigger_wanted_at >= m.trigger_delay - 1e-9:
+                self._trigger_until = time + m.trigger_hold
+                self._trigger_wanted_at = None
+        else:
+            self._trigger_wanted_at = None
+        if time < self._trigger_until - 1e-9:
+            trigger = True
+        return u, trigger
