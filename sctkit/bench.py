@@ -210,6 +210,30 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     }
 
 
+def full_task(lib: Any) -> dict[str, Any]:
+    """The closed-loop real-time factor of a whole ``pick`` with everything in the loop:
+    reach in direct control, task inference (10 Hz), the SCT interpreter and simulated user
+    (30 Hz), interpolator, controller and plant (1 kHz)."""
+    from sctkit.runtime.world_state import WorldState
+    from sctkit.sim.run import TaskSpec, run_tasks
+    from sctkit.sim.user import USER_MODELS
+
+    world = WorldState.from_world(lib, "kitchen")
+    sim, results = run_tasks(
+        lib, world, [TaskSpec("pick", "red_mug")], model=USER_MODELS["default"], seed=0
+    )
+    rtf = sim.time / sim.wall
+    return {
+        "task": "pick(red_mug)",
+        "success": results[0].success,
+        "simulated_s": round(sim.time, 2),
+        "wall_s": round(sim.wall, 2),
+        "real_time_factor": round(rtf, 2),
+        "budget": BUDGETS["closed_loop_real_time_factor"],
+        "ok": rtf >= BUDGETS["closed_loop_real_time_factor"],
+    }
+
+
 def run_all(
     only: set[str] | None = None, progress: Callable[[str], None] | None = None
 ) -> dict[str, Any]:
@@ -222,6 +246,7 @@ def run_all(
         "sct_step": lambda: sct_steps(lib),
         "inference_cycle": lambda: inference_cycle(lib),
         "control_loop": lambda: control_loop(lib),
+        "full_task": lambda: full_task(lib),
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
     for name, fn in table.items():

@@ -181,7 +181,9 @@ def run_tasks(
             so = sim.scene.objects.get(spec.object)
             if spec.template == "pick" and so is not None:
                 spots[spec.object] = sim.scene.object_pose(sim.data, spec.object)[:3, 3].copy()
-            started, why = sim.reach(spec.template, bindings, user=user, inference=inference)
+            started, why = sim.reach(
+                spec.template, bindings, user=user, inference=inference, timeout=timeout
+            )
             if not started:
                 result = TaskResult(label, spec.template, bindings, False, why)
                 sim.results.append(result)

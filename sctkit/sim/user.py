@@ -433,7 +433,8 @@ class SimulatedUser:
         self.rng = np.random.default_rng(seed)
         self._phase = self.rng.uniform(0, 2 * math.pi, self.n)
         delay_steps = round(model.reaction_delay / self.dt)
-        self._queue: deque[Intent] = deque(maxlen=delay_steps + 1)
+        idle = Intent(np.zeros(self.n))
+        self._queue: deque[Intent] = deque([idle] * delay_steps, maxlen=delay_steps + 1)
         self._lpf = np.zeros(self.n)
         self._alpha = (
             1.0 if model.bandwidth <= 0 else 1.0 - math.exp(-2 * math.pi * model.bandwidth * dt)

@@ -1,0 +1,173 @@
+"""``sct run``: a template end to end in MuJoCo with a simulated user, judged from physics.
+
+Only ``pick`` is exercised on physics here: the other bundled tasks do not succeed yet in
+simulation (see issue 5's status note); their failure is reported, which a test checks.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from sctkit.cli.main import cli
+from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.world_state import WorldState
+from sctkit.sim.run import TaskSpec, run_tasks
+from sctkit.sim.user import USER_MODELS, Intent, SimulatedUser, parse_user_model
+
+
+def _run(*args: str) -> tuple[int, str, str]:
+    result = CliRunner().invoke(cli, ["run", *args], catch_exceptions=False)
+    return result.exit_code, result.stdout, result.stderr
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_pick_succeeds_with_the_default_user(seed: int) -> None:
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    z0 = world.object("red_mug").pose[2, 3]  # type: ignore[index]
+    sim, results = run_tasks(
+        lib, world, [TaskSpec("pick", "red_mug")], model=USER_MODELS["default"], seed=seed
+    )
+    (r,) = results
+    assert r.success, r.reason
+    assert [s for _, s in r.states] == ["approach", "align", "close_hand", "lift", "done"]
+    # physics, not the state machine: the mug is in the hand, above where it stood
+    assert sim.held == "red_mug"
+    assert sim.scene.object_pose(sim.data, "red_mug")[2, 3] > z0 + 0.03
+    assert r.path_length > 0.05 and r.effort > 0
+
+
+def test_record_then_replay_reproduces_states_and_poses(tmp_path: Path) -> None:
+    code, out, err = _run(
+        "pick", "--object", "red_mug", "--seed", "3", "--record", str(tmp_path / "a")
+    )
+    assert code == 0, err
+    assert "pick(red_mug)  yes" in out
+    for name in ("timeseries.csv", "events.csv", "inputs.csv", "summary.json"):
+        assert (tmp_path / "a" / name).is_file()
+    code, _, err = _run(
+        "pick",
+        "--object",
+        "red_mug",
+        "--replay",
+        str(tmp_path / "a" / "inputs.csv"),
+        "--record",
+        str(tmp_path / "b"),
+    )
+    assert code == 0, err
+    events = [(tmp_path / d / "events.csv").read_text() for d in "ab"]
+    assert events[0] == events[1]
+    series = [
+        np.genfromtxt(tmp_path / d / "timeseries.csv", delimiter=",", names=True, dtype=None)
+        for d in "ab"
+    ]
+    assert len(series[0]) == len(series[1])
+    for col in ("ee_x", "ee_y", "ee_z", "ee_qw", "xsct_z"):
+        np.testing.assert_allclose(series[0][col][-1], series[1][col][-1], atol=1e-6)
+    summary = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert summary["results"][0]["success"] and not summary["interrupted"]
+
+
+def test_a_user_who_gives_no_input_fails_with_the_reason() -> None:
+    code, out, _ = _run("pick", "--object", "red_mug", "--user", "idle", "--timeout", "2")
+    assert code == 1
+    assert "pick(red_mug)  NO" in out
+    assert "not started by task inference after 2 s of reaching" in out
+
+
+def test_a_task_that_does_not_get_done_is_reported_failed() -> None:
+    """Reaching the end state is not success: a pick whose lift is confirmed at once, with the
+    mug barely raised, fails on the physics."""
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    model = parse_user_model("ideal")
+    from sctkit.sim import user as user_module
+
+    goal = user_module.GOALS[("pick", "lift")]
+    patched = dict(user_module.GOALS)
+    patched[("pick", "lift")] = type(goal)(goal.measure, 0.0, hold=0.0)
+    original = user_module.GOALS
+    user_module.GOALS = patched  # type: ignore[misc]
+    try:
+        _, results = run_tasks(lib, world, [TaskSpec("pick", "red_mug")], model=model)
+    finally:
+        user_module.GOALS = original  # type: ignore[misc]
+    (r,) = results
+    assert not r.success
+    assert r.reason.startswith("lifted only")
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["pik", "--object", "red_mug"], "pik"),
+        (["pick", "--object", "blue_mug"], "blue_mug"),
+        (["pour", "--object", "red_mug"], "pour"),
+        (["pick"], "needs TASK --object NAME"),
+        (["open_drawer", "--object", "kitchen_drawer"], "beyond the arm's reach"),
+        (["pick", "--object", "red_mug", "--user", "clumsy"], "unknown user model 'clumsy'"),
+        (["pick", "--object", "red_mug", "--user", "default:noise=x"], "noise='x'"),
+        (["pick", "--object", "red_mug", "--timeout", "-1"], "--timeout"),
+    ],
+)
+def test_bad_input_is_one_line_before_the_simulation(args: list[str], message: str) -> None:
+    code, out, err = _run(*args)
+    assert code == 2, out + err
+    assert message in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_a_replay_file_of_another_task_or_with_corrupt_rows_is_refused(tmp_path: Path) -> None:
+    other = tmp_path / "other.csv"
+    other.write_text("# template: pour\n# object: lab_bottle\nt,u0,u1,u2,trigger\n0,0,0,0,0\n")
+    code, _, err = _run("pick", "--object", "red_mug", "--replay", str(other))
+    assert code == 2 and "recorded for template 'pour'" in err
+    corrupt = tmp_path / "corrupt.csv"
+    corrupt.write_text("# template: pick\nt,u0,u1,u2,trigger\n0,0,0,0,0\n0.033,0,zero,0,0\n")
+    code, _, err = _run("pick", "--object", "red_mug", "--replay", str(corrupt))
+    assert code == 2
+    assert f"{corrupt}:4:3: 'zero' in column u1 is not a number" in err
+
+
+def test_the_simulated_user_is_reproducible_and_ideal_passes_intent_through() -> None:
+    intents = [Intent(np.array([np.sin(k / 5), 0.5, -0.2])) for k in range(60)]
+    runs = []
+    for _ in range(2):
+        user = SimulatedUser(USER_MODELS["default"], 3, 1 / 30, seed=11)
+        runs.append([user.command(i, k / 30)[0] for k, i in enumerate(intents)])
+    np.testing.assert_array_equal(np.array(runs[0]), np.array(runs[1]))
+    other = SimulatedUser(USER_MODELS["default"], 3, 1 / 30, seed=12)
+    assert not np.allclose(runs[0], [other.command(i, k / 30)[0] for k, i in enumerate(intents)])
+    ideal = SimulatedUser(USER_MODELS["ideal"], 3, 1 / 30)
+    for k, i in enumerate(intents):
+        np.testing.assert_allclose(ideal.command(i, k / 30)[0], i.u)
+    # the delay: nothing reaches the device before the reaction time has passed
+    late = SimulatedUser(parse_user_model("ideal:reaction_delay=0.3"), 3, 1 / 30)
+    out = [late.command(Intent(np.ones(3)), k / 30)[0] for k in range(12)]
+    first = next(k for k, u in enumerate(out) if np.allclose(u, 1))
+    assert first == 9 and all(np.allclose(u, 0) for u in out[:first])  # 9 steps = 0.3 s
+
+
+def test_the_recorded_time_series_is_csv_with_a_header(tmp_path: Path) -> None:
+    code, _, err = _run(
+        "pick",
+        "--object",
+        "red_mug",
+        "--user",
+        "idle",
+        "--timeout",
+        "0.5",
+        "--record",
+        str(tmp_path),
+    )
+    assert code == 1, err
+    with (tmp_path / "timeseries.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert rows and {"t", "state", "u0", "ee_x", "tau_a7", "base_yaw"} <= set(rows[0])
+    assert {r["state"] for r in rows} == {"reach"}
