@@ -476,7 +476,9 @@ def scene(world: str, output: Path | None, library: Path | None) -> None:
 @click.option(
     "--only",
     multiple=True,
-    type=click.Choice(["validate_cold", "sct_step", "inference_cycle", "control_loop", "full_task"]),
+    type=click.Choice(
+        ["validate_cold", "sct_step", "inference_cycle", "control_loop", "full_task"]
+    ),
     help="Run only these benchmarks.",
 )
 @OUTPUT_FILE
