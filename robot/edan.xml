@@ -10,7 +10,7 @@
               floor, x forward, y to the user's left, z up.
     arm_base  body "arm_base" = frame W, the manipulator base, axes parallel to C.
     ee        site "ee" = frame E, the palm centre: x out of the palm (the approach direction),
-              z along the thumb side, y = z × x.
+              z up in a side grasp, y = z × x (the thumb's side: the fingers close in x-y).
     elbow     site "elbow", on the elbow axis (joint a4).
     camera    site "camera", x the optical axis (35° down); camera "camera" looks along it
               (MuJoCo cameras look along their -z).
@@ -157,7 +157,7 @@
 
                       <!-- ============ The hand: three fingers, one synergy ============ -->
                       <!-- At the flange (0.126 m past a6). Its frame is the EE orientation:
-                           x = flange z (approach), z = flange x (thumb side), y = -flange y;
+                           x = flange z (approach), z = flange x (up in a side grasp), y = -flange y;
                            a half turn about (1, 0, 1)/√2. -->
                       <body name="hand" pos="0 0 0.045" quat="0 0.70710678 0 0.70710678">
                         <inertial pos="0.05 0 0" mass="0.9" diaginertia="0.00136 0.00136 0.00122"/>
@@ -274,7 +274,7 @@
 
   <keyframe>
     <!-- home: the chair at the world origin; the arm ready in front of the chair, the palm at
-         about (0.95, -0.32, 0.95) m in C facing forward, thumb up, the elbow out to the right
+         about (0.95, -0.32, 0.95) m in C facing forward, EE z up, the elbow out to the right
          (a1..a7 = -43, 79, -114, -95, -11, 52, -58 degrees; keyframe qpos is in radians);
          hand open. qpos order: free joint (x y z, quaternion w x y z), a1..a7, thumb,
          finger_1, finger_2, wheel_l, wheel_r, caster_l_swivel, caster_l_spin,

@@ -17,7 +17,8 @@ frames:
   ee:
     doc: >-
       End effector E, the palm centre of the hand (moves): x out of the palm (the approach
-      direction), z along the thumb side, upward in a side grasp; grasp frames give this pose.
+      direction), z upward in a side grasp, the thumb on +y (the fingers close in the x-y
+      plane, around an upright object); grasp frames give this pose.
   elbow:
     doc: The elbow of the arm (moves), held in the null space towards an elbow target (§2.3.1).
   camera:

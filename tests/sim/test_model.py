@@ -134,7 +134,7 @@ def test_one_grasp_synergy(m: Any) -> None:
     assert m.actuator_trntype[hand.id] == mujoco.mjtTrn.mjTRN_TENDON
     d = _home(m)
 
-    def spread() -> float:  # thumb tip above the finger tips, along EE z
+    def spread() -> float:  # thumb tip beside the finger tips, along EE y
         rot = d.site_xmat[m.site("ee").id].reshape(3, 3)
         tip = {
             f: rot.T
@@ -144,7 +144,7 @@ def test_one_grasp_synergy(m: Any) -> None:
             )
             for f in FINGERS
         }
-        return float(tip["thumb"][2] - 0.5 * (tip["finger_1"][2] + tip["finger_2"][2]))
+        return float(tip["thumb"][1] - 0.5 * (tip["finger_1"][1] + tip["finger_2"][1]))
 
     open_spread = spread()
     d.ctrl[hand.id] = m.actuator_ctrlrange[hand.id][1]
@@ -185,7 +185,8 @@ def test_fixed_frames_agree_with_the_robot_file(m: Any) -> None:
 
 
 def test_ee_convention(m: Any) -> None:
-    """EE: palm centre, x the approach direction out of the palm, z towards the thumb."""
+    """EE: palm centre, x the approach direction out of the palm, z up in a side grasp; the
+    thumb on +y and the fingers on -y, closing in the palm's x-y plane."""
     d = _home(m)
     ee = m.site("ee").id
     rot = d.site_xmat[ee].reshape(3, 3)
@@ -195,7 +196,7 @@ def test_ee_convention(m: Any) -> None:
 
     thumb = to_local(d.xpos[m.body("thumb_link").id])
     fingers = [to_local(d.xpos[m.body(f"{f}_link").id]) for f in ("finger_1", "finger_2")]
-    assert thumb[2] > 0.02 and all(f[2] < -0.02 for f in fingers)
+    assert thumb[1] > 0.02 and all(f[1] < -0.02 for f in fingers)
     palm = to_local(d.xpos[m.body("hand").id])
     assert palm[0] < -0.05  # the hand is behind the palm face, along -x
     tips = [
