@@ -11,8 +11,9 @@ applies_to: _bottle
 arguments: {target: _container, hand: _hand}
 inputs: 3
 parameters:
-  pour_distance: 10cm    # tip-to-opening distance from which tilting is offered
-  leave_distance: 15cm
+  pour_distance: 22cm    # tip-to-opening distance from which tilting is offered: an upright
+                         # 25 cm bottle beside a 10 cm mug has its tip ~17 cm above the rim
+  leave_distance: 25cm   # beyond pour_distance: moved away
   tilt_gain: 20deg/s
 target: target.opening
 pddl:

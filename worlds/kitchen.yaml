@@ -4,15 +4,15 @@ world: kitchen
 doc: >-
   World frame on the floor, z up; the wheelchair base starts at the origin facing +x. The
   table stands ahead (near edge at 0.70 m, top at 0.75 m) with the mug and the bottle on it
-  10 cm from its edge (so the wrist clears the table in a side grasp), the bottle 40 cm to
+  22 cm from its edge (where the arm reaches them with the palm forward), the bottle 40 cm to
   the right of the mug, clear of the arm's home pose (palm at about
   (0.95, -0.32, 0.95) m); the counter with the drawer and the fridge line the left wall (+y),
   the door is in the far wall. Mug and bottle face the wheelchair with their -x
   side, where the side grasp is.
 instances:
   table: {pose: {xyz: [1.10, 0, 0]}}
-  red_mug: {pose: {xyz: [0.80, -0.10, 0.75]}, state: {filled: false}}
-  lab_bottle: {pose: {xyz: [0.80, -0.50, 0.75]}, state: {filled: true}}
+  red_mug: {pose: {xyz: [0.92, -0.10, 0.75]}, state: {filled: false}}
+  lab_bottle: {pose: {xyz: [0.92, -0.50, 0.75]}, state: {filled: true}}
   # front of the drawers and the fridge facing the room (-y): object x -> world -y
   kitchen_drawer: {pose: {xyz: [0.60, 1.25, 0.62], rpy: [0, 0, -90deg]}}
   fridge: {pose: {xyz: [2.20, 1.45, 0], rpy: [0, 0, -90deg]}}

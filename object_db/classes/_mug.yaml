@@ -5,7 +5,7 @@ extends: _container
 doc: A cylindrical drinking vessel with a handle; the hand wraps the body, not the handle.
 attributes: {radius: 0.04, height: 0.10, mass: 0.30, color: white, capacity: 0.00030}
 frames:
-  grasp_side: {xyz: [-0.06, 0, 0.05]}   # palm 2 cm off the 4 cm radius, half-way up
+  grasp_side: {xyz: [-0.06, 0, 0.06]}   # palm 2 cm off the 4 cm radius; high enough that the wrist clears the table
   opening: {xyz: [0, 0, 0.10]}
 grasps:
   side: {frame: grasp_side, closure: 0.8, force: 10N}

@@ -571,3 +571,16 @@ def run(
         runtime_library=_runtime_library,
     )
     sys.exit(code)
+
+
+@cli.command()
+@click.argument("folder", type=click.Path(path_type=Path, file_okay=False))
+@_handle_errors
+def plot(folder: Path) -> None:
+    """Draw the figures of a recorded run (sct run --record FOLDER) as PNG into FOLDER:
+    trajectory.png (the EE path in 3D coloured by state) and timeseries.png (input, state,
+    residuals)."""
+    from sctkit.sim.plot import plot_run
+
+    for path in plot_run(folder):
+        click.echo(f"wrote {path}", err=True)

@@ -184,6 +184,9 @@ class SctInterpreter:
                 problems.append(f"step failed: {exc}")
             else:
                 if np.all(np.isfinite(x)):
+                    # re-orthonormalise: thousands of composed rotations drift off SO(3)
+                    x = x.copy()
+                    x[:3, :3] = se3.quat_to_matrix(se3.matrix_to_quat(x[:3, :3]))
                     self.x = x
                 else:
                     problems.append("the step produced a non-finite pose")

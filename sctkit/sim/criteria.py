@@ -11,8 +11,8 @@ pick                the object is in the hand (its grasp weld is active) and at 
                     :data:`LIFT_MIN` above where it stood
 place, release      the object is out of the hand, upright (within :data:`UPRIGHT_MAX`),
                     at rest, its base within :data:`REST_TOLERANCE` of the surface's top
-pour                the bottle tilted past 90° with its tip above the target's opening
-                    (horizontally within the container's radius) for :data:`POUR_MIN` in all
+pour                the bottle tilted past 90° with its tip above the target's rim and within
+                    its radius + :data:`POUR_THROW` of its axis, for :data:`POUR_MIN` in all
 drink_from_*        the drinking edge (the mug's ``opening``, the bottle's ``tip``) within
                     :data:`MOUTH_RADIUS` of the ``mouth`` frame for :data:`SIP_MIN` in all
 open_drawer         the drawer open by at least 15 cm; close_drawer: closed within 1 cm
@@ -41,6 +41,10 @@ LIFT_MIN = 0.03
 UPRIGHT_MAX = math.radians(10)
 REST_TOLERANCE = 0.01
 POUR_MIN = 1.0
+POUR_THROW = 0.05
+"""How far (m) past the tip the stream lands horizontally: the tip may be this much beyond
+the rim. (The template tilts about the tip, which stays beside the opening: an upright bottle
+cannot have its tip over a mug's opening without its body in the mug.)"""
 MOUTH_RADIUS = 0.08
 SIP_MIN = 0.5
 DRAWER_OPEN = 0.15
@@ -122,7 +126,8 @@ class _Pour(Criterion):
     def update(self, t: float) -> None:
         tip = self.frame(self.obj, "tip")[:3, 3]
         opening = self.frame(self.target, "opening")[:3, 3]
-        over = float(np.hypot(*(tip[:2] - opening[:2]))) <= self.radius and tip[2] > opening[2]
+        near = float(np.hypot(*(tip[:2] - opening[:2]))) <= self.radius + POUR_THROW
+        over = near and tip[2] > opening[2]
         if over and self.tilt(self.obj) > math.pi / 2:
             self.poured += SCT_DT
 

@@ -74,7 +74,9 @@ HAND_GAIN = 1.5
 REACH_SPEED = 0.08
 """``k_trans`` (m/s) of direct control while reaching for a task's start."""
 REACH_BACK = 0.10
-"""The reach aims this far (m) back from the task's target along its approach axis (x)."""
+"""The reach aims this far (m) back from the task's target along its approach axis (x): the
+open fingers reach 8.5 cm past the palm, which stops 2 cm short of a graspable; the arm does
+not reach much closer to the chair with the palm forward."""
 TOF_BLIND_CLOSURE = 0.3
 """Above this closure the rangefinder's ray meets the closing fingers: it reads its cut-off."""
 FINGER_BODIES = ("thumb_link", "finger_1_link", "finger_2_link")
@@ -386,12 +388,17 @@ class Simulation:
             world.move_base(t_base)
         t_base_world = se3.inverse(t_base)
         ctx = run.ctx
+        ee_base = t_base_world @ self.ee_pose()
         for binding, inst in run.bindings.items():
             so = self.scene.objects.get(inst)
-            if so is None or so.kind != "free" or binding in ctx.held:
+            if so is None or so.kind != "free":
                 continue
-            pose = self.scene.object_pose(self.data, inst)
-            ctx.objects[binding] = t_base_world @ pose
+            pose = t_base_world @ self.scene.object_pose(self.data, inst)
+            if binding in ctx.held:
+                if self.held == inst:  # the grasp as it is, not as the commanded pose implied
+                    ctx.held[binding] = se3.inverse(ee_base) @ pose
+                continue
+            ctx.objects[binding] = pose
         return t_base
 
     # ------------------------------------------------------------------ reaching a task's start
@@ -409,7 +416,9 @@ class Simulation:
         The spec's loop: the user moves the hand freely (velocity integration, §2.3.4, in
         translation) and task inference, at 10 Hz, auto-starts the task once the EE is within
         its autostart distance and residual. The simulated user aims :data:`REACH_BACK` in
-        front of the target along its approach axis. Returns ``(started, why not)``; a task
+        front of the target along its approach axis, backing out along that axis first (task
+        inference runs all along, but the person is heading for the task only on the last leg,
+        so an autostart counts only there). Returns ``(started, why not)``; a task
         the inference does not offer automatically skips the reach.
         """
         from sctkit.control.velocity_integration import VelocityIntegrator
@@ -429,7 +438,11 @@ class Simulation:
         t_base = self._sync_world(run)
         x = se3.inverse(t_base) @ self.ee_pose()
         target = run.ctx.resolve(run.fsm["target"], x)
-        aim = target[:3, 3] - REACH_BACK * target[:3, 0]
+        axis = target[:3, 0]
+        aim = target[:3, 3] - REACH_BACK * axis
+        # first back out along the approach axis to the plane of the aim, then slide across in
+        # it: a hand ahead of the object never sweeps through it
+        waypoints = [x[:3, 3] + float((aim - x[:3, 3]) @ axis) * axis, aim]
         vi = VelocityIntegrator(x, k_trans=REACH_SPEED)
         index = len(self.results)
         self.events.append((self.time, index, "reach"))
@@ -442,13 +455,18 @@ class Simulation:
             if now >= next_inf - 1e-9:
                 next_inf += 1.0 / INFERENCE_RATE_HZ
                 r = inference.cycle(x_cmd)
-                if r.autostart is not None and r.autostart.id == task.id:
+                lined_up = len(waypoints) == 1  # on the last leg, behind the target
+                if lined_up and r.autostart is not None and r.autostart.id == task.id:
                     return True, ""
             if now >= next_sct - 1e-9:
                 next_sct += dt_sct
                 t_base = self._sync_world(run)
-                gap = aim - x_cmd[:3, 3]
+                gap = waypoints[0] - x_cmd[:3, 3]
                 dist = float(np.linalg.norm(gap))
+                if dist < 0.02 and len(waypoints) > 1:
+                    waypoints.pop(0)
+                    gap = waypoints[0] - x_cmd[:3, 3]
+                    dist = float(np.linalg.norm(gap))
                 slow, fastest = (0.05, 0.3) if model is None else (model.slow_down, model.min_speed)
                 speed = min(1.0, max(fastest, dist / slow))
                 ideal = gap / max(dist, 1e-9) * speed if dist > 2e-3 else np.zeros(3)

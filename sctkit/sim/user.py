@@ -60,6 +60,7 @@ from sctkit.runtime.scripted import _steps_to_end
 from sctkit.runtime.se3 import Array
 
 __all__ = [
+    "AIMS",
     "GOALS",
     "USER_MODELS",
     "Goal",
@@ -178,6 +179,43 @@ def _object_tilt(x: Array, ctx: FrameContext) -> float:
     return math.acos(max(-1.0, min(1.0, float(z[2]))))
 
 
+POUR_BESIDE = 0.09
+"""Horizontal distance (m) of the bottle's tip from the opening's axis while pouring: the
+upright bottle's body (3.5 cm radius) then clears a mug's rim (4 cm)."""
+
+
+def _tip_to_opening(x: Array, ctx: FrameContext) -> Array:
+    tip = ctx.resolve({"object": "object", "frame": "tip"}, x)[:3, 3]
+    opening = ctx.resolve({"object": "target", "frame": "opening"}, x)[:3, 3]
+    out: Array = tip - opening
+    return out
+
+
+def _pour_aim(x: Array, ctx: FrameContext) -> float:
+    """The upright bottle's tip beside the opening, ready to tilt: :data:`POUR_BESIDE` from
+    its axis, and high enough that the bottle's bottom clears the table (17 cm above the rim
+    for the 25 cm bottle beside the 10 cm mug)."""
+    d = _tip_to_opening(x, ctx)
+    return abs(float(np.hypot(d[0], d[1])) - POUR_BESIDE) + abs(float(d[2]) - 0.17)
+
+
+def _pour_steer(x: Array, ctx: FrameContext) -> float:
+    """Tilting, the person lowers the tip as the bottle's body swings up (3 cm above the rim
+    once horizontal) and keeps it beside the opening; the cost decreases with the tilt."""
+    d = _tip_to_opening(x, ctx)
+    tilt = _object_tilt(x, ctx)
+    height = 0.03 + 0.14 * max(0.0, math.cos(tilt))
+    beside = abs(float(np.hypot(d[0], d[1])) - POUR_BESIDE)
+    return -tilt + 3.0 * (abs(float(d[2]) - height) + beside)
+
+
+AIMS: Mapping[tuple[str, str], Callable[[Array, FrameContext], float]] = {
+    ("pour", "approach"): _pour_aim,
+}
+"""(template, state) -> the cost a person minimises there instead of the event's distance,
+where the event alone (the tip within 10 cm of the opening) admits poses that collide."""
+
+
 @dataclass(frozen=True)
 class Goal:
     """Raise ``measure`` by ``target`` from its value on entering the state (``relative``) or
@@ -188,11 +226,15 @@ class Goal:
     hold: float = 0.5
     relative: bool = True
     trigger: bool = True
+    steer: Callable[[Array, FrameContext], float] | None = None
+    """The cost whose gradient gives the direction (default: ``-measure``)."""
 
 
 GOALS: Mapping[tuple[str, str], Goal] = {
     ("pick", "lift"): Goal(_height, 0.08, hold=0.5),
-    ("pour", "tilt"): Goal(_object_tilt, math.radians(95), hold=2.0, relative=False),
+    ("pour", "tilt"): Goal(
+        _object_tilt, math.radians(95), hold=2.0, relative=False, steer=_pour_steer
+    ),
     ("drink_from_mug", "sip"): Goal(_object_tilt, math.radians(40), hold=1.5, relative=False),
     ("drink_from_bottle", "sip"): Goal(_object_tilt, math.radians(40), hold=1.5, relative=False),
     ("open_door", "pass"): Goal(_height, 0.0, hold=1.0),
@@ -333,12 +375,11 @@ class IntentModel:
         spot = self.place_spot
 
         def cost(x: Array) -> float:
+            # over the spot, lowering it: mostly sideways while far from the spot (the weight
+            # 5), then down; smooth, so the one-step differences never straddle a switch
             p = self.it.ctx.object_pose("object", x)[:3, 3]
-            if spot is not None:
-                horizontal = float(np.hypot(*(p[:2] - spot[:2])))
-                if horizontal > 0.02:
-                    return horizontal
-            return 0.02 + float(p[2])  # lower it
+            horizontal = 0.0 if spot is None else float(np.hypot(*(p[:2] - spot[:2])))
+            return 5.0 * horizontal + float(p[2])
 
         return cost
 
@@ -378,6 +419,15 @@ class IntentModel:
             cost = self._place_cost(it.x)
             c0 = cost(it.x)
             return Intent(self._direction(state, cost, c0), why=f"putting it down ({c0:.3f})")
+        aim = AIMS.get((self.template, it.state))
+        if aim is not None and state.mappings:
+            ctx = it.ctx
+
+            def aimed(x: Array) -> float:
+                return aim(x, ctx)
+
+            c = aimed(it.x)
+            return Intent(self._direction(state, aimed, max(c, 1e-3)), why=f"aiming {c:.3f}")
         found = self._cost(event)
         if found is None or not state.mappings:
             return Intent(
@@ -406,8 +456,10 @@ class IntentModel:
                 why=f"holding ({waited:.1f} s)",
             )
 
+        steer = goal.steer
+
         def cost(x: Array) -> float:
-            return -goal.measure(x, it.ctx)
+            return steer(x, it.ctx) if steer is not None else -goal.measure(x, it.ctx)
 
         remaining = goal.target - progress
         return Intent(self._direction(state, cost, remaining), why=f"goal {progress:.3f}")

@@ -173,7 +173,7 @@ def test_distances_are_to_each_task_target_in_the_base_frame(
     x = se3.make([0.4, -0.2, 0.9])
     r = ti.cycle(x)
     grasp = lib.objects["red_mug"]["frames"]["grasp_side"]["xyz"]
-    mug_target = np.array([0.80, -0.10, 0.75]) + grasp  # the mug is not rotated
+    mug_target = np.array([0.92, -0.10, 0.75]) + grasp  # the mug is not rotated
     assert r.status(PICK_MUG).distance == pytest.approx(np.linalg.norm(mug_target - x[:3, 3]))
     table_top = np.array([1.10, 0, 0.75])  # place's target: surface.top (an argument's frame)
     assert r.status(PLACE_MUG).distance == pytest.approx(np.linalg.norm(table_top - x[:3, 3]))
@@ -194,7 +194,7 @@ def test_distances_are_to_each_task_target_in_the_base_frame(
     ws.move("red_mug", se3.make([1.0, -0.10, 0.75]))
     r = ti.cycle(x)
     assert r.status(PICK_MUG).distance == pytest.approx(
-        np.linalg.norm(mug_target + np.array([0.20 - 0.5, 0, 0]) - x[:3, 3])
+        np.linalg.norm(mug_target + np.array([0.08 - 0.5, 0, 0]) - x[:3, 3])
     )
     # a held mug moves with the EE: its grasp frame stays where the hand is
     ws.attach("red_mug", "edan_hand", se3.inverse(se3.make(grasp)))
@@ -209,7 +209,7 @@ def test_distances_are_to_each_task_target_in_the_base_frame(
 
 
 def test_likely_orders_the_offered_tasks_by_distance(ti: TaskInference) -> None:
-    r = ti.cycle(se3.make([0.80, -0.40, 0.85]))  # nearer the bottle than the mug
+    r = ti.cycle(se3.make([0.92, -0.40, 0.85]))  # nearer the bottle than the mug
     assert [t.id for t in r.likely][:2] == [PICK_BOTTLE, PICK_MUG]
     distances = [r.status(t.id).distance for t in r.likely]
     assert distances == sorted(distances)
@@ -222,7 +222,7 @@ def test_likely_orders_the_offered_tasks_by_distance(ti: TaskInference) -> None:
 def at_pick_target(lib: RuntimeLibrary, back: float = 0.05, yaw: float = 0.0) -> se3.Array:
     """The EE ``back`` metres behind the mug's side grasp, on the cone's axis, x facing it."""
     grasp = np.array(lib.objects["red_mug"]["frames"]["grasp_side"]["xyz"])
-    xyz = np.array([0.80, -0.10, 0.75]) + grasp - [back, 0, 0]
+    xyz = np.array([0.92, -0.10, 0.75]) + grasp - [back, 0, 0]
     return se3.make(xyz, [math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
 
 
@@ -341,7 +341,7 @@ def test_constraints_that_cannot_be_evaluated_block_the_autostart_and_say_why(
     # pour's cone constrains the bottle's tip, which has no position
     ws.anchor("lab_bottle", name="ghost_bottle")
     ws.apply("grasped ghost_bottle edan_hand")
-    r = ti.cycle(se3.make([0.80, -0.10, 0.95]))  # above the mug's opening
+    r = ti.cycle(se3.make([0.92, -0.10, 0.95]))  # above the mug's opening
     pour = r.status("pour(ghost_bottle, red_mug, edan_hand)")
     assert pour.applicable and pour.distance < 0.15
     assert pour.residual == math.inf and r.autostart is None
@@ -369,7 +369,7 @@ def test_fifty_objects_and_all_templates(lib: RuntimeLibrary) -> None:
     assert int(np.count_nonzero(~np.isnan(result.residual))) >= 5
     # a detection moves an object: its tasks' targets follow
     before = {t.id: d for t, d in zip(result.tasks, result.distance, strict=True)}
-    ws.move("red_mug", se3.make([0.80, -0.10, 0.95]))
+    ws.move("red_mug", se3.make([0.92, -0.10, 0.95]))
     after = ti.cycle(x)
     changed = {
         t.id

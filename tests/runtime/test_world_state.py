@@ -81,7 +81,7 @@ def test_a_world_loads_its_instances_poses_and_facts(
     }
     mug = ws.objects["red_mug"]
     assert (mug.object, mug.cls, mug.lineage[-1], mug.belief) == ("red_mug", "_mug", "_object", 1)
-    assert mug.pose is not None and mug.pose[:3, 3] == pytest.approx([0.80, -0.10, 0.75])
+    assert mug.pose is not None and mug.pose[:3, 3] == pytest.approx([0.92, -0.10, 0.75])
     fridge = ws.objects["fridge"].pose
     assert fridge is not None and fridge[:3, 0] == pytest.approx([0, -1, 0], abs=1e-9)  # yaw -90deg
     assert ws.objects["edan_hand"].pose is None

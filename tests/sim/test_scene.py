@@ -77,7 +77,7 @@ def test_geometry_stands_on_the_origin(scene: Scene) -> None:
     g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "red_mug/geom")
     assert m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER
     np.testing.assert_allclose(m.geom_size[g][:2], [0.04, 0.095 / 2])
-    np.testing.assert_allclose(data.geom_xpos[g], [0.80, -0.10, 0.75 + 0.095 / 2], atol=1e-12)
+    np.testing.assert_allclose(data.geom_xpos[g], [0.92, -0.10, 0.75 + 0.095 / 2], atol=1e-12)
     t = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table/geom")
     np.testing.assert_allclose(m.geom_size[t], [0.4, 0.6, 0.375])
     np.testing.assert_allclose(data.geom_xpos[t], [1.10, 0, 0.375], atol=1e-12)
