@@ -526,7 +526,11 @@ if __name__ == "__main__":
     type=click.Path(path_type=Path, file_okay=False),
     help="Write the time series, events, inputs and summary into this folder.",
 )
-@click.option("--scenario", type=click.Path(path_type=Path, dir_okay=False), help="Scenario file.")
+@click.option(
+    "--scenario",
+    type=click.Path(path_type=Path, dir_okay=False),
+    help="Scenario file, or the name of a bundled one (table, kitchen).",
+)
 @click.option(
     "--timeout", type=float, default=60.0, show_default=True, help="Simulated s per task."
 )

@@ -35,6 +35,21 @@ def _table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def _scenario_path(scenario: Path) -> Path:
+    """A scenario file, or the name of a bundled one (``scenarios/NAME.yaml``)."""
+    if scenario.suffix or scenario.exists():
+        return scenario
+    from sctkit.dsl.library import bundled_root
+
+    bundled = bundled_root() / "scenarios" / f"{scenario}.yaml"
+    if bundled.is_file():
+        return bundled
+    names = sorted(p.stem for p in (bundled_root() / "scenarios").glob("*.yaml"))
+    raise UsageError(
+        f"--scenario {scenario}: no such file or bundled scenario; bundled: " + ", ".join(names)
+    )
+
+
 def run_command(
     *,
     task: str | None,
@@ -60,7 +75,7 @@ def run_command(
     if scenario is not None:
         if task or obj:
             raise UsageError("give either TASK --object NAME or --scenario FILE, not both")
-        name, world, specs = load_scenario(scenario)
+        name, world, specs = load_scenario(_scenario_path(scenario))
         if replay is not None:
             raise UsageError("--replay replays one task; a scenario runs with --user")
     else:

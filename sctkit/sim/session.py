@@ -431,7 +431,11 @@ class Simulation:
             ),
             None,
         )
-        if task is None or task.autostart is None:
+        target_ref = task.fsm.get("target", {}) if task is not None else {}
+        if task is None or task.autostart is None or target_ref.get("object") != "object":
+            # started by hand from the task list: a task offered only by hand, or one whose
+            # target is not on its object (place's surface.top, drink's mouth) and so gives
+            # no pose to reach for
             return True, ""
         model = user.model if isinstance(user, SimulatedUser) else None
         run = TaskRun(self.lib, self.world, template, bindings)

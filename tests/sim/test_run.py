@@ -171,3 +171,57 @@ def test_the_recorded_time_series_is_csv_with_a_header(tmp_path: Path) -> None:
         rows = list(csv.DictReader(f))
     assert rows and {"t", "state", "u0", "ee_x", "tau_a7", "base_yaw"} <= set(rows[0])
     assert {r["state"] for r in rows} == {"reach"}
+
+
+def test_pick_then_place_puts_the_mug_back_standing(tmp_path: Path) -> None:
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(
+        "scenario: s\nworld: kitchen\ntasks:\n  - {task: pick, object: red_mug}\n"
+        "  - {task: place, object: red_mug, surface: table}\n"
+    )
+    code, out, err = _run("--scenario", str(scenario), "--format", "json")
+    assert code == 0, out + err
+    results = json.loads(out)["results"]
+    assert [r["task"] for r in results] == ["pick(red_mug)", "place(red_mug)"]
+    assert all(r["success"] for r in results)
+    assert results[1]["reason"].startswith("standing on 'table'")
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("tasks: {pick: red_mug}\n", "a scenario is a mapping"),
+        ("tasks:\n  - {task: pick}\n", "task 1: needs 'task' and 'object'"),
+        ("tasks: []\nplace: x\n", "unknown key 'place'"),
+        ("tasks:\n  - {task: place, object: red_mug, shelf: table}\n", "no argument 'shelf'"),
+        ("tasks: [\n", "not valid YAML"),
+    ],
+)
+def test_a_bad_scenario_is_one_line(tmp_path: Path, text: str, message: str) -> None:
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text(text)
+    code, out, err = _run("--scenario", str(scenario))
+    assert code == 2, out + err
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_sct_plot_draws_the_figures_of_a_recording(tmp_path: Path) -> None:
+    code, _, err = _run(
+        "pick",
+        "--object",
+        "red_mug",
+        "--user",
+        "idle",
+        "--timeout",
+        "0.5",
+        "--record",
+        str(tmp_path),
+    )
+    assert code == 1, err
+    result = CliRunner().invoke(cli, ["plot", str(tmp_path)], catch_exceptions=False)
+    assert result.exit_code == 0, result.stderr
+    for name in ("trajectory.png", "timeseries.png"):
+        png = (tmp_path / name).read_bytes()
+        assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+    missing = CliRunner().invoke(cli, ["plot", str(tmp_path / "none")], catch_exceptions=False)
+    assert missing.exit_code == 2 and "record a run with sct run" in missing.stderr

@@ -1,0 +1,18 @@
+# Scenario kitchen: the spec's kitchen sequence (§3), one task after the other.
+scenario: kitchen
+world: kitchen
+doc: >-
+  Pick the bottle, pour into the mug, put the bottle back, pick the mug, drink from it, put it
+  back; open and close the drawer, open the fridge, open the door and drive through it. Not all
+  of it succeeds in simulation yet: a run stops at the first task that fails and says why.
+tasks:
+  - {task: pick, object: lab_bottle}
+  - {task: pour, object: lab_bottle, target: red_mug}
+  - {task: place, object: lab_bottle, surface: table}
+  - {task: pick, object: red_mug}
+  - {task: drink_from_mug, object: red_mug}
+  - {task: place, object: red_mug, surface: table}
+  - {task: open_drawer, object: kitchen_drawer}
+  - {task: close_drawer, object: kitchen_drawer}
+  - {task: open_fridge, object: fridge}
+  - {task: open_door, object: room_door}
