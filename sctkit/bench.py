@@ -234,6 +234,40 @@ def full_task(lib: Any) -> dict[str, Any]:
     }
 
 
+def seed_sweep(lib: Any, *, seeds: int = 10) -> dict[str, Any]:
+    """The bundled ``table`` scenario with the default user on ``seeds`` seeds: how often each
+    task succeeds (issue 5: every task on at least 9 of 10 seeds)."""
+    import sys as _sys
+
+    from sctkit.dsl.library import bundled_root
+    from sctkit.runtime.world_state import WorldState
+    from sctkit.sim.run import load_scenario, run_tasks
+    from sctkit.sim.user import USER_MODELS
+
+    _, world_name, specs = load_scenario(bundled_root() / "scenarios" / "table.yaml")
+    wins: dict[str, int] = {f"{s.template}({s.object})": 0 for s in specs}
+    simulated = wall = 0.0
+    for seed in range(seeds):
+        world = WorldState.from_world(lib, world_name)
+        sim, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=seed)
+        simulated, wall = simulated + sim.time, wall + sim.wall
+        for r in results:
+            wins[r.task] += int(r.success)
+        print(
+            f"bench: seed_sweep seed {seed}: {sum(r.success for r in results)}/{len(specs)}",
+            file=_sys.stderr,
+        )
+    worst = min(wins.values())
+    return {
+        "scenario": "table",
+        "seeds": seeds,
+        "successes": wins,
+        "real_time_factor": round(simulated / wall, 2),
+        "budget": "every task on >= 90 % of the seeds",
+        "ok": worst >= 0.9 * seeds,
+    }
+
+
 def run_all(
     only: set[str] | None = None, progress: Callable[[str], None] | None = None
 ) -> dict[str, Any]:
@@ -247,6 +281,7 @@ def run_all(
         "inference_cycle": lambda: inference_cycle(lib),
         "control_loop": lambda: control_loop(lib),
         "full_task": lambda: full_task(lib),
+        "seed_sweep": lambda: seed_sweep(lib),
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
     for name, fn in table.items():

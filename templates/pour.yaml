@@ -11,9 +11,9 @@ applies_to: _bottle
 arguments: {target: _container, hand: _hand}
 inputs: 3
 parameters:
-  pour_distance: 22cm    # tip-to-opening distance from which tilting is offered: an upright
-                         # 25 cm bottle beside a 10 cm mug has its tip ~17 cm above the rim
-  leave_distance: 25cm   # beyond pour_distance: moved away
+  pour_distance: 25cm    # tip-to-opening distance from which tilting is offered: an upright
+                         # 25 cm bottle beside a 10 cm mug has its tip ~20 cm above the rim
+  leave_distance: 30cm   # beyond pour_distance: moved away
   tilt_gain: 20deg/s
 target: target.opening
 pddl:
@@ -23,7 +23,7 @@ start: approach
 end: done
 states:
   approach:
-    doc: Translate the tip, upright, inside a 30deg cone standing on the opening.
+    doc: Translate the tip, upright, inside a 35deg cone standing on the opening.
     robot:
       stiffness: {translation: 800N/m, rotation: 80Nm/rad}
       damping: 0.7
@@ -36,7 +36,7 @@ states:
         axes: {x: tx, y: ty, z: tz}
         gain: {translation: 6cm/s}
     active_constraints:
-      - {type: cone, frame: target.opening, axis: z, half_angle: 30deg, feature: object.tip}
+      - {type: cone, frame: target.opening, axis: z, half_angle: 35deg, feature: object.tip}
       - {type: orientation, frame: base, feature: object, lock: [rx, ry], tolerance: 3deg}
     transitions:
       - to: tilt
@@ -60,7 +60,8 @@ states:
         gain: {rotation: $tilt_gain}
       - {type: linear, frame: base, feature: object.tip, axes: {z: tz}, gain: {translation: 2cm/s}}
     active_constraints:
-      - {type: sphere, frame: target.opening, feature: object.tip, radius: 12cm, inside: true}
+      # 25 cm: the upright bottle's body must clear the rim beside the opening when tilting starts
+      - {type: sphere, frame: target.opening, feature: object.tip, radius: 25cm, inside: true}
     transitions:
       - {to: upright, when: {trigger: true}}
   upright:

@@ -477,7 +477,7 @@ def scene(world: str, output: Path | None, library: Path | None) -> None:
     "--only",
     multiple=True,
     type=click.Choice(
-        ["validate_cold", "sct_step", "inference_cycle", "control_loop", "full_task"]
+        ["validate_cold", "sct_step", "inference_cycle", "control_loop", "full_task", "seed_sweep"]
     ),
     help="Run only these benchmarks.",
 )

@@ -11,8 +11,9 @@ pick                the object is in the hand (its grasp weld is active) and at 
                     :data:`LIFT_MIN` above where it stood
 place, release      the object is out of the hand, upright (within :data:`UPRIGHT_MAX`),
                     at rest, its base within :data:`REST_TOLERANCE` of the surface's top
-pour                the bottle tilted past 90° with its tip above the target's rim and within
-                    its radius + :data:`POUR_THROW` of its axis, for :data:`POUR_MIN` in all
+pour                the bottle tilted past 90°, its tip above the target's rim, and the stream
+                    (leaving the tip at :data:`POUR_SPEED` towards the opening, falling
+                    ballistically) landing inside the rim, for :data:`POUR_MIN` in all
 drink_from_*        the drinking edge (the mug's ``opening``, the bottle's ``tip``) within
                     :data:`MOUTH_RADIUS` of the ``mouth`` frame for :data:`SIP_MIN` in all
 open_drawer         the drawer open by at least 15 cm; close_drawer: closed within 1 cm
@@ -41,10 +42,11 @@ LIFT_MIN = 0.03
 UPRIGHT_MAX = math.radians(10)
 REST_TOLERANCE = 0.01
 POUR_MIN = 1.0
-POUR_THROW = 0.05
-"""How far (m) past the tip the stream lands horizontally: the tip may be this much beyond
-the rim. (The template tilts about the tip, which stays beside the opening: an upright bottle
-cannot have its tip over a mug's opening without its body in the mug.)"""
+POUR_SPEED = 0.5
+"""Horizontal speed (m/s) of the stream leaving a tilted bottle's tip, towards the opening: the
+order of magnitude of a half-litre bottle poured past 90°. The stream lands
+``POUR_SPEED √(2 h / g)`` further on, ``h`` the tip's height above the rim."""
+GRAVITY = 9.81
 MOUTH_RADIUS = 0.08
 SIP_MIN = 0.5
 DRAWER_OPEN = 0.15
@@ -123,12 +125,23 @@ class _Pour(Criterion):
         self.radius = float(attrs.get("radius", 0.04))
         self.poured = 0.0
 
-    def update(self, t: float) -> None:
+    def landing(self) -> tuple[float, float] | None:
+        """Where the stream lands, as (distance from the opening's axis, drop), or None when
+        nothing flows (not tilted past 90°, or the tip below the rim)."""
         tip = self.frame(self.obj, "tip")[:3, 3]
         opening = self.frame(self.target, "opening")[:3, 3]
-        near = float(np.hypot(*(tip[:2] - opening[:2]))) <= self.radius + POUR_THROW
-        over = near and tip[2] > opening[2]
-        if over and self.tilt(self.obj) > math.pi / 2:
+        drop = float(tip[2] - opening[2])
+        if self.tilt(self.obj) <= math.pi / 2 or drop <= 0:
+            return None
+        gap = opening[:2] - tip[:2]
+        dist = float(np.hypot(*gap))
+        throw = POUR_SPEED * math.sqrt(2 * drop / GRAVITY)  # ballistic: v t, t = √(2h/g)
+        # the template keeps the tip's x axis (the pouring direction) pointing at the opening
+        return abs(dist - throw), drop
+
+    def update(self, t: float) -> None:
+        hit = self.landing()
+        if hit is not None and hit[0] <= self.radius:
             self.poured += SCT_DT
 
     def result(self) -> tuple[bool, str]:

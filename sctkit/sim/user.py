@@ -179,9 +179,12 @@ def _object_tilt(x: Array, ctx: FrameContext) -> float:
     return math.acos(max(-1.0, min(1.0, float(z[2]))))
 
 
-POUR_BESIDE = 0.09
-"""Horizontal distance (m) of the bottle's tip from the opening's axis while pouring: the
-upright bottle's body (3.5 cm radius) then clears a mug's rim (4 cm)."""
+POUR_BESIDE = 0.12
+"""Horizontal distance (m) of the bottle's tip from the opening's axis when tilting starts, on
+the side the bottle comes from: the bottle and the fingers around it clear the rim."""
+POUR_HIGH = 0.20
+"""Height (m) of the upright bottle's tip above the rim when tilting starts: its bottom clears
+the table (the 25 cm bottle beside the 10 cm mug)."""
 
 
 def _tip_to_opening(x: Array, ctx: FrameContext) -> Array:
@@ -191,22 +194,28 @@ def _tip_to_opening(x: Array, ctx: FrameContext) -> Array:
     return out
 
 
+def _beside(d: Array, horizontal: float, height: float) -> float:
+    """Distance of the tip offset ``d`` from the point ``horizontal`` from the axis (on the
+    tip's side) and ``height`` above the rim."""
+    h = float(np.hypot(d[0], d[1]))
+    return float(np.hypot(h - horizontal, d[2] - height))
+
+
 def _pour_aim(x: Array, ctx: FrameContext) -> float:
-    """The upright bottle's tip beside the opening, ready to tilt: :data:`POUR_BESIDE` from
-    its axis, and high enough that the bottle's bottom clears the table (17 cm above the rim
-    for the 25 cm bottle beside the 10 cm mug)."""
-    d = _tip_to_opening(x, ctx)
-    return abs(float(np.hypot(d[0], d[1])) - POUR_BESIDE) + abs(float(d[2]) - 0.17)
+    """The upright bottle's tip :data:`POUR_BESIDE` from the opening's axis and
+    :data:`POUR_HIGH` above its rim, ready to tilt."""
+    return _beside(_tip_to_opening(x, ctx), POUR_BESIDE, POUR_HIGH)
 
 
 def _pour_steer(x: Array, ctx: FrameContext) -> float:
-    """Tilting, the person lowers the tip as the bottle's body swings up (3 cm above the rim
-    once horizontal) and keeps it beside the opening; the cost decreases with the tilt."""
-    d = _tip_to_opening(x, ctx)
+    """Tilting, the person brings the tip in over the rim and lowers it as the bottle's body
+    swings up (4 cm above the rim, 3 cm from the axis once horizontal); the cost decreases
+    with the tilt."""
     tilt = _object_tilt(x, ctx)
-    height = 0.03 + 0.14 * max(0.0, math.cos(tilt))
-    beside = abs(float(np.hypot(d[0], d[1])) - POUR_BESIDE)
-    return -tilt + 3.0 * (abs(float(d[2]) - height) + beside)
+    c = max(0.0, math.cos(tilt))
+    target_h = 0.03 + (POUR_BESIDE - 0.03) * c
+    target_z = 0.04 + (POUR_HIGH - 0.04) * c
+    return -tilt + 3.0 * _beside(_tip_to_opening(x, ctx), target_h, target_z)
 
 
 AIMS: Mapping[tuple[str, str], Callable[[Array, FrameContext], float]] = {

@@ -225,3 +225,19 @@ def test_sct_plot_draws_the_figures_of_a_recording(tmp_path: Path) -> None:
         assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
     missing = CliRunner().invoke(cli, ["plot", str(tmp_path / "none")], catch_exceptions=False)
     assert missing.exit_code == 2 and "record a run with sct run" in missing.stderr
+
+
+def test_pick_then_pour_fills_the_mug_from_the_bottle() -> None:
+    """Judged by the stream model of sctkit.sim.criteria: past 90°, the stream from the tip
+    lands inside the mug's rim for a second or more; the mug is not knocked over."""
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    mug0 = world.object("red_mug").pose
+    specs = [TaskSpec("pick", "lab_bottle"), TaskSpec("pour", "lab_bottle", {"target": "red_mug"})]
+    sim, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=0)
+    assert [r.success for r in results] == [True, True], [r.reason for r in results]
+    assert results[1].reason.startswith("poured over 'red_mug'")
+    assert world.holds("filled", "red_mug")  # the template's effect reached the world state
+    mug = sim.scene.object_pose(sim.data, "red_mug")
+    assert mug0 is not None and np.allclose(mug[:3, 3], mug0[:3, 3], atol=0.01)
+    assert mug[2, 2] > 0.99  # still upright
