@@ -498,10 +498,6 @@ def main(argv: Sequence[str] | None = None) -> None:
     cli.main(args=list(argv) if argv is not None else None, prog_name="sct")
 
 
-if __name__ == "__main__":
-    main()
-
-
 @cli.command()
 @click.argument("task", required=False)
 @click.option("--object", "obj", help="The object the task runs for.")
@@ -588,3 +584,7 @@ def plot(folder: Path) -> None:
 
     for path in plot_run(folder):
         click.echo(f"wrote {path}", err=True)
+
+
+if __name__ == "__main__":
+    main()

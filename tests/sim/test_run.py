@@ -241,3 +241,39 @@ def test_pick_then_pour_fills_the_mug_from_the_bottle() -> None:
     mug = sim.scene.object_pose(sim.data, "red_mug")
     assert mug0 is not None and np.allclose(mug[:3, 3], mug0[:3, 3], atol=0.01)
     assert mug[2, 2] > 0.99  # still upright
+
+
+def test_ctrl_c_leaves_a_valid_truncated_recording(tmp_path: Path) -> None:
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    # an idle user with a long timeout: the run is still going when Ctrl-C comes
+    cmd = [
+        sys.executable,
+        "-m",
+        "sctkit.cli.main",
+        "run",
+        "pick",
+        "--object",
+        "red_mug",
+        "--user",
+        "idle",
+        "--timeout",
+        "600",
+        "--record",
+        str(tmp_path),
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(8)
+    assert proc.poll() is None, "the run ended before Ctrl-C"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["interrupted"] is True
+    with (tmp_path / "timeseries.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert rows and all(r["ee_x"] for r in rows)
