@@ -156,6 +156,22 @@ class SctInterpreter:
             self.ctx.objects[obj] = self.ctx.object_pose(obj, self.x)
             del self.ctx.held[obj]
 
+    def predict(self, u: Array, state: CompiledState | None = None) -> Array:
+        """``X`` one step ahead with input ``u`` through a state's mappings and constraints
+        (the active state's by default), without stepping: how a user learns what an input
+        does.
+
+        Raises:
+            ValueError, ArithmeticError, LookupError: A degenerate pose (as in :meth:`step`).
+        """
+        state = self.states[self.state] if state is None else state
+        x = self.x
+        for m in state.mappings:
+            x = m.apply(u, x, self.ctx, self.dt)
+        for c in state.constraints:
+            x = c.apply(x, self.ctx)
+        return x
+
     def step(self, u: Sequence[float] | Array | None, readings: Readings | None = None) -> Step:
         """One SCT step; see the module docstring. Never raises on bad input."""
         self.time += self.dt

@@ -62,12 +62,7 @@ class ScriptedUser:
         return best["when"]  # type: ignore[no-any-return]
 
     def _predict(self, state: CompiledState, u: Array) -> Array:
-        x = self.it.x
-        for m in state.mappings:
-            x = m.apply(u, x, self.it.ctx, self.it.dt)
-        for c in state.constraints:
-            x = c.apply(x, self.it.ctx)
-        return x
+        return self.it.predict(u, state)
 
     def _measure(self, spec: Mapping[str, Any], x: Array) -> float:
         a = self.it.ctx.resolve(spec["from"], x)

@@ -21,28 +21,16 @@ recording.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from sctkit.compile.artefacts import write_artefacts
 from sctkit.errors import UsageError
 from sctkit.runtime import se3
 from sctkit.sim.session import Sample, TaskResult
 
 __all__ = ["write_recording"]
-
-
-def _atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _pose(t: Any) -> list[float]:
@@ -80,22 +68,25 @@ def write_recording(
         vals += [_r(v) for v in (*_pose(s.x_sct), *_pose(s.ee), *s.tau, *s.base)]
         vals += [_r(s.residual), _r(s.penetration)]
         lines.append(",".join(vals))
+    ev = ["t,task,state"] + [f"{_r(t)},{k},{name}" for t, k, name in events]
+    inputs = [f"# {k}: {v}" for k, v in meta.items()]
+    inputs.append(",".join(["t", *(f"u{i}" for i in range(n_inputs)), "trigger"]))
+    for s in samples:
+        u = list(s.u)[:n_inputs]
+        inputs.append(",".join([_r(s.t), *map(_r, u), "1" if s.trigger else "0"]))
+    summary = {
+        **meta,
+        "interrupted": interrupted,
+        "results": [r.row() for r in results],
+        "states": [[[round(t, 6), n] for t, n in r.states] for r in results],
+    }
+    files = {
+        "timeseries.csv": "\n".join(lines) + "\n",
+        "events.csv": "\n".join(ev) + "\n",
+        "inputs.csv": "\n".join(inputs) + "\n",
+        "summary.json": json.dumps(summary, indent=2) + "\n",
+    }
     try:
-        _atomic(folder / "timeseries.csv", "\n".join(lines) + "\n")
-        ev = ["t,task,state"] + [f"{_r(t)},{k},{name}" for t, k, name in events]
-        _atomic(folder / "events.csv", "\n".join(ev) + "\n")
-        inputs = [f"# {k}: {v}" for k, v in meta.items()]
-        inputs.append(",".join(["t", *(f"u{i}" for i in range(n_inputs)), "trigger"]))
-        for s in samples:
-            u = list(s.u)[:n_inputs]
-            inputs.append(",".join([_r(s.t), *map(_r, u), "1" if s.trigger else "0"]))
-        _atomic(folder / "inputs.csv", "\n".join(inputs) + "\n")
-        summary = {
-            **meta,
-            "interrupted": interrupted,
-            "results": [r.row() for r in results],
-            "states": [[[round(t, 6), n] for t, n in r.states] for r in results],
-        }
-        _atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+        write_artefacts(files, folder)
     except OSError as exc:
         raise UsageError(f"--record {folder}: cannot write: {exc.strerror or exc}") from exc

@@ -303,12 +303,7 @@ class IntentModel:
 
     # -- costs ----------------------------------------------------------------------------
     def _predict(self, state: CompiledState, u: Array) -> Array:
-        x = self.it.x
-        for m in state.mappings:
-            x = m.apply(u, x, self.it.ctx, self.it.dt)
-        for c in state.constraints:
-            x = c.apply(x, self.it.ctx)
-        return x
+        return self.it.predict(u, state)
 
     def _joint_value(self, binding: str, x: Array) -> float | None:
         spec = self.joints.get(binding)
