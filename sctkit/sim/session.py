@@ -416,7 +416,8 @@ class Simulation:
         The spec's loop: the user moves the hand freely (velocity integration, §2.3.4, in
         translation) and task inference, at 10 Hz, auto-starts the task once the EE is within
         its autostart distance and residual. The simulated user aims :data:`REACH_BACK` in
-        front of the target along its approach axis, backing out along that axis first (task
+        front of the target along its approach axis, backing out along that axis first, and at
+        the aim turns the hand to the target's orientation if it is not started by then (task
         inference runs all along, but the person is heading for the task only on the last leg,
         so an autostart counts only there). Returns ``(started, why not)``; a task
         the inference does not offer automatically skips the reach.
@@ -472,15 +473,28 @@ class Simulation:
                     gap = waypoints[0] - x_cmd[:3, 3]
                     dist = float(np.linalg.norm(gap))
                 slow, fastest = (0.05, 0.3) if model is None else (model.slow_down, model.min_speed)
-                speed = min(1.0, max(fastest, dist / slow))
-                ideal = gap / max(dist, 1e-9) * speed if dist > 2e-3 else np.zeros(3)
+                # at the aim and still not started: the hand is turned away from the target;
+                # the person switches to rotation (the head switch of §2.1.2) and turns it
+                turn = se3.matrix_to_quat(target[:3, :3] @ x_cmd[:3, :3].T)
+                angle = 2.0 * math.atan2(float(np.linalg.norm(turn[1:])), abs(float(turn[0])))
+                mode = (
+                    "rotation"
+                    if len(waypoints) == 1 and dist < 0.01 and angle > 0.02
+                    else ("translation")
+                )
+                if mode == "rotation":
+                    axis = np.sign(turn[0] or 1.0) * turn[1:] / max(np.linalg.norm(turn[1:]), 1e-12)
+                    ideal = axis * min(1.0, max(fastest, angle / 0.3))
+                else:
+                    speed = min(1.0, max(fastest, dist / slow))
+                    ideal = gap / max(dist, 1e-9) * speed if dist > 2e-3 else np.zeros(3)
                 try:
                     u, _ = user.command(Intent(ideal[: run.interpreter.n_inputs]), now - t0)
                 except ReplayEnded:
                     return False, "the replay ended while reaching"
                 uu = np.zeros(3)
                 uu[: len(u)] = u
-                x_cmd = vi.step(uu, "translation", None, dt_sct).pose
+                x_cmd = vi.step(uu, mode, None, dt_sct).pose
                 self.interpolator.set_target(t_base @ x_cmd, now)
                 self.samples.append(
                     Sample(
