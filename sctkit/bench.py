@@ -234,11 +234,12 @@ def full_task(lib: Any) -> dict[str, Any]:
     }
 
 
-def seed_sweep(lib: Any, *, seeds: int = 10) -> dict[str, Any]:
+def seed_sweep(
+    lib: Any, *, seeds: int = 10, progress: Callable[[str], None] | None = None
+) -> dict[str, Any]:
     """The bundled ``table`` scenario with the default user on ``seeds`` seeds: how often each
-    task succeeds (issue 5: every task on at least 9 of 10 seeds)."""
-    import sys as _sys
-
+    task succeeds (issue 5: every task on at least 9 of 10 seeds). A task after a failed one
+    does not run and counts as failed."""
     from sctkit.dsl.library import bundled_root
     from sctkit.runtime.world_state import WorldState
     from sctkit.sim.run import load_scenario, run_tasks
@@ -253,10 +254,8 @@ def seed_sweep(lib: Any, *, seeds: int = 10) -> dict[str, Any]:
         simulated, wall = simulated + sim.time, wall + sim.wall
         for r in results:
             wins[r.task] += int(r.success)
-        print(
-            f"bench: seed_sweep seed {seed}: {sum(r.success for r in results)}/{len(specs)}",
-            file=_sys.stderr,
-        )
+        if progress:
+            progress(f"seed_sweep seed {seed}: {sum(r.success for r in results)}/{len(specs)}")
     worst = min(wins.values())
     return {
         "scenario": "table",
@@ -266,6 +265,17 @@ def seed_sweep(lib: Any, *, seeds: int = 10) -> dict[str, Any]:
         "budget": "every task on >= 90 % of the seeds",
         "ok": worst >= 0.9 * seeds,
     }
+
+
+BENCHMARKS = (
+    "validate_cold",
+    "sct_step",
+    "inference_cycle",
+    "control_loop",
+    "full_task",
+    "seed_sweep",
+)
+"""The benchmarks of :func:`run_all`, in the order they run (``sct bench --only``)."""
 
 
 def run_all(
@@ -281,10 +291,11 @@ def run_all(
         "inference_cycle": lambda: inference_cycle(lib),
         "control_loop": lambda: control_loop(lib),
         "full_task": lambda: full_task(lib),
-        "seed_sweep": lambda: seed_sweep(lib),
+        "seed_sweep": lambda: seed_sweep(lib, progress=progress),
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
-    for name, fn in table.items():
+    for name in BENCHMARKS:
+        fn = table[name]
         if only and name not in only:
             continue
         if progress:

@@ -534,43 +534,15 @@ def main(argv: Sequence[str] | None = None) -> None:
 @FORMAT
 @LIBRARY
 @_handle_errors
-def run(
-    task: str | None,
-    obj: str | None,
-    world: str,
-    user_model: str,
-    replay: Path | None,
-    seed: int,
-    record: Path | None,
-    scenario: Path | None,
-    timeout: float,
-    viewer: bool,
-    fmt: str,
-    library: Path | None,
-) -> None:
+def run(**options: Any) -> None:
     """Run a task (or a scenario of tasks) in simulation with a simulated user.
 
     Prints a table (task, success, duration, path length, input effort, largest constraint
     residual and boundary penetration, and why) and exits 1 when a task fails.
     """
-    from sctkit.cli.run_command import run_command
+    from sctkit.cli.run_command import run_command  # MuJoCo and pinocchio load there
 
-    code = run_command(
-        task=task,
-        obj=obj,
-        world=world,
-        user_model=user_model,
-        replay=replay,
-        seed=seed,
-        record=record,
-        scenario=scenario,
-        timeout=timeout,
-        viewer=viewer,
-        fmt=fmt,
-        library=library,
-        runtime_library=_runtime_library,
-    )
-    sys.exit(code)
+    sys.exit(run_command(runtime_library=_runtime_library, **options))
 
 
 @cli.command()

@@ -35,6 +35,17 @@ def _table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def _writable(folder: Path) -> None:
+    """Refuse a recording folder that cannot be written before the run, not after it."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / ".sct-write-test"
+        probe.write_text("", encoding="utf-8")
+        probe.unlink()
+    except OSError as exc:
+        raise UsageError(f"--record {folder}: cannot write there: {exc.strerror or exc}") from exc
+
+
 def _scenario_path(scenario: Path) -> Path:
     """A scenario file, or the name of a bundled one (``scenarios/NAME.yaml``)."""
     if scenario.suffix or scenario.exists():
@@ -67,9 +78,9 @@ def run_command(
     runtime_library: Callable[[str, Path | None], tuple[Any, str]],
 ) -> int:
     """Run, print the table, write the recording; the exit code (0 ok, 1 a task failed)."""
-    from sctkit.runtime.input_file import read_input_file, read_input_metadata
+    from sctkit.runtime.input_file import open_input_file
     from sctkit.runtime.world_state import WorldState
-    from sctkit.sim.run import TaskSpec, load_scenario, run_tasks
+    from sctkit.sim.run import TaskSpec, load_scenario, plan_tasks, run_tasks
     from sctkit.sim.user import parse_user_model
 
     if scenario is not None:
@@ -90,7 +101,8 @@ def run_command(
     ws = WorldState.from_world(lib, world_name)
     rows = None
     if replay is not None:
-        meta = read_input_metadata(replay)
+        recorded = open_input_file(replay)
+        meta = recorded.metadata
         for key, want in (("template", specs[0].template), ("object", specs[0].object)):
             if key in meta and meta[key] != want:
                 raise UsageError(
@@ -98,19 +110,20 @@ def run_command(
                     "replay it with the task and object it was recorded with"
                 )
         n = int(lib.fsm(specs[0].template, ws.object(specs[0].object).object)["inputs"])
-        rows = read_input_file(replay, n)
+        rows = recorded.rows(n)
     if viewer:
         raise UsageError(
             "--viewer is not available yet: run headless and look at the figures of sct plot"
         )
+    bindings = plan_tasks(lib, ws, specs)  # every check before the scene is even built
+    if record is not None:
+        _writable(record)
     tty = sys.stderr.isatty()
 
-    def progress(line: str) -> None:
-        if tty:
-            click.echo("\r" + line.ljust(70), nl=False, err=True)
-            if "ok (" in line or "FAILED" in line:
-                click.echo("", err=True)
-        elif "ok (" in line or "FAILED" in line:
+    def progress(line: str, done: bool) -> None:
+        if tty:  # one line, rewritten in place; a finished task's line stays
+            click.echo("\r" + line.ljust(70), nl=done, err=True)
+        elif done:
             click.echo(line, err=True)
 
     meta_out = {
@@ -137,6 +150,7 @@ def run_command(
             timeout=timeout,
             progress=progress,
             sim=sim,
+            bindings=bindings,
         )
     except KeyboardInterrupt:
         interrupted = True

@@ -15,7 +15,7 @@ column              meaning
 ==================  ==========================================================
 
 Leading lines starting with ``#`` are comments (``# key: value`` metadata, see
-:func:`read_input_metadata`). Empty cells mean "no reading". Every problem is reported as
+:attr:`InputFile.metadata`). Empty cells mean "no reading". Every problem is reported as
 one line naming the file, line and column, before anything runs.
 """
 
@@ -54,30 +54,42 @@ class InputRow:
     readings: Readings
 
 
+@dataclass(frozen=True)
+class InputFile:
+    """An input file read once: its ``# key: value`` metadata and, checked, its rows."""
+
+    path: Path
+    text: str
+
+    @property
+    def metadata(self) -> dict[str, str]:
+        """The ``# key: value`` comment lines heading the file (``sct run --record`` writes
+        the template, object, world and seed there)."""
+        out: dict[str, str] = {}
+        for line in self.text.splitlines():
+            if not line.startswith("#"):
+                break
+            key, sep, value = line[1:].partition(":")
+            if sep:
+                out[key.strip()] = value.strip()
+        return out
+
+    def rows(self, n_inputs: int) -> list[InputRow]:
+        """Every row, checked (all-or-nothing)."""
+        return list(_rows(self.path, self.text, n_inputs))
+
+
+def open_input_file(path: Path) -> InputFile:
+    """Read an input file (its rows are checked by :meth:`InputFile.rows`)."""
+    try:
+        return InputFile(path, path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputFileError(f"{path}: cannot read input file: {exc}") from exc
+
+
 def read_input_file(path: Path, n_inputs: int) -> list[InputRow]:
     """Read and check a whole input file (all-or-nothing)."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"{path}: cannot read input file: {exc}") from exc
-    return list(_rows(path, text, n_inputs))
-
-
-def read_input_metadata(path: Path) -> dict[str, str]:
-    """The ``# key: value`` comment lines that may head an input file (``sct run --record``
-    writes the template, object, world and seed there)."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"{path}: cannot read input file: {exc}") from exc
-    out: dict[str, str] = {}
-    for line in text.splitlines():
-        if not line.startswith("#"):
-            break
-        key, sep, value = line[1:].partition(":")
-        if sep:
-            out[key.strip()] = value.strip()
-    return out
+    return open_input_file(path).rows(n_inputs)
 
 
 def _rows(path: Path, text: str, n: int) -> Iterator[InputRow]:

@@ -24,12 +24,15 @@ open_door           the door open by at least 60°, and the chair through the do
 
 from __future__ import annotations
 
+import abc
 import math
 from typing import TYPE_CHECKING, Any
 
+import mujoco
 import numpy as np
 
 from sctkit.runtime import se3
+from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.se3 import Array
 from sctkit.runtime.task import TaskRun
 
@@ -52,21 +55,23 @@ SIP_MIN = 0.5
 DRAWER_OPEN = 0.15
 DRAWER_CLOSED = 0.01
 DOOR_OPEN = math.radians(60)
-SCT_DT = 1.0 / 30.0
+SCT_DT = 1.0 / SCT_RATE_HZ
 
 
-class Criterion:
+class Criterion(abc.ABC):
     """Watches one task; :meth:`result` says whether the world shows it done, and why not."""
 
     def __init__(self, sim: Simulation, run: TaskRun) -> None:
         self.sim, self.run = sim, run
         self.obj = run.bindings["object"]
+        self._frames: dict[tuple[str, str], Array] = {}
 
-    def update(self, t: float) -> None:
+    def update(self, t: float) -> None:  # noqa: B027 - optional hook: most judge at the end
         """Called every SCT step with the task's elapsed time."""
 
+    @abc.abstractmethod
     def result(self) -> tuple[bool, str]:
-        raise NotImplementedError
+        """``(done, what the physics shows)``, asked once the end state is reached."""
 
     # -- helpers
     def pose(self, inst: str) -> Array:
@@ -74,8 +79,11 @@ class Criterion:
 
     def frame(self, inst: str, name: str) -> Array:
         """World pose of a frame of an instance (static pose for articulated carcasses)."""
-        data = self.sim.lib.objects[self.sim.world.object(inst).object]
-        return self.pose(inst) @ se3.from_json(data["frames"][name])
+        offset = self._frames.get((inst, name))
+        if offset is None:  # parsed once, used every SCT step
+            data = self.sim.lib.objects[self.sim.world.object(inst).object]
+            offset = self._frames[inst, name] = se3.from_json(data["frames"][name])
+        return self.pose(inst) @ offset
 
     def tilt(self, inst: str) -> float:
         z = self.pose(inst)[:3, 2]
@@ -177,11 +185,9 @@ class _Joint(Criterion):
     def __init__(self, sim: Simulation, run: TaskRun, bound: float, above: bool) -> None:
         super().__init__(sim, run)
         self.bound, self.above = bound, above
-        so = sim.scene.objects[self.obj]
-        self.revolute = (
-            so.joint_range is not None
-            and so.kind == "articulated"
-            and ("hinge" in (so.joint or ""))
+        jid = sim.scene.objects[self.obj].joint_id
+        self.revolute = jid is not None and (
+            int(sim.model.jnt_type[jid]) == mujoco.mjtJoint.mjJNT_HINGE
         )
 
     def value(self) -> float:

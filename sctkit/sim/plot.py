@@ -11,6 +11,7 @@ matplotlib (the ``sim`` extra) draws them off-screen (the Agg backend): no displ
 from __future__ import annotations
 
 import csv
+import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -70,8 +71,6 @@ def plot_run(folder: Path) -> list[Path]:
     titles = {}
     summary = folder / "summary.json"
     if summary.is_file():
-        import json
-
         try:
             results = json.loads(summary.read_text(encoding="utf-8")).get("results", [])
             titles = {

@@ -52,28 +52,24 @@ def write_recording(
     interrupted: bool = False,
 ) -> None:
     """Write the recording files into ``folder`` (created if missing)."""
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"--record {folder}: cannot create it: {exc.strerror or exc}") from exc
     pose_cols = ("x", "y", "z", "qw", "qx", "qy", "qz")
-    head = ["t", "task", "state", *(f"u{i}" for i in range(n_inputs)), "trigger"]
+    u_cols = [f"u{i}" for i in range(n_inputs)]
+    head = ["t", "task", "state", *u_cols, "trigger"]
     head += [f"xsct_{c}" for c in pose_cols] + [f"ee_{c}" for c in pose_cols]
     head += [f"tau_a{i}" for i in range(1, 8)] + ["base_x", "base_y", "base_yaw"]
     head += ["residual", "penetration"]
     lines = [",".join(head)]
+    inputs = [f"# {k}: {v}" for k, v in meta.items()]
+    inputs.append(",".join(["t", *u_cols, "trigger"]))
     for s in samples:
-        u = list(s.u)[:n_inputs] + [0.0] * max(0, n_inputs - len(s.u))
-        vals = [_r(s.t), str(s.task), s.state, *map(_r, u), "1" if s.trigger else "0"]
+        u = [*map(_r, list(s.u)[:n_inputs])] + ["0.0"] * max(0, n_inputs - len(s.u))
+        t, trigger = _r(s.t), "1" if s.trigger else "0"
+        vals = [t, str(s.task), s.state, *u, trigger]
         vals += [_r(v) for v in (*_pose(s.x_sct), *_pose(s.ee), *s.tau, *s.base)]
         vals += [_r(s.residual), _r(s.penetration)]
         lines.append(",".join(vals))
+        inputs.append(",".join([t, *u, trigger]))
     ev = ["t,task,state"] + [f"{_r(t)},{k},{name}" for t, k, name in events]
-    inputs = [f"# {k}: {v}" for k, v in meta.items()]
-    inputs.append(",".join(["t", *(f"u{i}" for i in range(n_inputs)), "trigger"]))
-    for s in samples:
-        u = list(s.u)[:n_inputs]
-        inputs.append(",".join([_r(s.t), *map(_r, u), "1" if s.trigger else "0"]))
     summary = {
         **meta,
         "interrupted": interrupted,

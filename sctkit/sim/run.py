@@ -28,9 +28,9 @@ import numpy as np
 import yaml
 
 from sctkit.errors import UsageError
-from sctkit.runtime import se3
 from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.input_file import InputRow
+from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim.session import Replay, Simulation, TaskResult
@@ -40,9 +40,8 @@ from sctkit.testing import needs_held_object
 __all__ = ["ARM_REACH", "TaskSpec", "load_scenario", "plan_tasks", "run_tasks"]
 
 ARM_REACH = 1.15
-"""How far (m) from the arm's base (body ``arm_base``) a task's target may be: the arm's
-length; beyond it the task would need the wheelchair to drive there first."""
-ARM_BASE_IN_C = np.array([0.20, -0.32, 0.70])
+"""How far (m) from the arm's base (the robot frame ``arm_base``) a task's target may be: the
+arm's length; beyond it the task would need the wheelchair to drive there first."""
 
 
 @dataclass(frozen=True)
@@ -119,6 +118,7 @@ def plan_tasks(
 
     if not specs:
         raise UsageError("nothing to run: no tasks")
+    arm_base = lib.robot_frames["arm_base"][:3, 3]
     out = []
     for spec in specs:
         bindings = _bindings(lib, world, spec)
@@ -126,7 +126,7 @@ def plan_tasks(
         if pose is not None and not needs_held_object(lib, spec.template):
             run = TaskRun(lib, world.copy(), spec.template, bindings)
             target = run.ctx.resolve(run.fsm["target"], np.eye(4))
-            reach = float(np.linalg.norm(target[:3, 3] - ARM_BASE_IN_C))
+            reach = float(np.linalg.norm(target[:3, 3] - arm_base))
             if reach > ARM_REACH:
                 raise UsageError(
                     f"{spec.template}({spec.object}): its target is {reach:.2f} m from the "
@@ -135,12 +135,6 @@ def plan_tasks(
                 )
         out.append(bindings)
     return out
-
-
-def _grasp_offset(lib: RuntimeLibrary, world: WorldState, obj: str) -> Any:
-    data = lib.objects[world.object(obj).object]
-    grasp = next(iter(data["grasps"].values()))
-    return se3.inverse(se3.from_json(data["frames"][grasp["frame"]]))
 
 
 def run_tasks(
@@ -152,40 +146,50 @@ def run_tasks(
     seed: int = 0,
     replay: Sequence[InputRow] | None = None,
     timeout: float = 60.0,
-    progress: Callable[[str], None] | None = None,
+    progress: Callable[[str, bool], None] | None = None,
     sim: Simulation | None = None,
+    bindings: Sequence[Mapping[str, str]] | None = None,
 ) -> tuple[Simulation, list[TaskResult]]:
-    """Run the tasks in order on one simulation (built here unless given).
+    """Run the tasks in order on one simulation.
+
+    Args:
+        sim: The simulation to run on; built here (after the checks) when ``None``.
+        progress: Called with a status line about once a simulated second, and with
+            ``done=True`` and the outcome when a task ends.
+        bindings: :func:`plan_tasks`'s result, when the caller has checked the tasks already.
 
     A task that fails ends the run (the world is then not what the next task expects).
     """
     from sctkit.testing import put_in_hand
 
-    all_bindings = plan_tasks(lib, world, specs)
+    all_bindings = plan_tasks(lib, world, specs) if bindings is None else bindings
     sim = sim or Simulation(lib, world)
     inference = TaskInference(lib, world)
     results: list[TaskResult] = []
     spots: dict[str, Any] = {}
     shared = Replay(replay) if replay is not None else None
     try:
-        for spec, bindings in zip(specs, all_bindings, strict=True):
+        for spec, task_bindings in zip(specs, all_bindings, strict=True):
             n = int(lib.fsm(spec.template, world.object(spec.object).object)["inputs"])
             user: Any = shared or SimulatedUser(
-                model, n, 1.0 / 30.0, seed=seed + 7919 * len(results)
+                model, n, 1.0 / SCT_RATE_HZ, seed=seed + 7919 * len(results)
             )
             label = f"{spec.template}({spec.object})"
             if needs_held_object(lib, spec.template) and sim.held != spec.object:
                 sim.release()
-                put_in_hand(lib, world, spec.object, bindings["hand"])
-                sim.put_in_hand(spec.object, _grasp_offset(lib, world, spec.object))
+                put_in_hand(lib, world, spec.object, task_bindings["hand"])
+                t_ee_obj = world.object(spec.object).T_ee_obj
+                if t_ee_obj is None:  # put_in_hand attaches it at the first grasp
+                    raise UsageError(f"'{spec.object}' has no grasp to hold it by")
+                sim.put_in_hand(spec.object, t_ee_obj)
             so = sim.scene.objects.get(spec.object)
             if spec.template == "pick" and so is not None:
                 spots[spec.object] = sim.scene.object_pose(sim.data, spec.object)[:3, 3].copy()
             started, why = sim.reach(
-                spec.template, bindings, user=user, inference=inference, timeout=timeout
+                spec.template, task_bindings, user=user, inference=inference, timeout=timeout
             )
             if not started:
-                result = TaskResult(label, spec.template, bindings, False, why)
+                result = TaskResult(label, spec.template, task_bindings, False, why)
                 sim.results.append(result)
                 results.append(result)
                 break
@@ -193,20 +197,19 @@ def run_tasks(
             def tick(t: float, label: str = label) -> None:
                 if progress is not None:
                     state = sim.samples[-1].state if sim.samples else ""
-                    progress(f"{label}: {t:4.0f} s  {state}")
+                    progress(f"{label}: {t:4.0f} s  {state}", False)
 
             result = sim.run_task(
                 spec.template,
-                bindings,
+                task_bindings,
                 user=user,
                 timeout=timeout,
-                inference=inference,
                 place_spot=spots.get(spec.object),
                 progress=tick,
             )
             results.append(result)
             if progress is not None:
-                progress(f"{label}: {'ok' if result.success else 'FAILED'} ({result.reason})")
+                progress(f"{label}: {'ok' if result.success else 'FAILED'} ({result.reason})", True)
             if not result.success:
                 break
     finally:

@@ -11,8 +11,9 @@ runs one template on it, the spec's loop at its three rates:
   ``X_sct`` (base frame) becomes, in the world, the interpolator's new target. On entering a
   state its ``robot`` parameters are applied: stiffness and damping ratio of the impedance,
   the elbow target of the null-space task, the hand command.
-- **10 Hz, task inference** (when a :class:`~sctkit.runtime.inference.TaskInference` is given,
-  as in a scenario): a cycle on the commanded EE pose.
+- **10 Hz, task inference**, while the user reaches for a task (:meth:`Simulation.reach`): a
+  cycle on the commanded EE pose, until it starts the task. Once a template runs, nothing
+  here reads the inference's proposals (no tablet view yet), so it is not cycled then.
 - **1 kHz, the control tick**: interpolator → impedance controller → ``mj_step`` with the
   divergence guard (:class:`~sctkit.sim.runner.SimulationDiverged` ends the run with a report).
 
@@ -49,6 +50,7 @@ import numpy as np
 
 from sctkit.control.impedance import ImpedanceController
 from sctkit.control.interpolator import FrameInterpolator
+from sctkit.control.velocity_integration import VelocityIntegrator
 from sctkit.runtime import se3
 from sctkit.runtime.events import Readings
 from sctkit.runtime.input_file import InputRow
@@ -59,8 +61,8 @@ from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim.criteria import Criterion, criterion_for
 from sctkit.sim.runner import ControlLoop, SimulationDiverged
-from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, Scene, build_scene
-from sctkit.sim.user import Intent, IntentModel, SimulatedUser
+from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, Scene, SceneError, build_scene
+from sctkit.sim.user import Intent, IntentModel, SimulatedUser, UserModel
 
 __all__ = ["Replay", "ReplayEnded", "Sample", "Simulation", "Source", "TaskResult"]
 
@@ -81,7 +83,6 @@ TOF_BLIND_CLOSURE = 0.3
 """Above this closure the rangefinder's ray meets the closing fingers: it reads its cut-off."""
 FINGER_BODIES = ("thumb_link", "finger_1_link", "finger_2_link")
 HAND_BODIES = (HAND_BODY, *FINGER_BODIES)
-ARM_JOINTS = ("a1", "a2", "a3", "a4", "a5", "a6", "a7")
 
 
 @dataclass
@@ -126,7 +127,6 @@ class TaskResult:
     """Largest penetration of a virtual workspace boundary (m)."""
     states: list[tuple[float, str]] = field(default_factory=list)
     """``(time, state)`` on every state entered."""
-    final_ee: Array | None = None
 
     def row(self) -> dict[str, Any]:
         """The table row (JSON-ready)."""
@@ -162,6 +162,11 @@ class Replay:
 
 
 Source = SimulatedUser | Replay
+
+
+def _model_of(user: Source) -> UserModel:
+    """The user model behind a source (a replay's intents are not used: the defaults)."""
+    return user.model if isinstance(user, SimulatedUser) else UserModel()
 
 
 def _yaw(t: Array) -> float:
@@ -201,6 +206,7 @@ class Simulation:
         self._closure_range = (float(m.jnt_range[thumb, 0]), float(m.jnt_range[thumb, 1]))
         self._hand_bodies = {self._id(mujoco.mjtObj.mjOBJ_BODY, n) for n in HAND_BODIES}
         self._fingers = {self._id(mujoco.mjtObj.mjOBJ_BODY, n) for n in FINGER_BODIES}
+        self._hand = self._id(mujoco.mjtObj.mjOBJ_BODY, HAND_BODY)
         robot_root = self._base
         self._robot_bodies = {b for b in range(m.nbody) if int(m.body_rootid[b]) == robot_root}
         # instance -> (bodies that count as "the object" for a grasp, its grasp weld)
@@ -214,7 +220,6 @@ class Simulation:
         self.held: str | None = None
         """The instance welded to the hand."""
         self.hand_command = "open"
-        self._hand_state: str | None = "open"
         self._grasp_contacts = 0
         self._closing_since = 0.0
         self.samples: list[Sample] = []
@@ -222,12 +227,12 @@ class Simulation:
         self.events: list[tuple[float, int, str]] = []
         """``(time, task index, state entered)``."""
         self.wall = 0.0
-        """Wall-clock seconds spent in :meth:`run_task`."""
+        """Wall-clock seconds spent in :meth:`reach` and :meth:`run_task`."""
 
     def _id(self, kind: Any, name: str) -> int:
         i = int(mujoco.mj_name2id(self.model, kind, name))
         if i < 0:
-            raise SimulationDiverged(f"the scene has no {name!r}", 0.0, name)
+            raise SceneError(f"the simulation needs {name!r} in the robot model")
         return i
 
     # ------------------------------------------------------------------ reading the plant
@@ -281,11 +286,12 @@ class Simulation:
             force += f_world if in2 else -f_world
         return touching, force
 
-    def readings(self, run: TaskRun) -> Readings:
-        """The sensor readings of this instant for ``run``'s bindings."""
+    def readings(self, run: TaskRun, ee: Array | None = None) -> Readings:
+        """The sensor readings of this instant for ``run``'s bindings (``ee``: the measured EE
+        pose in the world, when the caller has it)."""
         d = self.data
         touching, f_world = self._contacts()
-        ee = self.ee_pose()
+        ee = self.ee_pose() if ee is None else ee
         force = ee[:3, :3].T @ f_world
         tof = float(d.sensordata[self._tof])
         closure = self.closure()
@@ -307,8 +313,7 @@ class Simulation:
     def _update_hand(self, touching: Mapping[str, set[int]], closure: float) -> str | None:
         if self.hand_command == "open":
             self._grasp_contacts = 0
-            self._hand_state = "open" if closure < 0.1 else None
-            return self._hand_state
+            return "open" if closure < 0.1 else None
         if self.held is not None:
             return "grasped"
         grasp = [inst for inst, fingers in touching.items() if len(fingers) >= 2]
@@ -324,9 +329,8 @@ class Simulation:
         """Activate ``inst``'s grasp weld at the current relative pose."""
         m, d = self.model, self.data
         bodies, eq = self._graspable[inst]
-        hand = self._id(mujoco.mjtObj.mjOBJ_BODY, HAND_BODY)
         obj = next(iter(bodies))
-        t_hand = se3.make(np.array(d.xpos[hand]), np.array(d.xquat[hand]))
+        t_hand = se3.make(np.array(d.xpos[self._hand]), np.array(d.xquat[self._hand]))
         t_obj = se3.make(np.array(d.xpos[obj]), np.array(d.xquat[obj]))
         rel = se3.inverse(t_hand) @ t_obj
         m.eq_data[eq, 0:3] = 0.0
@@ -379,16 +383,21 @@ class Simulation:
                 self._closing_since = self.time
             self.hand_command = str(command)
 
-    def _sync_world(self, run: TaskRun) -> Array:
-        """The chair's and the free objects' poses into the world state and the task's frames;
-        returns ``T_world_base``."""
+    def _sync_world(self, run: TaskRun) -> tuple[Array, Array, Array]:
+        """The chair's and the free objects' poses into the world state and the task's frames.
+
+        Returns:
+            ``T_world_base``, its inverse, and the measured EE pose in the world: what the
+            rest of the step needs, read once.
+        """
         world = self.world
         t_base = self.base_pose()
         if np.abs(t_base - world.T_world_base).max() > 1e-6:
             world.move_base(t_base)
         t_base_world = se3.inverse(t_base)
         ctx = run.ctx
-        ee_base = t_base_world @ self.ee_pose()
+        ee = self.ee_pose()
+        ee_base = t_base_world @ ee
         for binding, inst in run.bindings.items():
             so = self.scene.objects.get(inst)
             if so is None or so.kind != "free":
@@ -399,7 +408,42 @@ class Simulation:
                     ctx.held[binding] = se3.inverse(ee_base) @ pose
                 continue
             ctx.objects[binding] = pose
-        return t_base
+        return t_base, t_base_world, ee
+
+    def _sample(
+        self,
+        task: int,
+        state: str,
+        u: Array,
+        trigger: bool,
+        x_sct: Array,
+        ee: Array,
+        t_base: Array,
+        residual: float = 0.0,
+    ) -> float:
+        """Record one SCT step; returns the boundary penetration of this instant."""
+        penetration = self._penetration()
+        self.samples.append(
+            Sample(
+                t=self.time,
+                task=task,
+                state=state,
+                u=np.array(u, float),
+                trigger=trigger,
+                x_sct=x_sct,
+                ee=ee,
+                tau=self.controller.last.get("tau", np.zeros(7)).copy(),
+                base=np.array([t_base[0, 3], t_base[1, 3], _yaw(t_base)]),
+                residual=residual,
+                penetration=penetration,
+            )
+        )
+        return penetration
+
+    def _tick(self) -> None:
+        """One 1 kHz tick: the hand's synergy loop, then the control loop and ``mj_step``."""
+        self._hand_tick()
+        self.loop.step()
 
     # ------------------------------------------------------------------ reaching a task's start
     def reach(
@@ -422,8 +466,6 @@ class Simulation:
         so an autostart counts only there). Returns ``(started, why not)``; a task
         the inference does not offer automatically skips the reach.
         """
-        from sctkit.control.velocity_integration import VelocityIntegrator
-
         task = next(
             (
                 t
@@ -438,16 +480,32 @@ class Simulation:
             # target is not on its object (place's surface.top, drink's mouth) and so gives
             # no pose to reach for
             return True, ""
-        model = user.model if isinstance(user, SimulatedUser) else None
-        run = TaskRun(self.lib, self.world, template, bindings)
-        t_base = self._sync_world(run)
-        x = se3.inverse(t_base) @ self.ee_pose()
+        wall0 = _time.perf_counter()
+        try:
+            return self._reach(
+                task,
+                TaskRun(self.lib, self.world, template, bindings),
+                user=user,
+                inference=inference,
+                timeout=timeout,
+            )
+        except SimulationDiverged as exc:
+            return False, str(exc)
+        finally:
+            self.wall += _time.perf_counter() - wall0
+
+    def _reach(
+        self, task: Any, run: TaskRun, *, user: Source, inference: Any, timeout: float
+    ) -> tuple[bool, str]:
+        model = _model_of(user)
+        _, t_base_world, ee = self._sync_world(run)
+        x = t_base_world @ ee
         target = run.ctx.resolve(run.fsm["target"], x)
-        axis = target[:3, 0]
-        aim = target[:3, 3] - REACH_BACK * axis
+        approach = target[:3, 0]
+        aim = target[:3, 3] - REACH_BACK * approach
         # first back out along the approach axis to the plane of the aim, then slide across in
         # it: a hand ahead of the object never sweeps through it
-        waypoints = [x[:3, 3] + float((aim - x[:3, 3]) @ axis) * axis, aim]
+        waypoints = [x[:3, 3] + float((aim - x[:3, 3]) @ approach) * approach, aim]
         vi = VelocityIntegrator(x, k_trans=REACH_SPEED)
         index = len(self.results)
         self.events.append((self.time, index, "reach"))
@@ -455,6 +513,7 @@ class Simulation:
         dt_sct = 1.0 / SCT_RATE_HZ
         next_sct = next_inf = t0
         x_cmd = x
+        n_inputs = run.interpreter.n_inputs
         while True:
             now = self.time
             if now >= next_inf - 1e-9:
@@ -465,61 +524,43 @@ class Simulation:
                     return True, ""
             if now >= next_sct - 1e-9:
                 next_sct += dt_sct
-                t_base = self._sync_world(run)
+                t_base, _, ee = self._sync_world(run)
                 gap = waypoints[0] - x_cmd[:3, 3]
                 dist = float(np.linalg.norm(gap))
                 if dist < 0.02 and len(waypoints) > 1:
                     waypoints.pop(0)
                     gap = waypoints[0] - x_cmd[:3, 3]
                     dist = float(np.linalg.norm(gap))
-                slow, fastest = (0.05, 0.3) if model is None else (model.slow_down, model.min_speed)
                 # at the aim and still not started: the hand is turned away from the target;
                 # the person switches to rotation (the head switch of §2.1.2) and turns it
-                turn = se3.matrix_to_quat(target[:3, :3] @ x_cmd[:3, :3].T)
-                angle = 2.0 * math.atan2(float(np.linalg.norm(turn[1:])), abs(float(turn[0])))
-                mode = (
-                    "rotation"
-                    if len(waypoints) == 1 and dist < 0.01 and angle > 0.02
-                    else ("translation")
-                )
+                turn = se3.matrix_to_quat(target[:3, :3] @ x_cmd[:3, :3].T)  # w >= 0
+                angle = 2.0 * math.atan2(float(np.linalg.norm(turn[1:])), float(turn[0]))
+                at_aim = len(waypoints) == 1 and dist < 0.01
+                mode = "rotation" if at_aim and angle > 0.02 else "translation"
                 if mode == "rotation":
-                    axis = np.sign(turn[0] or 1.0) * turn[1:] / max(np.linalg.norm(turn[1:]), 1e-12)
-                    ideal = axis * min(1.0, max(fastest, angle / 0.3))
+                    ideal = turn[1:] / max(float(np.linalg.norm(turn[1:])), 1e-12)
+                    ideal = ideal * min(1.0, max(model.min_speed, angle / 0.3))
+                elif dist > 2e-3:
+                    speed = min(1.0, max(model.min_speed, dist / model.slow_down))
+                    ideal = gap / dist * speed
                 else:
-                    speed = min(1.0, max(fastest, dist / slow))
-                    ideal = gap / max(dist, 1e-9) * speed if dist > 2e-3 else np.zeros(3)
+                    ideal = np.zeros(3)
                 try:
-                    u, _ = user.command(Intent(ideal[: run.interpreter.n_inputs]), now - t0)
+                    u, _ = user.command(Intent(ideal[:n_inputs]), now - t0)
                 except ReplayEnded:
                     return False, "the replay ended while reaching"
                 uu = np.zeros(3)
                 uu[: len(u)] = u
                 x_cmd = vi.step(uu, mode, None, dt_sct).pose
                 self.interpolator.set_target(t_base @ x_cmd, now)
-                self.samples.append(
-                    Sample(
-                        t=now,
-                        task=index,
-                        state="reach",
-                        u=np.array(u, float),
-                        trigger=False,
-                        x_sct=t_base @ x_cmd,
-                        ee=self.ee_pose(),
-                        tau=self.controller.last.get("tau", np.zeros(7)).copy(),
-                        base=np.array([t_base[0, 3], t_base[1, 3], _yaw(t_base)]),
-                        residual=0.0,
-                        penetration=self._penetration(),
-                    )
-                )
+                self._sample(index, "reach", u, False, t_base @ x_cmd, ee, t_base)
                 if now - t0 >= timeout:
-                    r = inference.cycle(x_cmd)
-                    st = r.status(task.id)
+                    st = inference.cycle(x_cmd).status(task.id)
                     return False, (
                         f"not started by task inference after {timeout:g} s of reaching: "
                         + "; ".join(st.why_not)
                     )
-            self._hand_tick()
-            self.loop.step()
+            self._tick()
 
     # ------------------------------------------------------------------ one task
     def run_task(
@@ -529,7 +570,6 @@ class Simulation:
         *,
         user: Source,
         timeout: float = 60.0,
-        inference: Any = None,
         place_spot: Array | None = None,
         progress: Callable[[float], None] | None = None,
     ) -> TaskResult:
@@ -540,22 +580,26 @@ class Simulation:
             bindings: ``object`` and each argument -> world instance.
             user: The simulated user, or a :class:`Replay` of recorded rows.
             timeout: Simulated seconds after which the task counts as failed.
-            inference: A task inference to cycle at 10 Hz (scenarios).
             place_spot: Where a ``place`` should put the object (world xyz of its origin).
             progress: Called with the task's elapsed simulated time, about once a second.
         """
         index = len(self.results)
         run = TaskRun(self.lib, self.world, template, bindings)
-        t_base = self._sync_world(run)
-        x0 = se3.inverse(t_base) @ self.ee_pose()
-        run.start(x0)
+        t_base, t_base_world, ee = self._sync_world(run)
+        run.start(t_base_world @ ee)
         it = run.interpreter
         criterion: Criterion = criterion_for(template, self, run)
         spot_base = None
         if place_spot is not None:
-            spot_base = (se3.inverse(t_base) @ np.append(place_spot, 1.0))[:3]
+            spot_base = (t_base_world @ np.append(place_spot, 1.0))[:3]
+        model = _model_of(user)
         intent = IntentModel(
-            it, template, joints=self._joint_frames(run, t_base), place_spot=spot_base
+            it,
+            template,
+            joints=self._joint_frames(run, t_base_world),
+            place_spot=spot_base,
+            slow_down=model.slow_down,
+            min_speed=model.min_speed,
         )
         self._apply_robot(it.robot_parameters)
         self.events.append((self.time, index, it.state))
@@ -563,11 +607,9 @@ class Simulation:
         t0 = self.time
         dt_sct = 1.0 / SCT_RATE_HZ
         next_sct = t0
-        next_inference = t0
         next_progress = t0 + 1.0
-        n_steps = 0
         path = effort = max_res = max_pen = 0.0
-        last_p = self.ee_pose()[:3, 3].copy()
+        last_p = ee[:3, 3].copy()
         reason = ""
         finished = False
         wall0 = _time.perf_counter()
@@ -576,56 +618,34 @@ class Simulation:
                 now = self.time
                 if now >= next_sct - 1e-9:
                     next_sct += dt_sct
-                    t_base = self._sync_world(run)
-                    readings = self.readings(run)
-                    for binding in intent.joints:
-                        if binding in readings.joints:
-                            implied = intent._joint_value(binding, it.x)
-                            if implied is not None:
-                                intent.joint_offsets[binding] = readings.joints[binding] - implied
-                    intent.measured_x = se3.inverse(t_base) @ self.ee_pose()
+                    t_base, t_base_world, ee = self._sync_world(run)
+                    readings = self.readings(run, ee)
+                    x_meas = t_base_world @ ee
+                    intent.observe(x_meas, readings.joints)
                     try:
                         u, trigger = user.command(intent.intent(now - t0), now - t0)
                     except ReplayEnded:
                         reason = f"the replay ended in state '{it.state}'"
                         break
                     step = run.step(u, replace(readings, trigger=trigger))
-                    n_steps += 1
                     if step.entered is not None:
                         self._apply_robot(it.robot_parameters)
                         self.events.append((now, index, step.entered))
                         states.append((now - t0, step.entered))
                     target = t_base @ step.x
                     self.interpolator.set_target(target, now)
-                    ee = self.ee_pose()
                     p = ee[:3, 3]
                     path += float(np.linalg.norm(p - last_p))
                     last_p = p.copy()
                     effort += float(np.linalg.norm(u)) * dt_sct
-                    x_meas = se3.inverse(t_base) @ ee
                     res = 0.0
                     for c in it.states[it.state].constraints:
                         with contextlib.suppress(ValueError, ArithmeticError, LookupError):
                             res = max(res, float(c.residual(x_meas, it.ctx)))
                     max_res = max(max_res, res)
-                    pen = self._penetration()
+                    pen = self._sample(index, it.state, u, trigger, target, ee, t_base, res)
                     max_pen = max(max_pen, pen)
                     criterion.update(now - t0)
-                    self.samples.append(
-                        Sample(
-                            t=now,
-                            task=index,
-                            state=it.state,
-                            u=np.array(u, float),
-                            trigger=trigger,
-                            x_sct=target,
-                            ee=ee,
-                            tau=self.controller.last.get("tau", np.zeros(7)).copy(),
-                            base=np.array([t_base[0, 3], t_base[1, 3], _yaw(t_base)]),
-                            residual=res,
-                            penetration=pen,
-                        )
-                    )
                     if step.finished:
                         finished = True
                         break
@@ -635,36 +655,28 @@ class Simulation:
                             f"(user input effort {effort:.1f} s)"
                         )
                         break
-                if inference is not None and now >= next_inference - 1e-9:
-                    next_inference += 1.0 / INFERENCE_RATE_HZ
-                    inference.cycle(it.x)
                 if progress is not None and now >= next_progress:
                     next_progress += 1.0
                     progress(now - t0)
-                self._hand_tick()
-                self.loop.step()
+                self._tick()
         except SimulationDiverged as exc:
             reason = str(exc)
         self.wall += _time.perf_counter() - wall0
-        duration = self.time - t0
+        success = False
         if finished:
-            ok, why = criterion.result()
-            success, reason = ok, why
-        else:
-            success = False
+            success, reason = criterion.result()
         result = TaskResult(
             task=f"{template}({bindings['object']})",
             template=template,
             bindings=dict(bindings),
             success=success,
             reason=reason,
-            duration=duration,
+            duration=self.time - t0,
             path_length=path,
             effort=effort,
             max_residual=max_res,
             max_penetration=max_pen,
             states=states,
-            final_ee=self.ee_pose(),
         )
         self.results.append(result)
         return result
@@ -679,15 +691,14 @@ class Simulation:
         )
 
     def _penetration(self) -> float:
-        ws = self.controller.workspace
-        contacts = getattr(ws, "contacts", None) or []
-        depths = [float(getattr(c, "depth", 0.0)) for c in contacts]
-        return max(depths, default=0.0)
+        """The deepest penetration of a virtual boundary at the last control tick (m)."""
+        return max((c.depth for c in self.controller.workspace.contacts), default=0.0)
 
-    def _joint_frames(self, run: TaskRun, t_base: Array) -> dict[str, tuple[str, Array, Array]]:
+    def _joint_frames(
+        self, run: TaskRun, t_base_world: Array
+    ) -> dict[str, tuple[str, Array, Array]]:
         """Binding -> (kind, origin, axis) in the base frame of each articulated binding."""
         out: dict[str, tuple[str, Array, Array]] = {}
-        t_base_world = se3.inverse(t_base)
         for binding, inst in run.bindings.items():
             so = self.scene.objects.get(inst)
             if so is None or so.kind != "articulated" or so.joint_id is None:

@@ -31,8 +31,9 @@ pouring), after which the person holds still, waits ``hold`` seconds and presses
 a reaction delay, a first-order low-pass of the given bandwidth, white noise, a tremor (a
 sinusoid per axis with random phase), and occasional wrong-direction episodes (a Poisson
 process; for their duration the command is reversed); the result is clipped to ``[-1, 1]``.
-The trigger is pressed ``trigger_delay`` after the intent asks for it and held for
-``trigger_hold``. Everything random comes from one ``numpy.random.Generator`` seeded by the
+The trigger is pressed ``trigger_delay`` after the (already delayed) intent asks for it, i.e.
+``reaction_delay + trigger_delay`` after the person decided, and held for ``trigger_hold``.
+Everything random comes from one ``numpy.random.Generator`` seeded by the
 run's seed: the same seed gives the same inputs.
 
 Models by name (:data:`USER_MODELS`; ``--user NAME[:key=value,...]`` overrides fields):
@@ -246,7 +247,6 @@ GOALS: Mapping[tuple[str, str], Goal] = {
     ),
     ("drink_from_mug", "sip"): Goal(_object_tilt, math.radians(40), hold=1.5, relative=False),
     ("drink_from_bottle", "sip"): Goal(_object_tilt, math.radians(40), hold=1.5, relative=False),
-    ("open_door", "pass"): Goal(_height, 0.0, hold=1.0),
 }
 """(template, state) -> what the person is after there, for states ended by the trigger."""
 
@@ -293,18 +293,15 @@ class IntentModel:
         self.to_end = _steps_to_end(interpreter.fsm)
         self._start_p = np.array(interpreter.x[:3, 3], dtype=float)
         self.measured_x: Array | None = None
-        """The measured EE pose (base frame), set by the session: goals judge progress by it."""
+        """The measured EE pose (base frame) of :meth:`observe`: goals judge progress by it."""
         self.joint_offsets: dict[str, float] = {}
-        """Binding -> measured joint position minus the one the EE pose implies (the session
-        sets it every step, so the cost's threshold is the event's)."""
+        """Binding -> measured joint position minus the one the EE pose implies (from
+        :meth:`observe`), so a joint cost's threshold is the event's."""
         self._goal_state: str | None = None
-        self._goal_start = 0.0
+        self._goal_start: float | None = None
         self._reached_at: float | None = None
 
     # -- costs ----------------------------------------------------------------------------
-    def _predict(self, state: CompiledState, u: Array) -> Array:
-        return self.it.predict(u, state)
-
     def _joint_value(self, binding: str, x: Array) -> float | None:
         spec = self.joints.get(binding)
         if spec is None:
@@ -372,10 +369,18 @@ class IntentModel:
         return cost
 
     def _joint_offset(self, binding: str) -> float:
-        """The joint's measured position minus what the EE pose implies (set by the session)."""
-        return float(self.joint_offsets.get(binding, 0.0))
+        return self.joint_offsets.get(binding, 0.0)
 
-    def _place_cost(self, x0: Array) -> Callable[[Array], float]:
+    def observe(self, measured_x: Array, joints: Mapping[str, float]) -> None:
+        """What the person sees this step: the measured EE pose (base frame) and the joint
+        positions of the bound articulated objects."""
+        self.measured_x = measured_x
+        for binding, q in joints.items():
+            implied = self._joint_value(binding, self.it.x)
+            if implied is not None:
+                self.joint_offsets[binding] = q - implied
+
+    def _place_cost(self) -> Callable[[Array], float]:
         spot = self.place_spot
 
         def cost(x: Array) -> float:
@@ -396,7 +401,7 @@ class IntentModel:
         for i in range(n):
             e = np.zeros(n)
             e[i] = 1.0
-            grad[i] = cost(self._predict(state, e)) - cost(self._predict(state, -e))
+            grad[i] = cost(self.it.predict(e, state)) - cost(self.it.predict(-e, state))
         norm = float(np.linalg.norm(grad))
         if norm < 1e-9:
             return np.zeros(n)
@@ -412,7 +417,7 @@ class IntentModel:
         if not state.transitions:
             return Intent(np.zeros(n), why="done")
         if self._goal_state != it.state:
-            self._goal_state, self._goal_start, self._reached_at = it.state, 0.0, None
+            self._goal_state, self._goal_start, self._reached_at = it.state, None, None
         spec = it.fsm["states"][it.state]["transitions"]
         best = min(spec, key=lambda t: self.to_end.get(t["to"], 10**6))
         event = best["when"]
@@ -420,7 +425,7 @@ class IntentModel:
         if goal is not None and _has(event, "trigger"):
             return self._pursue_goal(goal, state, time)
         if self.template in ("place", "release") and state.mappings and _has(event, "force"):
-            cost = self._place_cost(it.x)
+            cost = self._place_cost()
             c0 = cost(it.x)
             return Intent(self._direction(state, cost, c0), why=f"putting it down ({c0:.3f})")
         aim = AIMS.get((self.template, it.state))
@@ -447,7 +452,7 @@ class IntentModel:
         n = it.n_inputs
         seen = it.x if self.measured_x is None else self.measured_x
         value = goal.measure(seen, it.ctx)  # progress is judged by what the person sees
-        if self._reached_at is None and self._goal_start == 0.0:
+        if self._goal_start is None:
             self._goal_start = value if goal.relative else 0.0
         progress = value - self._goal_start
         if progress >= goal.target or self._reached_at is not None:

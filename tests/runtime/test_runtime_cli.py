@@ -86,3 +86,11 @@ def test_bench_prints_the_budgets_as_json() -> None:
     data = json.loads(out)
     assert code == 0 and data["inference_cycle"]["objects"] == 50
     assert {"median_ms", "budget_ms", "ok"} <= set(data["inference_cycle"])
+
+
+def test_bench_offers_every_benchmark_by_name() -> None:
+    from sctkit.bench import BENCHMARKS
+    from sctkit.cli.main import cli
+
+    only = next(p for p in cli.commands["bench"].params if p.name == "only")
+    assert tuple(only.type.choices) == BENCHMARKS  # type: ignore[attr-defined]

@@ -154,7 +154,10 @@ def test_the_simulated_user_is_reproducible_and_ideal_passes_intent_through() ->
     assert first == 9 and all(np.allclose(u, 0) for u in out[:first])  # 9 steps = 0.3 s
 
 
-def test_the_recorded_time_series_is_csv_with_a_header(tmp_path: Path) -> None:
+@pytest.fixture(scope="module")
+def idle_recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A short recording: an idle user reaching for half a second (the run fails)."""
+    folder = tmp_path_factory.mktemp("idle")
     code, _, err = _run(
         "pick",
         "--object",
@@ -164,10 +167,14 @@ def test_the_recorded_time_series_is_csv_with_a_header(tmp_path: Path) -> None:
         "--timeout",
         "0.5",
         "--record",
-        str(tmp_path),
+        str(folder),
     )
     assert code == 1, err
-    with (tmp_path / "timeseries.csv").open() as f:
+    return folder
+
+
+def test_the_recorded_time_series_is_csv_with_a_header(idle_recording: Path) -> None:
+    with (idle_recording / "timeseries.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert rows and {"t", "state", "u0", "ee_x", "tau_a7", "base_yaw"} <= set(rows[0])
     assert {r["state"] for r in rows} == {"reach"}
@@ -205,19 +212,8 @@ def test_a_bad_scenario_is_one_line(tmp_path: Path, text: str, message: str) -> 
     assert message in err and len(err.strip().splitlines()) == 1
 
 
-def test_sct_plot_draws_the_figures_of_a_recording(tmp_path: Path) -> None:
-    code, _, err = _run(
-        "pick",
-        "--object",
-        "red_mug",
-        "--user",
-        "idle",
-        "--timeout",
-        "0.5",
-        "--record",
-        str(tmp_path),
-    )
-    assert code == 1, err
+def test_sct_plot_draws_the_figures_of_a_recording(idle_recording: Path) -> None:
+    tmp_path = idle_recording
     result = CliRunner().invoke(cli, ["plot", str(tmp_path)], catch_exceptions=False)
     assert result.exit_code == 0, result.stderr
     for name in ("trajectory.png", "timeseries.png"):
@@ -277,3 +273,14 @@ def test_ctrl_c_leaves_a_valid_truncated_recording(tmp_path: Path) -> None:
     with (tmp_path / "timeseries.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert rows and all(r["ee_x"] for r in rows)
+
+
+def test_a_recording_folder_that_cannot_be_written_is_refused_before_the_run(
+    tmp_path: Path,
+) -> None:
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    code, out, err = _run("pick", "--object", "red_mug", "--record", str(blocker / "run"))
+    assert code == 2, out + err
+    assert "cannot write there" in err and len(err.strip().splitlines()) == 1
+    assert not out  # nothing ran
