@@ -43,7 +43,7 @@ import math
 import time as _time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
@@ -62,9 +62,18 @@ from sctkit.runtime.world_state import WorldState
 from sctkit.sim.criteria import Criterion, criterion_for
 from sctkit.sim.runner import ControlLoop, SimulationDiverged
 from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, Scene, SceneError, build_scene
-from sctkit.sim.user import Intent, IntentModel, SimulatedUser, UserModel
+from sctkit.sim.user import Intent, IntentModel, UserModel
 
-__all__ = ["Replay", "ReplayEnded", "Sample", "Simulation", "Source", "TaskResult"]
+__all__ = [
+    "Observer",
+    "Replay",
+    "ReplayEnded",
+    "Sample",
+    "Simulation",
+    "Source",
+    "Status",
+    "TaskResult",
+]
 
 INFERENCE_RATE_HZ = 10.0
 HAND_EFFORT = 3.0
@@ -142,6 +151,32 @@ class TaskResult:
         }
 
 
+@dataclass
+class Status:
+    """What the loop is doing at one SCT step, for observers (the tablet view, a viewer)."""
+
+    time: float
+    """Simulated time (s)."""
+    phase: str
+    """``reach`` (direct control towards a task, task inference cycling) or ``task``."""
+    task: int
+    """Index of the task in this simulation's sequence."""
+    template: str
+    bindings: Mapping[str, str]
+    state: str
+    """The template's state (``reach`` while reaching)."""
+    mode: str
+    """The control scheme: ``translation``/``rotation`` (direct control) or ``sct``."""
+    u: Array
+    trigger: bool
+    inference: Any = None
+    """The last task inference result while reaching (``None`` in a task)."""
+
+
+Observer = Callable[["Simulation", Status], None]
+"""Called once per SCT step (30 Hz) with the simulation and its :class:`Status`."""
+
+
 class ReplayEnded(Exception):
     """The replay file has no row for this step."""
 
@@ -161,12 +196,23 @@ class Replay:
         return np.asarray(row.u, float), bool(row.readings.trigger)
 
 
-Source = SimulatedUser | Replay
+class Source(Protocol):
+    """Where a run's input comes from: a :class:`~sctkit.sim.user.SimulatedUser`, a
+    :class:`Replay`, or any interface in front of a simulated user (the sEMG decoder).
+
+    A source with a ``model`` attribute (a :class:`~sctkit.sim.user.UserModel`) lends its
+    pacing (``slow_down``, ``min_speed``) to the intents it is given.
+    """
+
+    def command(self, intent: Any, time: float) -> tuple[Array, bool]:
+        """``(u, trigger)`` for this SCT step."""
+        ...
 
 
 def _model_of(user: Source) -> UserModel:
     """The user model behind a source (a replay's intents are not used: the defaults)."""
-    return user.model if isinstance(user, SimulatedUser) else UserModel()
+    model = getattr(user, "model", None)
+    return model if isinstance(model, UserModel) else UserModel()
 
 
 def _yaw(t: Array) -> float:
@@ -228,6 +274,12 @@ class Simulation:
         """``(time, task index, state entered)``."""
         self.wall = 0.0
         """Wall-clock seconds spent in :meth:`reach` and :meth:`run_task`."""
+        self.observers: list[Observer] = []
+        """Called at every SCT step of :meth:`reach` and :meth:`run_task` (:data:`Observer`)."""
+
+    def _notify(self, status: Status) -> None:
+        for observer in self.observers:
+            observer(self, status)
 
     def _id(self, kind: Any, name: str) -> int:
         i = int(mujoco.mj_name2id(self.model, kind, name))
@@ -514,6 +566,7 @@ class Simulation:
         next_sct = next_inf = t0
         x_cmd = x
         n_inputs = run.interpreter.n_inputs
+        r = None
         while True:
             now = self.time
             if now >= next_inf - 1e-9:
@@ -554,6 +607,21 @@ class Simulation:
                 x_cmd = vi.step(uu, mode, None, dt_sct).pose
                 self.interpolator.set_target(t_base @ x_cmd, now)
                 self._sample(index, "reach", u, False, t_base @ x_cmd, ee, t_base)
+                if self.observers:
+                    self._notify(
+                        Status(
+                            now,
+                            "reach",
+                            index,
+                            run.template,
+                            run.bindings,
+                            "reach",
+                            mode,
+                            np.asarray(u, float),
+                            False,
+                            r,
+                        )
+                    )
                 if now - t0 >= timeout:
                     st = inference.cycle(x_cmd).status(task.id)
                     return False, (
@@ -646,6 +714,20 @@ class Simulation:
                     pen = self._sample(index, it.state, u, trigger, target, ee, t_base, res)
                     max_pen = max(max_pen, pen)
                     criterion.update(now - t0)
+                    if self.observers:
+                        self._notify(
+                            Status(
+                                now,
+                                "task",
+                                index,
+                                template,
+                                run.bindings,
+                                it.state,
+                                "sct",
+                                np.asarray(u, float),
+                                bool(trigger),
+                            )
+                        )
                     if step.finished:
                         finished = True
                         break
