@@ -26,10 +26,17 @@ frames:
     rpy: [0, 35deg, 0]
     doc: RGB-D camera K on its mast, looking forward and 35deg down (§2.4).
   mouth:
-    xyz: [0.10, 0, 0.85]
+    xyz: [0.02, 0, 1.12]
     doc: >-
       The user's mouth region, x pointing forward out of the face; drinking brings the rim here
-      and the virtual workspace keeps the arm out of the face (§2.3.3).
+      and the virtual workspace keeps the arm out of the face (§2.3.3). A seated adult's mouth:
+      about 0.65 m above the seat (0.51 m), 0.25 m ahead of the backrest.
+  mouth_side:
+    xyz: [0.02, 0, 1.12]
+    rpy: [0, 0, 90deg]
+    doc: >-
+      The mouth frame turned 90deg about z, x to the user's left. A held mug turned to it has
+      the hand on its right, beside the face instead of in front of it (the arm is on the right).
 sensors:
   tof:
     kind: length

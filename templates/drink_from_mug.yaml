@@ -34,7 +34,8 @@ states:
         gain: {translation: 6cm/s}
     active_constraints:
       - {type: cone, frame: mouth, axis: x, half_angle: 35deg, feature: object.opening}
-      - {type: orientation, frame: base, feature: object, lock: [rx, ry], tolerance: 3deg}
+      # upright, and turned so the hand is beside the face (robot/edan.yaml: mouth_side)
+      - {type: orientation, frame: mouth_side, feature: object, lock: [rx, ry, rz], tolerance: 3deg}
     transitions:
       - {to: sip, when: {distance: {from: object.opening, to: mouth, below: $sip_distance}}}
   sip:

@@ -15,9 +15,9 @@ instances:
   lab_bottle: {pose: {xyz: [0.92, -0.50, 0.75]}, state: {filled: true}}
   # front of the drawers and the fridge facing the room (-y): object x -> world -y
   kitchen_drawer: {pose: {xyz: [0.60, 1.25, 0.62], rpy: [0, 0, -90deg]}}
-  fridge: {pose: {xyz: [2.20, 1.45, 0], rpy: [0, 0, -90deg]}}
+  fridge: {pose: {xyz: [-0.90, 1.45, 0], rpy: [0, 0, -90deg]}}
   # door in the far wall, user side facing the kitchen (-x): object x -> world -x
-  room_door: {pose: {xyz: [3.20, -0.60, 0], rpy: [0, 0, 180deg]}}
+  room_door: {pose: {xyz: [-3.20, 0.60, 0], rpy: [0, 0, 0]}}
   edan_hand: {doc: Mounted on the arm; its pose is the EE frame (no pose here).}
 facts: [on red_mug table, on lab_bottle table, free edan_hand]
 # Pour the bottle into the mug, put the bottle back, drink from the mug and put it back:

@@ -31,7 +31,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import mujoco
@@ -184,6 +184,20 @@ class PlatformController:
         self.odometry = Odometry(drive)
         self.enabled = True
         """Whole-body mode; when off, ``η_d`` decays to zero (the chair is brought to rest)."""
+        self.command: Array | None = None
+        """Direct wheelchair control (the joystick driving the chair, §2.1.2's device
+        *wheelchair*): a desired twist ``(v, ω)`` that replaces ``τ_b`` by ``D_adm η_cmd``, so
+        the admittance turns it into ``η_d`` with its time constant ``M_adm / D_adm``; ``None``
+        for whole-body mode or rest."""
+
+    def set_boundaries(self, **bounds: float) -> None:
+        """Override the activation boundaries (``x_min``, ``r_x``, ``y_min``, ``y_max``), as an
+        SCT state's ``whole_body`` parameters do."""
+        unknown = set(bounds) - {"x_min", "r_x", "y_min", "y_max"}
+        if unknown:
+            raise ValueError(f"platform: unknown boundary {sorted(unknown)[0]!r}")
+        values: dict[str, Any] = {k: float(v) for k, v in bounds.items()}
+        self.gains = replace(self.gains, **values)
 
     @classmethod
     def from_model(
@@ -223,8 +237,12 @@ class PlatformController:
             dt: The tick (s).
             tau_ext: ``τ_b^ext`` (forward force, torque), e.g. from an external force observer.
         """
-        self.tau_b = platform_forces(ee_in_w, self.gains) if self.enabled else np.zeros(2)
-        tau = self.tau_b if tau_ext is None or not self.enabled else self.tau_b + tau_ext
+        if self.command is not None:
+            self.tau_b = self.damping * np.clip(self.command, -self.limits, self.limits)
+            tau = self.tau_b
+        else:
+            self.tau_b = platform_forces(ee_in_w, self.gains) if self.enabled else np.zeros(2)
+            tau = self.tau_b if tau_ext is None or not self.enabled else self.tau_b + tau_ext
         eta = self.admittance(tau, dt)
         wl, wr = float(wheel_velocities[0]), float(wheel_velocities[1])
         self.odometry.update(wl, wr, dt)

@@ -19,6 +19,7 @@ none is held starts with the object put in the hand at its first grasp.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,7 +34,7 @@ from sctkit.runtime.input_file import InputRow
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.session import Replay, Simulation, TaskResult
+from sctkit.sim.session import DOCK_X, DOCK_Y, Replay, Simulation, TaskResult
 from sctkit.sim.user import SimulatedUser, UserModel
 from sctkit.testing import needs_held_object
 
@@ -41,7 +42,9 @@ __all__ = ["ARM_REACH", "TaskSpec", "load_scenario", "plan_tasks", "run_tasks"]
 
 ARM_REACH = 1.15
 """How far (m) from the arm's base (the robot frame ``arm_base``) a task's target may be: the
-arm's length; beyond it the task would need the wheelchair to drive there first."""
+arm's length. The wheelchair drives to a target beyond it (:meth:`Simulation.dock`), which
+puts the target 0.8 m ahead of the arm's base: a target more than ``sqrt(1.15² - 0.8²)`` above
+or below the arm's base is out of reach from anywhere."""
 
 
 @dataclass(frozen=True)
@@ -126,12 +129,15 @@ def plan_tasks(
         if pose is not None and not needs_held_object(lib, spec.template):
             run = TaskRun(lib, world.copy(), spec.template, bindings)
             target = run.ctx.resolve(run.fsm["target"], np.eye(4))
-            reach = float(np.linalg.norm(target[:3, 3] - arm_base))
-            if reach > ARM_REACH:
+            # the chair drives to a target out of the arm's reach (Simulation.dock), but
+            # cannot lift the arm: the target must be within reach from a dock
+            ahead = float(np.hypot(DOCK_X - arm_base[0], DOCK_Y[1] - arm_base[1]))
+            rise = abs(float(target[2, 3] - arm_base[2]))
+            if math.hypot(ahead, rise) > ARM_REACH:
                 raise UsageError(
-                    f"{spec.template}({spec.object}): its target is {reach:.2f} m from the "
-                    f"arm's base, beyond the arm's reach of {ARM_REACH:.2f} m (the wheelchair "
-                    "does not drive to tasks in simulation yet)"
+                    f"{spec.template}({spec.object}): its target is {rise:.2f} m above or "
+                    f"below the arm's base, beyond the arm's reach of {ARM_REACH:.2f} m from "
+                    "wherever the wheelchair stands"
                 )
         out.append(bindings)
     return out

@@ -50,6 +50,7 @@ import numpy as np
 
 from sctkit.control.impedance import ImpedanceController
 from sctkit.control.interpolator import FrameInterpolator
+from sctkit.control.platform import PlatformController
 from sctkit.control.velocity_integration import VelocityIntegrator
 from sctkit.runtime import se3
 from sctkit.runtime.events import Readings
@@ -88,6 +89,21 @@ REACH_BACK = 0.10
 """The reach aims this far (m) back from the task's target along its approach axis (x): the
 open fingers reach 8.5 cm past the palm, which stops 2 cm short of a graspable; the arm does
 not reach much closer to the chair with the palm forward."""
+DOCK_X = 1.0
+"""At a dock the task's target lies this far ahead of the chair's centre (m, in C): the arm's
+base is 0.20 m ahead of it, so the arm reaches the target with room to pull it 0.25 m in."""
+DOCK_Y = (-0.60, -0.10)
+"""...and this far to the side (m, in C; the arm is on the right, at y = -0.32)."""
+DOCK_TOLERANCE = (0.15, math.radians(25.0))
+"""A chair within this of a dock (m, rad: the target within ``DOCK_X`` ± 0.15 m ahead and the
+approach axis within 25° of the chair's heading) does not drive."""
+DRIVE_SPEED = (0.25, 0.5)
+"""Direct wheelchair control: ``(v, ω)`` at full input (m/s, rad/s)."""
+DRIVE_HAND = np.array([0.70, -0.30, 1.05])
+"""Where the user brings the hand (in C) before driving: in and up, above a table's things."""
+MOVING_FRAME = "handle"
+"""The frame of an articulated object that sits on its moving part (:mod:`sctkit.sim.scene`
+puts the handle there): in a task it follows the joint."""
 TOF_BLIND_CLOSURE = 0.3
 """Above this closure the rangefinder's ray meets the closing fingers: it reads its cut-off."""
 FINGER_BODIES = ("thumb_link", "finger_1_link", "finger_2_link")
@@ -240,7 +256,12 @@ class Simulation:
         home = self.controller.last["ee_pose"].copy()
         self.interpolator = FrameInterpolator(home, t0=0.0)
         self.controller.set_target(home, 0.0)
-        self.loop = ControlLoop(m, self.data, self.controller, interpolator=self.interpolator)
+        self.platform = PlatformController.from_model(m, self.controller.config.platform)
+        self.platform.enabled = False  # whole-body mode only where a state asks for it
+        self._platform_defaults = self.platform.gains
+        self.loop = ControlLoop(
+            m, self.data, self.controller, platform=self.platform, interpolator=self.interpolator
+        )
         self._base = self._id(mujoco.mjtObj.mjOBJ_BODY, ROBOT_BASE_BODY)
         self._ee = self._id(mujoco.mjtObj.mjOBJ_SITE, self.controller.ee_site)
         self._hand_act = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "hand")
@@ -263,6 +284,22 @@ class Simulation:
             bodies = {so.moving_body_id if so.moving_body_id is not None else so.body_id}
             self._graspable[inst] = (bodies, so.grasp_weld)
         self._owner = {b: inst for inst, (bodies, _) in self._graspable.items() for b in bodies}
+        # instance -> (moving body, T_moving_handle, T_obj_world) of each articulated object
+        self._moving: dict[str, tuple[int, Array, Array]] = {}
+        for inst, so in self.scene.objects.items():
+            origin = world.object(inst).pose
+            handle = (lib.objects[world.object(inst).object].get("frames") or {}).get(
+                MOVING_FRAME
+            )
+            if so.moving_body_id is None or origin is None or handle is None:
+                continue
+            b = so.moving_body_id
+            t_world_moving = se3.make(self.data.xpos[b], self.data.xquat[b])
+            self._moving[inst] = (
+                b,
+                se3.inverse(t_world_moving) @ origin @ se3.from_json(handle),
+                se3.inverse(origin),
+            )
         self.held: str | None = None
         """The instance welded to the hand."""
         self.hand_command = "open"
@@ -425,6 +462,14 @@ class Simulation:
         elbow = params.get("elbow")
         if isinstance(elbow, str):
             ctl.null_space.set_named_target(elbow)
+        whole_body = params.get("whole_body")
+        if isinstance(whole_body, Mapping):
+            # §2.3.2: the chair follows the hand out of the state's boundaries (or rests)
+            self.platform.gains = self._platform_defaults
+            self.platform.set_boundaries(
+                **{k: float(v) for k, v in whole_body.items() if k != "enabled"}
+            )
+            self.platform.enabled = bool(whole_body.get("enabled", True))
         hand = params.get("hand")
         command = hand.get("command") if isinstance(hand, Mapping) else hand
         if command in ("open", "close", "hold"):
@@ -452,7 +497,20 @@ class Simulation:
         ee_base = t_base_world @ ee
         for binding, inst in run.bindings.items():
             so = self.scene.objects.get(inst)
-            if so is None or so.kind != "free":
+            if so is None:
+                continue
+            if so.kind != "free":
+                # fixed in the world, so moving in the base frame as the chair drives; an
+                # articulated object's handle moves with its joint
+                origin = world.object(inst).pose
+                if origin is not None:
+                    ctx.objects[binding] = t_base_world @ origin
+                moving = self._moving.get(inst)
+                if moving is not None and binding in ctx.frames:
+                    body, t_moving_handle, t_obj_world = moving
+                    t_world_moving = se3.make(self.data.xpos[body], self.data.xquat[body])
+                    frames = ctx.frames[binding] = dict(ctx.frames[binding])
+                    frames[MOVING_FRAME] = t_obj_world @ t_world_moving @ t_moving_handle
                 continue
             pose = t_base_world @ self.scene.object_pose(self.data, inst)
             if binding in ctx.held:
@@ -546,6 +604,125 @@ class Simulation:
         finally:
             self.wall += _time.perf_counter() - wall0
 
+    def dock(self, target: Array) -> tuple[float, float, float] | None:
+        """Where the chair should stand for a task whose target is ``target`` (4×4, world):
+        ``(x, y, yaw)`` in the world, facing the target's approach axis with the target
+        :data:`DOCK_X` ahead and within :data:`DOCK_Y` to the side (the side nearest to where
+        the chair is); ``None`` when the chair stands within :data:`DOCK_TOLERANCE` of that."""
+        t_base = self.base_pose()
+        yaw = math.atan2(float(target[1, 0]), float(target[0, 0]))
+        c, s = math.cos(yaw), math.sin(yaw)
+        p = target[:2, 3]
+        # the target in a chair frame turned to `yaw` at the chair's position
+        rel = p - t_base[:2, 3]
+        ahead, side = c * rel[0] + s * rel[1], -s * rel[0] + c * rel[1]
+        turn = abs(math.remainder(yaw - _yaw(t_base), 2 * math.pi))
+        lo, hi = DOCK_Y
+        if (
+            turn <= DOCK_TOLERANCE[1]
+            and abs(ahead - DOCK_X) <= DOCK_TOLERANCE[0]
+            and lo - 0.1 <= side <= hi + 0.1
+        ):
+            return None
+        side = min(hi, max(lo, side))
+        x = float(p[0] - c * DOCK_X + s * side)
+        y = float(p[1] - s * DOCK_X - c * side)
+        return x, y, yaw
+
+    def _drive(
+        self, run: TaskRun, dock: tuple[float, float, float], *, user: Source, timeout: float
+    ) -> tuple[bool, str]:
+        """The user drives the chair to ``dock`` (direct wheelchair control through the
+        platform's admittance): the hand in and up first (:data:`DRIVE_HAND`, direct control
+        of the arm), then turn toward the dock, drive there, turn to its heading. The arm holds
+        its pose in the chair frame meanwhile."""
+        model = _model_of(user)
+        t_base, t_base_world, ee = self._sync_world(run)
+        x_cmd = t_base_world @ ee
+        vi = VelocityIntegrator(x_cmd, k_trans=REACH_SPEED)
+        goal = np.array(dock[:2])
+        legs = ["hand", "face", "drive", "heading"]
+        dt_sct = 1.0 / SCT_RATE_HZ
+        t0 = next_sct = self.time
+        index = len(self.results)
+        self.events.append((self.time, index, "drive"))
+        n_inputs = run.interpreter.n_inputs
+        try:
+            while legs:
+                now = self.time
+                if now >= next_sct - 1e-9:
+                    next_sct += dt_sct
+                    t_base, t_base_world, ee = self._sync_world(run)
+                    yaw = _yaw(t_base)
+                    gap = goal - t_base[:2, 3]
+                    dist = float(np.linalg.norm(gap))
+                    leg = legs[0]
+                    ideal = np.zeros(3)
+                    if leg == "hand":
+                        d = DRIVE_HAND - x_cmd[:3, 3]
+                        n = float(np.linalg.norm(d))
+                        if n < 0.02:
+                            legs.pop(0)
+                        else:
+                            ideal = d / n * min(1.0, max(model.min_speed, n / model.slow_down))
+                    else:
+                        if leg == "face":
+                            err = math.atan2(gap[1], gap[0]) - yaw if dist > 0.05 else 0.0
+                        elif leg == "drive":
+                            err = math.atan2(gap[1], gap[0]) - yaw
+                        else:
+                            err = dock[2] - yaw
+                        err = math.remainder(err, 2 * math.pi)
+                        along = float(gap @ [math.cos(yaw), math.sin(yaw)])
+                        arrived = dist < 0.05 or along < 0.0
+                        if arrived if leg == "drive" else abs(err) < math.radians(2.0):
+                            legs.pop(0)
+                        else:
+                            turn = min(1.0, max(model.min_speed, abs(err) / 0.4))
+                            ideal[1] = math.copysign(turn, err)
+                            if leg == "drive":
+                                ideal[0] = min(1.0, max(model.min_speed, along / 0.3))
+                                ideal[1] *= min(1.0, dist / 0.2)
+                    try:
+                        u, _ = user.command(Intent(ideal[:n_inputs]), now - t0)
+                    except ReplayEnded:
+                        return False, "the replay ended while driving"
+                    uu = np.zeros(3)
+                    uu[: len(u)] = u
+                    if leg == "hand":
+                        self.platform.command = None
+                        x_cmd = vi.step(uu, "translation", None, dt_sct).pose
+                    else:
+                        self.platform.command = np.array(
+                            [DRIVE_SPEED[0] * uu[0], DRIVE_SPEED[1] * uu[1]]
+                        )
+                    self.interpolator.set_target(t_base @ x_cmd, now)
+                    self._sample(index, "drive", u, False, t_base @ x_cmd, ee, t_base)
+                    if self.observers:
+                        mode = "translation" if leg == "hand" else "wheelchair"
+                        self._notify(
+                            Status(
+                                now,
+                                "drive",
+                                index,
+                                run.template,
+                                run.bindings,
+                                "drive",
+                                mode,
+                                np.asarray(u, float),
+                                False,
+                            )
+                        )
+                    if now - t0 >= timeout:
+                        return False, (
+                            f"did not drive to the task within {timeout:g} s "
+                            f"({dist:.2f} m and {math.degrees(dock[2] - yaw):.0f} deg to go)"
+                        )
+                self._tick()
+        finally:
+            self.platform.command = None
+        return True, ""
+
     def _reach(
         self, task: Any, run: TaskRun, *, user: Source, inference: Any, timeout: float
     ) -> tuple[bool, str]:
@@ -553,6 +730,14 @@ class Simulation:
         _, t_base_world, ee = self._sync_world(run)
         x = t_base_world @ ee
         target = run.ctx.resolve(run.fsm["target"], x)
+        dock = self.dock(self.base_pose() @ target)
+        if dock is not None:
+            driven, why = self._drive(run, dock, user=user, timeout=timeout)
+            if not driven:
+                return False, why
+            _, t_base_world, ee = self._sync_world(run)
+            x = t_base_world @ ee
+            target = run.ctx.resolve(run.fsm["target"], x)
         approach = target[:3, 0]
         aim = target[:3, 3] - REACH_BACK * approach
         # first back out along the approach axis to the plane of the aim, then slide across in
@@ -669,6 +854,8 @@ class Simulation:
             slow_down=model.slow_down,
             min_speed=model.min_speed,
         )
+        # the chair rests unless a state asks for whole-body motion
+        self.platform.enabled, self.platform.gains = False, self._platform_defaults
         self._apply_robot(it.robot_parameters)
         self.events.append((self.time, index, it.state))
         states = [(0.0, it.state)]

@@ -15,6 +15,7 @@ import pytest
 from click.testing import CliRunner
 
 from sctkit.cli.main import cli
+from sctkit.dsl.library import bundled_root
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim.run import TaskSpec, run_tasks
@@ -110,7 +111,6 @@ def test_a_task_that_does_not_get_done_is_reported_failed() -> None:
         (["pick", "--object", "blue_mug"], "blue_mug"),
         (["pour", "--object", "red_mug"], "pour"),
         (["pick"], "needs TASK --object NAME"),
-        (["open_drawer", "--object", "kitchen_drawer"], "beyond the arm's reach"),
         (["pick", "--object", "red_mug", "--user", "clumsy"], "unknown user model 'clumsy'"),
         (["pick", "--object", "red_mug", "--user", "default:noise=x"], "noise='x'"),
         (["pick", "--object", "red_mug", "--timeout", "-1"], "--timeout"),
@@ -121,6 +121,21 @@ def test_bad_input_is_one_line_before_the_simulation(args: list[str], message: s
     assert code == 2, out + err
     assert message in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_a_target_out_of_reach_from_anywhere_is_refused(tmp_path: Path) -> None:
+    # the chair drives to a drawer across the room, but cannot lift the arm to a high shelf
+    text = (bundled_root() / "worlds" / "kitchen.yaml").read_text()
+    high = text.replace(
+        "kitchen_drawer: {pose: {xyz: [0.60, 1.25, 0.62]",
+        "kitchen_drawer: {pose: {xyz: [0.60, 1.25, 1.80]",
+    )
+    assert high != text
+    world = tmp_path / "high.yaml"
+    world.write_text(high)
+    code, out, err = _run("open_drawer", "--object", "kitchen_drawer", "--world", str(world))
+    assert code == 2, out + err
+    assert "beyond the arm's reach" in err and len(err.strip().splitlines()) == 1
 
 
 def test_a_replay_file_of_another_task_or_with_corrupt_rows_is_refused(tmp_path: Path) -> None:
