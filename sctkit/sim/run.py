@@ -155,6 +155,7 @@ def run_tasks(
     progress: Callable[[str, bool], None] | None = None,
     sim: Simulation | None = None,
     bindings: Sequence[Mapping[str, str]] | None = None,
+    interface: Any = None,
 ) -> tuple[Simulation, list[TaskResult]]:
     """Run the tasks in order on one simulation.
 
@@ -163,6 +164,8 @@ def run_tasks(
         progress: Called with a status line about once a simulated second, and with
             ``done=True`` and the outcome when a task ends.
         bindings: :func:`plan_tasks`'s result, when the caller has checked the tasks already.
+        interface: A :class:`~sctkit.emg.source.SemgInterface` the simulated user's commands
+            go through (``--user semg``); ``None``: the user's device gives them directly.
 
     A task that fails ends the run (the world is then not what the next task expects).
     """
@@ -180,6 +183,10 @@ def run_tasks(
             user: Any = shared or SimulatedUser(
                 model, n, 1.0 / SCT_RATE_HZ, seed=seed + 7919 * len(results)
             )
+            if interface is not None and shared is None:
+                from sctkit.emg.source import SemgUser
+
+                user = SemgUser(user, interface)
             label = f"{spec.template}({spec.object})"
             if needs_held_object(lib, spec.template) and sim.held != spec.object:
                 sim.release()

@@ -123,6 +123,17 @@ def test_bad_input_is_one_line_before_the_simulation(args: list[str], message: s
     assert len(err.strip().splitlines()) == 1
 
 
+def test_the_viewer_without_a_display_is_refused_before_the_simulation(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr("sys.platform", "linux")
+    code, out, err = _run("pick", "--object", "red_mug", "--viewer")
+    assert code == 2, out + err
+    assert "--viewer needs a display" in err and len(err.strip().splitlines()) == 1
+
+
 def test_a_target_out_of_reach_from_anywhere_is_refused(tmp_path: Path) -> None:
     # the chair drives to a drawer across the room, but cannot lift the arm to a high shelf
     text = (bundled_root() / "worlds" / "kitchen.yaml").read_text()
