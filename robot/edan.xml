@@ -15,8 +15,8 @@
     camera    site "camera", x the optical axis (35° down); camera "camera" looks along it
               (MuJoCo cameras look along their -z).
     mouth     site "mouth", the user's mouth region, x forward out of the face.
-    mouth_side site "mouth_side", the mouth turned 90° about z (x to the left): how a held mug
-              faces it while drinking.
+    mouth_facing site "mouth_facing", the mouth turned 180° about z (x into the face): how a
+              held mug faces it while drinking.
     tof       site "tof" at the palm centre with z along EE x: the rangefinder looks along it.
 
   How the chair moves: the chair body has a free joint and stands on the floor on four wheels
@@ -115,8 +115,8 @@
       <!-- The same view as a MuJoCo camera: it looks along -z, so -z = K's x, y = K's z. -->
       <camera name="camera" pos="0.10 -0.20 1.35" xyaxes="0 -1 0 0.573576 0 0.819152"
               fovy="58"/>
-      <site name="mouth" pos="0.02 0 1.12"/>
-      <site name="mouth_side" pos="0.02 0 1.12" euler="0 0 90"/>
+      <site name="mouth" pos="0.14 0 1.12"/>
+      <site name="mouth_facing" pos="0.14 0 1.12" euler="0 0 180"/>
 
       <!-- ====================== The arm: 7 DoF, iiwa 7 R800 layout ====================== -->
       <!-- Link lengths: base to shoulder (a2) 0.34 m, shoulder to elbow (a4) 0.40 m, elbow to

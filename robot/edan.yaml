@@ -26,17 +26,18 @@ frames:
     rpy: [0, 35deg, 0]
     doc: RGB-D camera K on its mast, looking forward and 35deg down (§2.4).
   mouth:
-    xyz: [0.02, 0, 1.12]
+    xyz: [0.14, 0, 1.12]
     doc: >-
       The user's mouth region, x pointing forward out of the face; drinking brings the rim here
-      and the virtual workspace keeps the arm out of the face (§2.3.3). A seated adult's mouth:
-      about 0.65 m above the seat (0.51 m), 0.25 m ahead of the backrest.
-  mouth_side:
-    xyz: [0.02, 0, 1.12]
-    rpy: [0, 0, 90deg]
+      and the virtual workspace keeps the arm out of the face (§2.3.3). A seated adult leaning
+      a little forward: 0.6 m above the seat (0.51 m), 0.4 m ahead of the backrest.
+  mouth_facing:
+    xyz: [0.14, 0, 1.12]
+    rpy: [0, 0, 180deg]
     doc: >-
-      The mouth frame turned 90deg about z, x to the user's left. A held mug turned to it has
-      the hand on its right, beside the face instead of in front of it (the arm is on the right).
+      The mouth frame turned 180deg about z, x into the face. A held mug turned to it is held
+      from its far side, the hand in front of it, as a cup is handed to someone: the arm on the
+      user's right cannot reach beside the face, which is 0.35 m from its shoulder.
 sensors:
   tof:
     kind: length

@@ -9,7 +9,7 @@ doc: >-
 applies_to: _mug
 arguments: {hand: _hand}
 parameters:
-  sip_distance: 6cm      # rim-to-mouth distance from which tilting is offered
+  sip_distance: 8cm      # rim-to-mouth distance from which tilting is offered
   leave_distance: 20cm
   tilt_gain: 10deg/s
 target: mouth
@@ -34,8 +34,8 @@ states:
         gain: {translation: 6cm/s}
     active_constraints:
       - {type: cone, frame: mouth, axis: x, half_angle: 35deg, feature: object.opening}
-      # upright, and turned so the hand is beside the face (robot/edan.yaml: mouth_side)
-      - {type: orientation, frame: mouth_side, feature: object, lock: [rx, ry, rz], tolerance: 3deg}
+      # upright, and held from its far side, the hand in front of it (robot/edan.yaml)
+      - {type: orientation, frame: mouth_facing, feature: object, lock: [rx, ry, rz], tolerance: 3deg}
     transitions:
       - {to: sip, when: {distance: {from: object.opening, to: mouth, below: $sip_distance}}}
   sip:

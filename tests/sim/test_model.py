@@ -28,7 +28,7 @@ from sctkit.sim.model import RobotModelError, load_robot_model, robot_model_path
 TOL = 1e-9
 ARM = ("a1", "a2", "a3", "a4", "a5", "a6", "a7")
 FINGERS = ("thumb", "finger_1", "finger_2")
-SITES = ("ee", "elbow", "camera", "tof", "mouth", "mouth_side")
+SITES = ("ee", "elbow", "camera", "tof", "mouth", "mouth_facing")
 
 
 def _home(m: Any) -> Any:
@@ -162,7 +162,7 @@ def test_one_grasp_synergy(m: Any) -> None:
 
 
 def test_fixed_frames_agree_with_the_robot_file(m: Any) -> None:
-    """arm_base, camera, mouth and mouth_side where robot/edan.yaml puts them (as the runtime reads it)."""
+    """arm_base, camera, mouth and mouth_facing where robot/edan.yaml puts them (as the runtime reads it)."""
     frames = RuntimeLibrary.bundled().robot_frames
     d = _home(m)
     assert np.allclose(d.qpos[:7], [0, 0, 0, 1, 0, 0, 0])  # base frame = world frame
@@ -176,12 +176,12 @@ def test_fixed_frames_agree_with_the_robot_file(m: Any) -> None:
     np.testing.assert_allclose(
         pose(d.xpos[body], d.xmat[body]), frames["arm_base"], atol=TOL, rtol=0
     )
-    for site in ("camera", "mouth", "mouth_side"):
+    for site in ("camera", "mouth", "mouth_facing"):
         sid = m.site(site).id
         np.testing.assert_allclose(
             pose(d.site_xpos[sid], d.site_xmat[sid]), frames[site], atol=TOL, rtol=0
         )
-    assert set(frames) == {"base", "arm_base", "camera", "mouth", "mouth_side"}  # ee, elbow move
+    assert set(frames) == {"base", "arm_base", "camera", "mouth", "mouth_facing"}  # ee, elbow move
 
 
 def test_ee_convention(m: Any) -> None:
