@@ -1,0 +1,78 @@
+"""The editor in a real browser: select a state, break and mend a constraint, save."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+from sctkit.edit.model import EditorModel
+from sctkit.edit.server import EditorServer
+
+TIMEOUT_MS = 30_000
+
+
+def field(page: Any, label: str) -> Any:
+    """The input of the control whose visible label is ``label`` (viser 1.1's ``<label for>``
+    does not name its input's id, so the input is found in the label's row)."""
+    row = "xpath=ancestor::div[contains(@class, 'mantine-Flex-root')][1]"
+    return page.locator("label", has_text=label).first.locator(row).locator("input")
+
+
+def test_edit_validate_and_save(library: Path, browser: Any, artefacts: Path) -> None:
+    path = library / "templates" / "open_drawer.yaml"
+    original = path.read_text(encoding="utf-8")
+    model = EditorModel(path, library=library)
+    log: list[str] = []
+    server = EditorServer(model, port=0, log=log.append)
+    page = browser.new_page(viewport={"width": 1400, "height": 900})
+    try:
+        page.goto(server.url)
+        page.get_by_text("reports no problems", exact=False).first.wait_for(timeout=TIMEOUT_MS)
+
+        # select a state: its transitions are listed
+        page.get_by_role("combobox").first.click()
+        page.get_by_role("option", name="pull").click()
+        page.get_by_text("release_handle").first.wait_for(timeout=TIMEOUT_MS)
+        page.get_by_role("combobox").first.click()
+        page.get_by_role("option", name="approach").click()
+        page.get_by_text("grasp_handle").first.wait_for(timeout=TIMEOUT_MS)
+
+        # an invalid value: the error panel shows what `sct validate` prints
+        half_angle = field(page, "active_constraints[0].half_angle")
+        assert half_angle.input_value() == "20deg"
+        half_angle.fill("25parsec")
+        page.get_by_text("error[E-unit]", exact=False).first.wait_for(timeout=TIMEOUT_MS)
+        assert any("E-unit" in line and "parsec" in line for line in model.validation.lines())
+        page.get_by_text("error[E-unit]", exact=False).first.scroll_into_view_if_needed()
+        page.screenshot(path=str(artefacts / "editor_error.png"))
+
+        # mended, then saved
+        half_angle.fill("25deg")
+        page.get_by_text("reports no problems", exact=False).first.wait_for(timeout=TIMEOUT_MS)
+        page.get_by_role("button", name="Save").first.click()
+        page.get_by_text("saved open_drawer.yaml", exact=False).first.wait_for(timeout=TIMEOUT_MS)
+        page.screenshot(path=str(artefacts / "editor_saved.png"))
+    finally:
+        print("\n".join(log))
+        page.close()
+        server.close()
+        model.close()
+
+    saved = path.read_text(encoding="utf-8")
+    assert "half_angle: 25deg" in saved
+    changed = [
+        (a, b) for a, b in zip(original.splitlines(), saved.splitlines(), strict=True) if a != b
+    ]
+    assert changed == [(a, a.replace("half_angle: 20deg", "half_angle: 25deg")) for a, _ in changed]
+    assert len(changed) == 1
+    comments = [line for line in original.splitlines() if "#" in line]
+    assert comments and all(line in saved.splitlines() for line in comments)
+    for extra in ([], ["--library", str(library)]):
+        done = subprocess.run(
+            [sys.executable, "-m", "sctkit", "validate", *extra, str(path)],
+            capture_output=True,
+            text=True,
+        )
+        assert done.returncode == 0, done.stdout + done.stderr
