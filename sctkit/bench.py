@@ -23,6 +23,8 @@ BUDGETS = {
     "inference_cycle_ms": 2.0,
     "control_tick_over_mj_step": 5.0,
     "closed_loop_real_time_factor": 10.0,
+    "editor_update_ms": 50.0,
+    "emg_decode_us": 200.0,
 }
 """The budgets of DESIGN.md that this module measures."""
 
@@ -235,17 +237,21 @@ def full_task(lib: Any) -> dict[str, Any]:
 
 
 def seed_sweep(
-    lib: Any, *, seeds: int = 10, progress: Callable[[str], None] | None = None
+    lib: Any,
+    *,
+    seeds: int = 10,
+    scenario: str = "kitchen",
+    progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
-    """The bundled ``table`` scenario with the default user on ``seeds`` seeds: how often each
-    task succeeds (issue 5: every task on at least 9 of 10 seeds). A task after a failed one
-    does not run and counts as failed."""
+    """A bundled scenario (the whole ``kitchen`` by default) with the default user on ``seeds``
+    seeds: how often each task succeeds (issue 5: every task on at least 9 of 10 seeds). A task
+    after a failed one does not run and counts as failed."""
     from sctkit.dsl.library import bundled_root
     from sctkit.runtime.world_state import WorldState
     from sctkit.sim.run import load_scenario, run_tasks
     from sctkit.sim.user import USER_MODELS
 
-    _, world_name, specs = load_scenario(bundled_root() / "scenarios" / "table.yaml")
+    _, world_name, specs = load_scenario(bundled_root() / "scenarios" / f"{scenario}.yaml")
     wins: dict[str, int] = {f"{s.template}({s.object})": 0 for s in specs}
     simulated = wall = 0.0
     for seed in range(seeds):
@@ -258,12 +264,130 @@ def seed_sweep(
             progress(f"seed_sweep seed {seed}: {sum(r.success for r in results)}/{len(specs)}")
     worst = min(wins.values())
     return {
-        "scenario": "table",
+        "scenario": scenario,
         "seeds": seeds,
         "successes": wins,
         "real_time_factor": round(simulated / wall, 2),
         "budget": "every task on >= 90 % of the seeds",
         "ok": worst >= 0.9 * seeds,
+    }
+
+
+def editor_update(*, updates: int = 40) -> dict[str, Any]:
+    """``sct edit``: server-side update after a parameter change (re-validate, re-compile and
+    redraw the selected state in the viser scene), median over ``updates`` changes of the cone's
+    half angle of a copy of ``open_drawer`` (issue 6: ≤ 50 ms)."""
+    import tempfile
+    from pathlib import Path
+
+    from sctkit.dsl.library import bundled_root
+    from sctkit.edit.document import parse_value
+    from sctkit.edit.model import EditorModel, Parameter
+    from sctkit.edit.server import EditorServer
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "open_drawer.yaml"
+        shutil.copy(bundled_root() / "templates" / "open_drawer.yaml", path)
+        model = EditorModel(path)
+        server = EditorServer(model, port=0, scene=False, log=lambda _: None)
+        try:
+            key = ("states", "approach", "active_constraints", 0, "half_angle")
+            param = Parameter(key, "half_angle", "20deg")
+            times = []
+            for k in range(updates):
+                value = parse_value(f"{20 + k % 5}deg")
+                t0 = time.perf_counter()
+                server._changed(param, value)
+                times.append(time.perf_counter() - t0)
+        finally:
+            server.close()
+            model.close()
+    median = statistics.median(times) * 1e3
+    return {
+        "template": "open_drawer",
+        "updates": updates,
+        "median_ms": round(median, 2),
+        "max_ms": round(max(times) * 1e3, 2),
+        "budget_ms": BUDGETS["editor_update_ms"],
+        "ok": median <= BUDGETS["editor_update_ms"],
+    }
+
+
+def _emg_stream(seconds: float = 30.0) -> tuple[Any, Any]:
+    """The decoder of synthetic person 0 (8 channels; trained first, not timed) and the
+    bias-removed counts of a free session of theirs."""
+    from sctkit.emg.features import remove_bias
+    from sctkit.emg.signals import Person, free_session
+    from sctkit.emg.source import trained
+
+    dec = trained(8, 0).decoder
+    s = free_session(Person.synthetic(8, 0), seed=99, duration=seconds)
+    return dec, remove_bias(s.counts, dec.bias)
+
+
+def emg_features(*, samples: int = 20_000) -> dict[str, Any]:
+    """µs per sample of the online Hudgins features (MAV, WL, ZC, SSC over 150 samples) for 8
+    channels: one sample at a time (as at 1 kHz) and in blocks of 33 (one SCT step's worth)."""
+    from sctkit.emg.features import OnlineFeatures
+
+    dec, x = _emg_stream()
+    x = x[:samples]
+    f = OnlineFeatures(8, dec.eps)
+    single = []
+    for row in x:
+        t0 = time.perf_counter()
+        f.push_one(row)
+        single.append(time.perf_counter() - t0)
+    f.reset()
+    block = []
+    for i in range(0, len(x) - 33, 33):
+        t0 = time.perf_counter()
+        f.push(x[i : i + 33])
+        block.append((time.perf_counter() - t0) / 33)
+    return {
+        "channels": 8,
+        "window": 150,
+        "median_us_per_sample": round(statistics.median(single) * 1e6, 2),
+        "median_us_per_sample_in_blocks_of_33": round(statistics.median(block) * 1e6, 2),
+        "ok": True,
+        "note": "no budget of its own: part of emg_decode's",
+    }
+
+
+def emg_decode(*, samples: int = 20_000) -> dict[str, Any]:
+    """µs per full sEMG decode step, 8 channels: one sample's features, activity gate, the 3
+    GPs (subset of data) and the trigger classifier, at 1 kHz over a free session (the
+    budget holds for the steps with the gate open, where the GPs run). Also the interface's
+    30 Hz step (33 samples of synthetic muscles, their features, one decode) for sct run."""
+    from sctkit.emg.features import OnlineFeatures
+    from sctkit.emg.source import SemgInterface
+
+    dec, x = _emg_stream()
+    f = OnlineFeatures(8, dec.eps)
+    active: list[float] = []
+    idle: list[float] = []
+    for row in x[:samples]:
+        t0 = time.perf_counter()
+        _, _, on = dec.step(f.push_one(row))
+        (active if on else idle).append(time.perf_counter() - t0)
+    iface = SemgInterface(seed=0)
+    step30 = []
+    rng = np.random.default_rng(0)
+    for k in range(300):
+        u = np.clip(rng.normal(0, 0.5, 3), -1, 1) if (k // 30) % 2 else np.zeros(3)
+        t0 = time.perf_counter()
+        iface.decode(u, False, k / 30)
+        step30.append(time.perf_counter() - t0)
+    full = statistics.median(active) * 1e6
+    return {
+        "channels": 8,
+        "gp_points": int(dec.inducing.shape[0]),
+        "median_us_active": round(full, 2),
+        "median_us_below_threshold": round(statistics.median(idle) * 1e6, 2) if idle else None,
+        "active_fraction": round(len(active) / max(1, len(active) + len(idle)), 3),
+        "interface_step_30hz_us": round(statistics.median(step30) * 1e6, 1),
+        "budget_us": BUDGETS["emg_decode_us"],
+        "ok": full <= BUDGETS["emg_decode_us"],
     }
 
 
@@ -274,6 +398,9 @@ BENCHMARKS = (
     "control_loop",
     "full_task",
     "seed_sweep",
+    "editor_update",
+    "emg_features",
+    "emg_decode",
 )
 """The benchmarks of :func:`run_all`, in the order they run (``sct bench --only``)."""
 
@@ -292,6 +419,9 @@ def run_all(
         "control_loop": lambda: control_loop(lib),
         "full_task": lambda: full_task(lib),
         "seed_sweep": lambda: seed_sweep(lib, progress=progress),
+        "editor_update": editor_update,
+        "emg_features": emg_features,
+        "emg_decode": emg_decode,
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
     for name in BENCHMARKS:

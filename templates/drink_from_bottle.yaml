@@ -8,7 +8,7 @@ doc: >-
 applies_to: _bottle
 arguments: {hand: _hand}
 parameters:
-  sip_distance: 5cm
+  sip_distance: 8cm
   leave_distance: 20cm
   tilt_gain: 15deg/s
 target: mouth
@@ -33,7 +33,8 @@ states:
         gain: {translation: 6cm/s}
     active_constraints:
       - {type: cone, frame: mouth, axis: x, half_angle: 35deg, feature: object.tip}
-      - {type: orientation, frame: base, feature: object, lock: [rx, ry], tolerance: 3deg}
+      # upright, and held from its far side, the hand in front of it (robot/edan.yaml)
+      - {type: orientation, frame: mouth_facing, feature: object, lock: [rx, ry, rz], tolerance: 3deg}
     transitions:
       - {to: sip, when: {distance: {from: object.tip, to: mouth, below: $sip_distance}}}
   sip:

@@ -477,7 +477,17 @@ def scene(world: str, output: Path | None, library: Path | None) -> None:
     "--only",
     multiple=True,
     type=click.Choice(
-        ["validate_cold", "sct_step", "inference_cycle", "control_loop", "full_task", "seed_sweep"]
+        [
+            "validate_cold",
+            "sct_step",
+            "inference_cycle",
+            "control_loop",
+            "full_task",
+            "seed_sweep",
+            "editor_update",
+            "emg_features",
+            "emg_decode",
+        ]
     ),
     help="Run only these benchmarks.",
 )
@@ -509,7 +519,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     "user_model",
     default="default",
     show_default=True,
-    help="Simulated user: default, ideal, tremor, sluggish, idle, stubborn [:key=value,...].",
+    help="Simulated user: default, ideal, tremor, sluggish, idle, stubborn [:key=value,...]; "
+    "semg or hybrid: the default user through the sEMG (or joystick + sEMG) interface.",
 )
 @click.option(
     "--replay",
@@ -531,6 +542,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     "--timeout", type=float, default=60.0, show_default=True, help="Simulated s per task."
 )
 @click.option("--viewer", is_flag=True, help="Show the MuJoCo viewer (needs a display).")
+@click.option(
+    "--gui",
+    is_flag=True,
+    help="Serve the tablet view (§2.1.2, Fig. 5) at 127.0.0.1; URL on stderr.",
+)
 @FORMAT
 @LIBRARY
 @_handle_errors
@@ -556,6 +572,126 @@ def plot(folder: Path) -> None:
 
     for path in plot_run(folder):
         click.echo(f"wrote {path}", err=True)
+
+
+@cli.command()
+@click.argument("template", required=False)
+@click.option("--object", "obj", default=None, help="The object to preview the template for.")
+@click.option("--world", "world", default=None, help="The world the object is placed in.")
+@click.option("--host", default="127.0.0.1", show_default=True, help="Address to serve on.")
+@click.option("--port", type=int, default=8080, show_default=True, help="Port (0: any free).")
+@LIBRARY
+@_handle_errors
+def edit(**options: Any) -> None:
+    """Edit a template in the browser with a live 3D preview of its constraints (viser).
+
+    TEMPLATE is a file (or a template's name in --library); Save writes it back, keeping
+    comments and formatting. See docs/editor.md.
+    """
+    from sctkit.cli.edit_command import edit_command  # viser and ruamel.yaml load there
+
+    edit_command(**options)
+
+
+@cli.command()
+@click.option(
+    "--interface",
+    default=None,
+    help="Input device: hybrid (x-y joystick, z sEMG, as in the spec's test), semg, or "
+    "joystick (3-DoF).  [default: hybrid]",
+)
+@click.option(
+    "--user",
+    "user_model",
+    default="default",
+    show_default=True,
+    help="Simulated user: default, ideal, tremor, sluggish, idle, stubborn [:key=value,...].",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of user and sEMG.")
+@click.option("--width", type=float, default=0.06, show_default=True, help="Target width W (m).")
+@click.option("--goals", type=int, default=None, help="Run only the first N of the 32 goals.")
+@click.option(
+    "--timeout", type=float, default=20.0, show_default=True, help="Simulated s per goal."
+)
+@click.option(
+    "--record",
+    type=click.Path(path_type=Path, file_okay=False),
+    help="Write fitts.png, fitts.json and timeseries.csv into this folder.",
+)
+@FORMAT
+@_handle_errors
+def fitts(**options: Any) -> None:
+    """Run the 3D Fitts' law test of the spec's §1.3 (32 goals, 4 distances) in simulation.
+
+    Prints per distance D: ID = log2(D/W + 1), mean motion time MT and n; the index of
+    performance (mean ID/MT) overall and for the two z bins. Exits 1 when a goal is not
+    reached. See docs/fitts.md.
+    """
+    from sctkit.cli.fitts_command import fitts_command  # MuJoCo loads there
+
+    sys.exit(fitts_command(**options))
+
+
+@cli.group()
+def emg() -> None:
+    """The sEMG interface (§2.1.1): synthetic sessions, decoder training and evaluation.
+
+    Session files are CSV with integer 12-bit counts at 1 kHz; see docs/emg.md.
+    """
+
+
+@emg.command("synth")
+@click.argument("output", type=click.Path(path_type=Path, dir_okay=False))
+@click.option(
+    "--kind",
+    type=click.Choice(["training", "free"]),
+    default="training",
+    show_default=True,
+    help="training: 5 s rest, 4 cycles of 6 directions, trigger set; free: random commands.",
+)
+@click.option("--person", type=int, default=0, show_default=True, help="Synthetic person.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the recording.")
+@click.option("--channels", type=int, default=8, show_default=True, help="Sensors (1-8).")
+@click.option("--duration", type=float, default=60.0, show_default=True, help="s (free only).")
+@_handle_errors
+def emg_synth(**options: Any) -> None:
+    """Write a synthetic sEMG session (CSV) of a simulated person."""
+    from sctkit.cli.emg_command import synth_command  # scipy loads there
+
+    synth_command(**options)
+
+
+@emg.command("train")
+@click.argument("session", type=click.Path(path_type=Path, dir_okay=False))
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Write the decoder (.npz) here.",
+)
+@FORMAT
+@_handle_errors
+def emg_train(**options: Any) -> None:
+    """Train the decoder (threshold, 3 GPs, trigger) on a session; report it and its figures
+    on the held-out first cycle."""
+    from sctkit.cli.emg_command import train_command  # scikit-learn loads there
+
+    train_command(**options)
+
+
+@emg.command("eval")
+@click.argument("decoder", type=click.Path(path_type=Path, dir_okay=False))
+@click.argument("session", type=click.Path(path_type=Path, dir_okay=False))
+@FORMAT
+@_handle_errors
+def emg_eval(**options: Any) -> None:
+    """Decode SESSION with DECODER (a file of `sct emg train -o`, or a session .csv to train
+    on first): per-axis R², direction accuracy, false activations at rest, trigger precision
+    and recall."""
+    from sctkit.cli.emg_command import eval_command
+
+    eval_command(**options)
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ MuJoCo or pinocchio)."""
 from __future__ import annotations
 
 import json
+import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -74,6 +75,7 @@ def run_command(
     timeout: float,
     viewer: bool,
     fmt: str,
+    gui: bool = False,
     library: Path | None,
     runtime_library: Callable[[str, Path | None], tuple[Any, str]],
 ) -> int:
@@ -96,7 +98,16 @@ def run_command(
         name = f"{task}({obj})"
     if not (timeout > 0 and timeout < 1e6):
         raise UsageError(f"--timeout must be a positive number of seconds, got {timeout}")
-    model = parse_user_model(user_model)
+    # --user semg|hybrid[:key=value,...]: the default person, through the sEMG interface
+    kind, _, rest = user_model.partition(":")
+    interface_kind = kind if kind in ("semg", "hybrid") else None
+    model = parse_user_model(
+        f"default:{rest}"
+        if interface_kind and rest
+        else "default"
+        if interface_kind
+        else user_model
+    )
     lib, world_name = runtime_library(world, library)
     ws = WorldState.from_world(lib, world_name)
     rows = None
@@ -111,9 +122,12 @@ def run_command(
                 )
         n = int(lib.fsm(specs[0].template, ws.object(specs[0].object).object)["inputs"])
         rows = recorded.rows(n)
-    if viewer:
+    if viewer and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or sys.platform == "darwin"
+    ):
         raise UsageError(
-            "--viewer is not available yet: run headless and look at the figures of sct plot"
+            "--viewer needs a display (DISPLAY is not set): run headless and look at the "
+            "figures of sct plot, or use --gui for the tablet view in a browser"
         )
     bindings = plan_tasks(lib, ws, specs)  # every check before the scene is even built
     if record is not None:
@@ -137,6 +151,30 @@ def run_command(
     from sctkit.sim.session import Simulation
 
     sim = Simulation(lib, ws)
+    if gui:  # the tablet view of §2.1.2, fed by the simulation's observer hook
+        try:
+            from sctkit.gui.tablet import TabletServer
+        except ImportError as exc:
+            raise UsageError(
+                f"sct run --gui needs {exc.name or 'viser'}: pip install 'sctkit[edit]'"
+            ) from exc
+
+        tablet = TabletServer(sim)
+        sim.observers.append(tablet)
+        click.echo(f"sct run: tablet view at {tablet.url}", err=True)
+    interface = None
+    if interface_kind is not None and rows is None:
+        from sctkit.emg.source import SemgInterface
+
+        click.echo(
+            f"sct run: training the {interface_kind} decoder (synthetic session) ...", err=True
+        )
+        interface = SemgInterface(hybrid=interface_kind == "hybrid", seed=seed)
+    if viewer:  # MuJoCo's interactive viewer, synced at every SCT step (30 Hz)
+        import mujoco.viewer
+
+        window = mujoco.viewer.launch_passive(sim.model, sim.data)
+        sim.observers.append(lambda _sim, _status: window.sync())
     interrupted = False
     results: list[Any] = []
     try:
@@ -151,6 +189,7 @@ def run_command(
             progress=progress,
             sim=sim,
             bindings=bindings,
+            interface=interface,
         )
     except KeyboardInterrupt:
         interrupted = True

@@ -288,9 +288,7 @@ class Simulation:
         self._moving: dict[str, tuple[int, Array, Array]] = {}
         for inst, so in self.scene.objects.items():
             origin = world.object(inst).pose
-            handle = (lib.objects[world.object(inst).object].get("frames") or {}).get(
-                MOVING_FRAME
-            )
+            handle = (lib.objects[world.object(inst).object].get("frames") or {}).get(MOVING_FRAME)
             if so.moving_body_id is None or origin is None or handle is None:
                 continue
             b = so.moving_body_id
@@ -311,6 +309,8 @@ class Simulation:
         """``(time, task index, state entered)``."""
         self.wall = 0.0
         """Wall-clock seconds spent in :meth:`reach` and :meth:`run_task`."""
+        self.selected_task: str | None = None
+        """A task id chosen by the user on the tablet view: reaching for it starts it at once."""
         self.observers: list[Observer] = []
         """Called at every SCT step of :meth:`reach` and :meth:`run_task` (:data:`Observer`)."""
 
@@ -550,7 +550,7 @@ class Simulation:
         )
         return penetration
 
-    def _tick(self) -> None:
+    def tick(self) -> None:
         """One 1 kHz tick: the hand's synergy loop, then the control loop and ``mj_step``."""
         self._hand_tick()
         self.loop.step()
@@ -718,7 +718,7 @@ class Simulation:
                             f"did not drive to the task within {timeout:g} s "
                             f"({dist:.2f} m and {math.degrees(dock[2] - yaw):.0f} deg to go)"
                         )
-                self._tick()
+                self.tick()
         finally:
             self.platform.command = None
         return True, ""
@@ -757,6 +757,8 @@ class Simulation:
             if now >= next_inf - 1e-9:
                 next_inf += 1.0 / INFERENCE_RATE_HZ
                 r = inference.cycle(x_cmd)
+                if self.selected_task == task.id:  # chosen on the tablet (sctkit.gui)
+                    return True, ""
                 lined_up = len(waypoints) == 1  # on the last leg, behind the target
                 if lined_up and r.autostart is not None and r.autostart.id == task.id:
                     return True, ""
@@ -813,7 +815,7 @@ class Simulation:
                         f"not started by task inference after {timeout:g} s of reaching: "
                         + "; ".join(st.why_not)
                     )
-            self._tick()
+            self.tick()
 
     # ------------------------------------------------------------------ one task
     def run_task(
@@ -927,7 +929,7 @@ class Simulation:
                 if progress is not None and now >= next_progress:
                     next_progress += 1.0
                     progress(now - t0)
-                self._tick()
+                self.tick()
         except SimulationDiverged as exc:
             reason = str(exc)
         self.wall += _time.perf_counter() - wall0
