@@ -52,6 +52,9 @@ states:
       damping: 0.7
       elbow: outward
       hand: hold
+      # the door swings towards the chair: it backs away once the hand comes within 45 cm of
+      # the arm's base (§2.3.2)
+      whole_body: {enabled: true, x_min: 0.45}
     input_mappings:
       # the tangent of the circle (§2.6.1): x turns the hand about the hinge, with the door
       - {type: linear, frame: local, feature: object.hinge, axes: {x: rz}, gain: {rotation: 0.3rad/s}}

@@ -99,6 +99,12 @@ DOCK_TOLERANCE = (0.15, math.radians(25.0))
 approach axis within 25° of the chair's heading) does not drive."""
 DRIVE_SPEED = (0.25, 0.5)
 """Direct wheelchair control: ``(v, ω)`` at full input (m/s, rad/s)."""
+HAND_CLEARANCE = 0.30
+"""How close (m) the hand's centre may come to the world's geoms' bounding boxes, as predicted,
+while the chair turns in place: the fingers reach 8.5 cm past the palm, and a chair turning on
+its casters drifts 0.2-0.3 m from its axle (measured)."""
+DRIVE_SETTLE = 2.0
+"""At most this long (s) the chair is given to come to rest after driving."""
 DRIVE_HAND = np.array([0.70, -0.30, 1.05])
 """Where the user brings the hand (in C) before driving: in and up, above a table's things."""
 MOVING_FRAME = "handle"
@@ -274,6 +280,8 @@ class Simulation:
         self._hand_bodies = {self._id(mujoco.mjtObj.mjOBJ_BODY, n) for n in HAND_BODIES}
         self._fingers = {self._id(mujoco.mjtObj.mjOBJ_BODY, n) for n in FINGER_BODIES}
         self._hand = self._id(mujoco.mjtObj.mjOBJ_BODY, HAND_BODY)
+        # the rear axle's x in the base frame (the wheels are bodies of the base)
+        self._axle = float(m.body_pos[self._id(mujoco.mjtObj.mjOBJ_BODY, "wheel_left")][0])
         robot_root = self._base
         self._robot_bodies = {b for b in range(m.nbody) if int(m.body_rootid[b]) == robot_root}
         # instance -> (bodies that count as "the object" for a grasp, its grasp weld)
@@ -629,6 +637,58 @@ class Simulation:
         y = float(p[1] - s * DOCK_X - c * side)
         return x, y, yaw
 
+    def _sweep_hits(self, t_base: Array, x_cmd: Array, angle: float) -> int:
+        """How many of the hand's positions, every 5° of a turn in place by ``angle`` (about
+        the rear axle), come within :data:`HAND_CLEARANCE` of the world's geoms (their
+        bounding boxes): the way a person turns the chair is the way the arm has room."""
+        m, d = self.model, self.data
+        boxes = []
+        for g in range(m.ngeom):
+            if int(m.geom_type[g]) == mujoco.mjtGeom.mjGEOM_PLANE:
+                continue
+            if int(m.geom_bodyid[g]) in self._robot_bodies:
+                continue
+            rot = d.geom_xmat[g].reshape(3, 3)
+            centre = d.geom_xpos[g] + rot @ m.geom_aabb[g, :3]
+            half = np.abs(rot) @ m.geom_aabb[g, 3:] + HAND_CLEARANCE
+            boxes.append((centre, half))
+        if not boxes:
+            return 0
+        lo = np.array([c - h for c, h in boxes])
+        hi = np.array([c + h for c, h in boxes])
+        yaw0 = _yaw(t_base)
+        pivot = t_base[:2, 3] + self._axle * np.array([math.cos(yaw0), math.sin(yaw0)])
+        hand = x_cmd[:3, 3]
+        # what the hand is near already (the table it leaves) does not decide the way
+        start = (t_base @ np.append(hand, 1.0))[:3]
+        away = ~np.all((lo <= start) & (start <= hi), axis=1)
+        lo, hi = lo[away], hi[away]
+        hits = 0
+        for k in range(1, max(2, int(abs(angle) / math.radians(5.0))) + 1):
+            yaw = yaw0 + angle * k / max(2, int(abs(angle) / math.radians(5.0)))
+            c, s = math.cos(yaw), math.sin(yaw)
+            origin = pivot - self._axle * np.array([c, s])
+            p = np.array(
+                [
+                    origin[0] + c * hand[0] - s * hand[1],
+                    origin[1] + s * hand[0] + c * hand[1],
+                    hand[2],
+                ]
+            )
+            hits += int(np.any(np.all((lo <= p) & (p <= hi), axis=1)))
+        return hits
+
+    def _ride(self, x_cmd: Array, legs: Sequence[str]) -> None:
+        """One tick while driving: the hand rides with the chair at ``x_cmd`` (base frame).
+
+        The target is re-anchored to the chair at every tick (the interpolator restarted at
+        it), not interpolated in the world at its velocity limit: a chair turning at 0.5 rad/s
+        moves the hand faster than that, and the world-frame straight line from a lagging hand
+        to its target cuts through the chair."""
+        if legs and legs[0] != "hand":
+            self.interpolator.reset(self.base_pose() @ x_cmd, self.time)
+        self.tick()
+
     def _drive(
         self, run: TaskRun, dock: tuple[float, float, float], *, user: Source, timeout: float
     ) -> tuple[bool, str]:
@@ -640,8 +700,17 @@ class Simulation:
         t_base, t_base_world, ee = self._sync_world(run)
         x_cmd = t_base_world @ ee
         vi = VelocityIntegrator(x_cmd, k_trans=REACH_SPEED)
-        goal = np.array(dock[:2])
+        # the chair turns in place about its rear axle: steer the axle's midpoint to where it
+        # is at the dock, so the last turn leaves it there
+        axle = self._axle
+
+        def axle_point(x: float, y: float, yaw: float) -> Array:
+            return np.array([x + axle * math.cos(yaw), y + axle * math.sin(yaw)])
+
+        goal = axle_point(*dock)
         legs = ["hand", "face", "drive", "heading"]
+        yaw_u: float | None = None  # the chair's yaw, unwrapped: a turn may be the long way
+        turn_goal: float | None = None
         dt_sct = 1.0 / SCT_RATE_HZ
         t0 = next_sct = self.time
         index = len(self.results)
@@ -654,7 +723,10 @@ class Simulation:
                     next_sct += dt_sct
                     t_base, t_base_world, ee = self._sync_world(run)
                     yaw = _yaw(t_base)
-                    gap = goal - t_base[:2, 3]
+                    yaw_u = (
+                        yaw if yaw_u is None else yaw_u + math.remainder(yaw - yaw_u, 2 * math.pi)
+                    )
+                    gap = goal - axle_point(float(t_base[0, 3]), float(t_base[1, 3]), yaw)
                     dist = float(np.linalg.norm(gap))
                     leg = legs[0]
                     ideal = np.zeros(3)
@@ -666,17 +738,26 @@ class Simulation:
                         else:
                             ideal = d / n * min(1.0, max(model.min_speed, n / model.slow_down))
                     else:
-                        if leg == "face":
-                            err = math.atan2(gap[1], gap[0]) - yaw if dist > 0.05 else 0.0
-                        elif leg == "drive":
-                            err = math.atan2(gap[1], gap[0]) - yaw
+                        if leg == "drive":
+                            err = math.remainder(math.atan2(gap[1], gap[0]) - yaw, 2 * math.pi)
                         else:
-                            err = dock[2] - yaw
-                        err = math.remainder(err, 2 * math.pi)
+                            if turn_goal is None:  # this turn's way: where the hand has room
+                                want = dock[2] if leg == "heading" else math.atan2(gap[1], gap[0])
+                                if leg == "face" and dist <= 0.05:
+                                    want = yaw
+                                short = math.remainder(want - yaw, 2 * math.pi)
+                                other = short - math.copysign(2 * math.pi, short)
+                                way = min(
+                                    (short, other),
+                                    key=lambda a: (self._sweep_hits(t_base, x_cmd, a), abs(a)),
+                                )
+                                turn_goal = yaw_u + way
+                            err = turn_goal - yaw_u
                         along = float(gap @ [math.cos(yaw), math.sin(yaw)])
                         arrived = dist < 0.05 or along < 0.0
                         if arrived if leg == "drive" else abs(err) < math.radians(2.0):
                             legs.pop(0)
+                            turn_goal = None
                         else:
                             turn = min(1.0, max(model.min_speed, abs(err) / 0.4))
                             ideal[1] = math.copysign(turn, err)
@@ -718,7 +799,12 @@ class Simulation:
                             f"did not drive to the task within {timeout:g} s "
                             f"({dist:.2f} m and {math.degrees(dock[2] - yaw):.0f} deg to go)"
                         )
-                self.tick()
+                self._ride(x_cmd, legs)
+            # the user lets go; the chair comes to rest before the arm reaches from it
+            self.platform.command = None
+            settle = self.time + DRIVE_SETTLE
+            while self.time < settle and np.abs(self.platform.eta).max() > 1e-3:
+                self._ride(x_cmd, ["settle"])
         finally:
             self.platform.command = None
         return True, ""

@@ -265,6 +265,33 @@ def test_pick_then_pour_fills_the_mug_from_the_bottle() -> None:
     assert mug[2, 2] > 0.99  # still upright
 
 
+@pytest.mark.slow
+def test_the_chair_drives_to_the_drawer_which_is_opened_and_closed_again() -> None:
+    """The drawer is 1.35 m from the arm's base at the start: the user drives the chair there
+    (turning it to face the drawer), pulls the drawer out 15 cm and pushes it shut; the handle
+    frame follows the drawer, so the retreat and the closing reach go to where it is."""
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    specs = [TaskSpec("open_drawer", "kitchen_drawer"), TaskSpec("close_drawer", "kitchen_drawer")]
+    sim, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=0)
+    assert [r.success for r in results] == [True, True], [r.reason for r in results]
+    assert results[0].reason.startswith("open ") and results[1].reason.startswith("closed ")
+    yaw = float(np.arctan2(sim.base_pose()[1, 0], sim.base_pose()[0, 0]))
+    assert abs(yaw - np.pi / 2) < np.radians(15)  # facing the drawer (+y), as docked
+    assert [e[2] for e in sim.events][:2] == ["drive", "reach"]
+
+
+@pytest.mark.slow
+def test_drinking_brings_the_rim_to_the_mouth() -> None:
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    specs = [TaskSpec("pick", "red_mug"), TaskSpec("drink_from_mug", "red_mug")]
+    _, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=0)
+    assert [r.success for r in results] == [True, True], [r.reason for r in results]
+    assert results[1].reason.startswith("at the mouth for")
+    assert world.holds("drunk", "red_mug")
+
+
 def test_ctrl_c_leaves_a_valid_truncated_recording(tmp_path: Path) -> None:
     import signal
     import subprocess
