@@ -21,6 +21,8 @@ frames:
   hinge: {xyz: [0.02, 0.45, 1.05], rpy: [180deg, 0, -86.6deg], doc: Hinge; z is the hinge axis.}
   handle: {xyz: [0.07, -0.38, 1.05], rpy: [0, 0, 180deg]}   # palm 5 cm off the leaf face
 geometry: {box: {size: [0.04, 0.90, 2.00]}}
-joint: {type: revolute, frame: hinge, axis: z, range: [0, 110deg], damping: 5.0}
+# friction: the latch, modelled as 6 Nm of static friction (7 N at the handle): a hand
+# touching the handle does not push the door open, the push_open state's stiffness does
+joint: {type: revolute, frame: hinge, axis: z, range: [0, 110deg], damping: 5.0, friction: 6.0}
 state: {passed: false}
 tasks: [open_door]

@@ -96,6 +96,8 @@ def run_command(
             raise UsageError("sct run needs TASK --object NAME, or --scenario FILE")
         specs = [TaskSpec(task, obj)]
         name = f"{task}({obj})"
+    if seed < 0:
+        raise UsageError(f"--seed must be a non-negative integer, got {seed}")
     if not (timeout > 0 and timeout < 1e6):
         raise UsageError(f"--timeout must be a positive number of seconds, got {timeout}")
     # --user semg|hybrid[:key=value,...]: the default person, through the sEMG interface

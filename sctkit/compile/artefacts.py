@@ -71,6 +71,7 @@ def object_json(obj: ResolvedObject) -> dict[str, Any]:
             "axis": j["axis"],
             "range": [quiet.quantity((), kind, v) for v in j["range"]],
             "damping": float(j.get("damping", 0.0)),
+            "friction": float(j.get("friction", 0.0)),
         }
     return {
         "name": obj.name,

@@ -22,7 +22,7 @@ in SI units, :func:`sctkit.compile.artefacts.object_json`):
   An articulated object's moving part (the handle is on it) gets the same weld.
 * **articulated objects** (a ``joint``: drawer, fridge, door) get a static carcass and a moving
   part on a slide (prismatic) or hinge (revolute) joint at ``joint.frame``, along/about its
-  ``joint.axis``, limited to ``joint.range``, with ``joint.damping``, and the handle (a
+  ``joint.axis``, limited to ``joint.range``, with ``joint.damping`` and ``joint.friction``, and the handle (a
   capsule bar along the handle frame's y, the axis the closed fingers wrap around, on two
   standoffs) on the moving part at the ``handle`` frame. Which part moves follows from the
   face the handle is in front of (the *front*):
@@ -569,6 +569,7 @@ def _build_articulated(
         range=[lo * scale, hi * scale],
         limited=mujoco.mjtLimited.mjLIMITED_TRUE,
         damping=float(joint.get("damping", 0.0)),
+        frictionloss=float(joint.get("friction", 0.0)),
     )
     spec.add_exclude(bodyname1=p.instance, bodyname2=f"{p.instance}/moving")
     return moving, jnt, (lo, hi)

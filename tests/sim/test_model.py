@@ -162,7 +162,7 @@ def test_one_grasp_synergy(m: Any) -> None:
 
 
 def test_fixed_frames_agree_with_the_robot_file(m: Any) -> None:
-    """arm_base, camera, mouth and mouth_facing where robot/edan.yaml puts them (as the runtime reads it)."""
+    """arm_base, camera, mouth and mouth_facing where robot/edan.yaml puts them (as read)."""
     frames = RuntimeLibrary.bundled().robot_frames
     d = _home(m)
     assert np.allclose(d.qpos[:7], [0, 0, 0, 1, 0, 0, 0])  # base frame = world frame

@@ -114,6 +114,7 @@ def test_a_task_that_does_not_get_done_is_reported_failed() -> None:
         (["pick", "--object", "red_mug", "--user", "clumsy"], "unknown user model 'clumsy'"),
         (["pick", "--object", "red_mug", "--user", "default:noise=x"], "noise='x'"),
         (["pick", "--object", "red_mug", "--timeout", "-1"], "--timeout"),
+        (["pick", "--object", "red_mug", "--seed", "-1"], "--seed must be a non-negative"),
     ],
 )
 def test_bad_input_is_one_line_before_the_simulation(args: list[str], message: str) -> None:

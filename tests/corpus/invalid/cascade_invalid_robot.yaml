@@ -1,4 +1,4 @@
-# expect: E-enum 34:11
+# expect: E-enum 37:11
 # why: a copy of the bundled robot with one schema error (a sensor kind typo). Only that error is reported: the templates that use the robot's frames, sensors and elbow targets must not each report them as unknown.
 robot: edan
 doc: >-
@@ -29,6 +29,9 @@ frames:
     doc: >-
       The user's mouth region, x pointing forward out of the face; drinking brings the rim here
       and the virtual workspace keeps the arm out of the face (§2.3.3).
+  mouth_facing:
+    xyz: [0.14, 0, 1.12]
+    rpy: [0, 0, 180deg]
 sensors:
   tof:
     kind: lenght

@@ -29,6 +29,9 @@ frames:
     doc: >-
       The user's mouth region, x pointing forward out of the face; drinking brings the rim here
       and the virtual workspace keeps the arm out of the face (§2.3.3).
+  mouth_facing:
+    xyz: [0.14, 0, 1.12]
+    rpy: [0, 0, 180deg]
 sensors:
   tof:
     kind: length
