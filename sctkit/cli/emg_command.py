@@ -73,6 +73,9 @@ def synth_command(
 
     if not 1 <= channels <= 8:
         raise UsageError(f"--channels {channels}: 1 to 8 sensors")
+    for name, value in (("--person", person), ("--seed", seed)):
+        if value < 0:
+            raise UsageError(f"{name} {value}: seeds are integers >= 0")
     if not (math.isfinite(duration) and 1.0 <= duration <= 3600.0):
         raise UsageError(f"--duration {duration}: 1 to 3600 s")
     who = Person.synthetic(channels, person)
@@ -178,9 +181,22 @@ def eval_command(decoder: Path, session: Path, fmt: str) -> None:
         dec = Decoder.load(decoder)
     s = _read(session)
     if s.n_channels != dec.n_channels or s.channels != dec.channels:
+        missing = [c for c in dec.channels if c not in s.channels]
+        extra = [c for c in s.channels if c not in dec.channels]
+        why = "; ".join(
+            [f"missing {', '.join(missing)}"] * bool(missing)
+            + [f"not in the decoder: {', '.join(extra)}"] * bool(extra)
+        )
         raise UsageError(
             f"{session}: channels {', '.join(s.channels)} do not match the decoder's "
-            f"{', '.join(dec.channels)}"
+            f"{', '.join(dec.channels)}" + (f" ({why})" if why else " (another order)")
+        )
+    from sctkit.emg.features import WINDOW
+
+    if len(s) <= WINDOW:
+        raise UsageError(
+            f"{session}: {len(s)} samples; evaluating needs more than one feature window "
+            f"({WINDOW} samples at 1 kHz)"
         )
     from sctkit.emg.session import check_signals
 

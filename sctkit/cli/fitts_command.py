@@ -132,6 +132,8 @@ def fitts_command(
         )
     if not (math.isfinite(timeout) and timeout > 0):
         raise UsageError(f"--timeout must be a positive number of seconds, got {timeout:g}")
+    if seed < 0:
+        raise UsageError(f"--seed must be an integer >= 0, got {seed}")
     layout = fitts_layout()
     if goals is not None and not 1 <= goals <= len(layout):
         raise UsageError(f"--goals must be between 1 and {len(layout)}, got {goals}")

@@ -21,7 +21,7 @@ For a feature vector ``f`` (4C, :mod:`sctkit.emg.features`):
 5. output ``u = clip(û, −1, 1)`` when active and not triggering, else ``0``.
 
 **Approximation: subset of data.** The GPs are conditioned on ``M`` points (default 600)
-drawn, stratified by class (each direction, rest, trigger), from the ~40 000 training samples;
+drawn, stratified by class (each direction and rest), from the ~55 000 training samples;
 their hyperparameters ``(s_i, ℓ_i, σ_{n,i})`` are fitted once by maximising the marginal
 likelihood (scikit-learn's :class:`~sklearn.gaussian_process.GaussianProcessRegressor`) on a
 smaller stratified subset. Prediction is ``k(z, Z_M) @ α``: the three GPs share the squared
@@ -250,4 +250,27 @@ class Decoder:
             raise UsageError(
                 f"{path}: not a decoder file written by sct emg train ({exc})"
             ) from exc
+        c = len(kw["channels"])
+        m = int(np.shape(kw["inducing"])[0]) if np.ndim(kw["inducing"]) == 2 else -1
+        want = {
+            "bias": (c,),
+            "eps": (c,),
+            "rest_mav": (c,),
+            "rest_mav_sd": (c,),
+            "mean": (4 * c,),
+            "scale": (4 * c,),
+            "inducing": (m, 4 * c),
+            "alpha": (3, m),
+            "linear_w": (3, 4 * c),
+            "linear_b": (3,),
+            "length_scale": (3,),
+            "noise": (3,),
+            "trigger_w": (2 * c,),
+        }
+        for name, shape in want.items():
+            if np.shape(kw[name]) != shape:
+                raise UsageError(
+                    f"{path}: not a decoder file written by sct emg train ({name} has shape "
+                    f"{np.shape(kw[name])}, {c} channels need {shape})"
+                )
         return cls(**kw)

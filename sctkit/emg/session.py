@@ -35,6 +35,7 @@ import io
 import math
 import os
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -165,7 +166,7 @@ def read_session(path: Path) -> Session:
     name = str(path)
     err = _Errors(name)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a spreadsheet's byte-order mark is fine
     except UnicodeDecodeError as exc:
         raise DslError(
             [Diagnostic("E-encoding", f"not valid UTF-8: {exc.reason}", Mark(name, 1, 1))]
@@ -251,8 +252,13 @@ def read_session(path: Path) -> Session:
     line_of = [header_line + 1 + k for k, _ in data]
     table = [r for _, r in data]
     col_of = [_col(lines[header_line - 1], k) for k in range(width)]
+
+    def cell_col(n: int, k: int) -> int:
+        """1-based column of cell ``k`` of sample ``n`` in its own line."""
+        return _col(lines[line_of[n] - 1], k)
+
     grid = np.array(table)  # (n, width) strings: every row has the header's width
-    counts = _int_block(grid[:, chan_idx], chan_idx, chans, line_of, col_of, err)
+    counts = _int_block(grid[:, chan_idx], chan_idx, chans, line_of, cell_col, err)
     jl = [columns[label] for label in ("ux", "uy", "uz")]
     jt, jp = columns["trigger"], columns["part"]
     cells = grid[:, [*jl, jt, jp]]
@@ -266,7 +272,7 @@ def read_session(path: Path) -> Session:
                     err.add(
                         "E-value",
                         line_of[n],
-                        col_of[jl[a]],
+                        cell_col(n, jl[a]),
                         f"{label} is {text!r}; expected a number in [-1, 1]",
                     )
                 else:
@@ -275,7 +281,10 @@ def read_session(path: Path) -> Session:
     trig = trig_text == "1"
     for n in np.flatnonzero(~trig & (trig_text != "0"))[:MAX_ERRORS]:
         err.add(
-            "E-value", line_of[n], col_of[jt], f"trigger is {str(cells[n, 3])!r}; expected 0 or 1"
+            "E-value",
+            line_of[n],
+            cell_col(n, jt),
+            f"trigger is {str(cells[n, 3])!r}; expected 0 or 1",
         )
     names, inverse = np.unique(np.char.strip(cells[:, 4]), return_inverse=True)
     codes = np.array([PARTS.get(str(name), -1) for name in names], np.int8)
@@ -284,7 +293,7 @@ def read_session(path: Path) -> Session:
         err.add(
             "E-enum",
             line_of[n],
-            col_of[jp],
+            cell_col(n, jp),
             f"unknown part {str(cells[n, 4])!r}",
             "parts: " + ", ".join(PARTS),
         )
@@ -346,7 +355,7 @@ def _int_block(
     idx: list[int],
     names: tuple[str, ...],
     line_of: list[int],
-    col_of: list[int],
+    col_of: Callable[[int, int], int],
     err: _Errors,
 ) -> NDArray[np.int16]:
     """The channel cells as int16 counts; a bad cell is reported with where and why."""
@@ -371,7 +380,7 @@ def _int_block(
                     err.add(
                         "E-value",
                         line_of[n],
-                        col_of[idx[c]],
+                        col_of(n, idx[c]),
                         f"{what} in channel {c + 1} ({names[c]}): {cell!r}",
                         "the sensor dropped out here; cut the recording or repair the sample",
                     )
@@ -380,7 +389,7 @@ def _int_block(
         err.add(
             "E-value",
             line_of[n],
-            col_of[idx[c]],
+            col_of(int(n), idx[c]),
             f"channel {c + 1} ({names[c]}): {block[n, c]} is outside the 12-bit range "
             "[-2048, 2047]",
         )

@@ -78,6 +78,8 @@ class SemgInterface:
             raise UsageError(f"n_channels must be 1 to 8, got {n_channels}")
         if not 1e-3 <= dt <= 1.0:
             raise UsageError(f"dt must be between 1 ms and 1 s, got {dt}")
+        if seed < 0:
+            raise UsageError(f"the sEMG person's seed must be an integer >= 0, got {seed}")
         self.hybrid = hybrid
         self.dt = float(dt)
         self.result = trained(n_channels, seed)

@@ -60,9 +60,29 @@ def _with_cell(tmp_path: Path, row: int, col: int, value: str) -> Path:
 
 
 def test_nan_sample_names_line_column_and_channel(tmp_path: Path) -> None:
-    (msg,) = _errors(_with_cell(tmp_path, 20, 2, "nan"))
-    assert msg.startswith(f"{tmp_path / 'bad.csv'}:20:")
+    path = _with_cell(tmp_path, 20, 2, "nan")
+    (msg,) = _errors(path)
+    line = path.read_text(encoding="utf-8").splitlines()[19]
+    col = line.index(",nan,") + 2  # the cell in its own line, not the header's column
+    assert msg.startswith(f"{path}:20:{col}: ")
     assert "error[E-value]" in msg and "NaN sample in channel 2 (s2_m)" in msg
+
+
+def test_label_errors_point_at_the_cell(tmp_path: Path) -> None:
+    path = _with_cell(tmp_path, 15, 5, "up")
+    (msg,) = _errors(path)
+    line = path.read_text(encoding="utf-8").splitlines()[14]
+    assert msg.startswith(f"{path}:15:{line.index(',up,') + 2}: error[E-value]: uy is 'up'")
+
+
+def test_a_byte_order_mark_is_read(tmp_path: Path) -> None:
+    """Spreadsheets save "CSV UTF-8" with a byte-order mark before the first line."""
+    s = _tiny()
+    path = tmp_path / "bom.csv"
+    path.write_bytes(b"\xef\xbb\xbf" + session_text(s).encode("utf-8"))
+    back = read_session(path)
+    assert back.channels == s.channels
+    np.testing.assert_array_equal(back.counts, s.counts)
 
 
 def test_non_integer_and_out_of_range_counts(tmp_path: Path) -> None:

@@ -115,6 +115,21 @@ def test_decoder_file_round_trip(tmp_path: Path, decoder: Decoder) -> None:
     np.testing.assert_array_equal(back.step(f)[0], decoder.step(f)[0])
 
 
+def test_a_decoder_file_with_inconsistent_arrays_is_refused(
+    tmp_path: Path, decoder: Decoder
+) -> None:
+    from sctkit.errors import UsageError
+
+    path = tmp_path / "d.npz"
+    decoder.save(path)
+    with np.load(path) as z:
+        arrays = dict(z)
+    arrays["bias"] = arrays["bias"][:3]
+    np.savez(path, **arrays)
+    with pytest.raises(UsageError, match=r"bias has shape \(3,\), 8 channels need \(8,\)"):
+        Decoder.load(path)
+
+
 # -- the interface -----------------------------------------------------------------------------
 
 
@@ -172,6 +187,8 @@ def test_interface_arguments_are_checked() -> None:
         SemgInterface(n_channels=9)
     with pytest.raises(UsageError, match="dt"):
         SemgInterface(dt=0.0)
+    with pytest.raises(UsageError, match="seed must be an integer >= 0, got -1"):
+        SemgInterface(seed=-1)
 
 
 def test_the_emg_package_imports_no_simulator() -> None:

@@ -75,6 +75,10 @@ def test_errors_exit_2_with_one_line(tmp_path: Path) -> None:
     assert code == 2 and "not a decoder file" in err
     code, _, err = run("synth", str(tmp_path / "s.csv"), "--channels", "9")
     assert code == 2 and "--channels 9: 1 to 8 sensors" in err
+    code, _, err = run("synth", str(tmp_path / "s.csv"), "--person", "-1")
+    assert code == 2 and err.strip() == "sct: error: --person -1: seeds are integers >= 0"
+    code, _, err = run("synth", str(tmp_path / "s.csv"), "--seed", "-3")
+    assert code == 2 and "--seed -3: seeds are integers >= 0" in err
     code, _, err = run("synth", str(tmp_path / "nodir" / "s.csv"))
     assert code == 2 and "cannot write" in err
 
@@ -86,6 +90,27 @@ def test_eval_refuses_other_channels(tmp_path: Path) -> None:
     write_session(free_session(Person.synthetic(4, 0), seed=1, duration=2.0), path)
     code, _, err = run("eval", str(dec), str(path))
     assert code == 2 and "do not match the decoder's" in err
+    assert "(missing s4_extensor_indicis, s5_flexor_digitorum" in err
+
+
+def test_eval_refuses_a_session_shorter_than_a_window(tmp_path: Path) -> None:
+    dec = tmp_path / "d.npz"
+    trained(8, 0).decoder.save(dec)
+    s = free_session(Person.synthetic(8, 0), seed=1, duration=2.0)
+    s.counts, s.intent, s.trigger, s.part = (
+        s.counts[:90],
+        s.intent[:90],
+        s.trigger[:90],
+        s.part[:90],
+    )
+    path = tmp_path / "short.csv"
+    write_session(s, path)
+    code, out, err = run("eval", str(dec), str(path))
+    assert code == 2 and out == ""
+    assert err.strip() == (
+        f"sct: error: {path}: 90 samples; evaluating needs more than one feature window "
+        "(150 samples at 1 kHz)"
+    )
 
 
 def test_short_baseline_is_a_usage_error(tmp_path: Path) -> None:

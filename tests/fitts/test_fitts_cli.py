@@ -23,6 +23,7 @@ from sctkit.cli.main import cli
         (["--goals", "0"], "--goals must be between 1 and 32, got 0"),
         (["--goals", "33"], "--goals must be between 1 and 32, got 33"),
         (["--timeout", "-1"], "--timeout must be a positive number of seconds"),
+        (["--seed", "-1"], "--seed must be an integer >= 0, got -1"),
     ],
 )
 def test_bad_arguments_give_one_line_and_exit_2(args: list[str], message: str) -> None:
