@@ -22,10 +22,10 @@ in SI units, :func:`sctkit.compile.artefacts.object_json`):
   An articulated object's moving part (the handle is on it) gets the same weld.
 * **articulated objects** (a ``joint``: drawer, fridge, door) get a static carcass and a moving
   part on a slide (prismatic) or hinge (revolute) joint at ``joint.frame``, along/about its
-  ``joint.axis``, limited to ``joint.range``, with ``joint.damping`` and ``joint.friction``, and the handle (a
-  capsule bar along the handle frame's y, the axis the closed fingers wrap around, on two
-  standoffs) on the moving part at the ``handle`` frame. Which part moves follows from the
-  face the handle is in front of (the *front*):
+  ``joint.axis``, limited to ``joint.range``, with ``joint.damping`` and ``joint.friction``
+  (dry friction: a latch or a seal), and the handle (a capsule bar along the handle frame's
+  y, the axis the closed fingers wrap around, on two standoffs) on the moving part at the
+  ``handle`` frame. Which part moves follows from the face the handle is in front of (the *front*):
 
   - prismatic: the whole box slides; the carcass is a housing of 2 cm plates on the other five
     faces;
