@@ -354,7 +354,12 @@ class EditedFile:
             return
         if self._baseline is None:
             self._baseline = _dump(_yaml().load(self.disk))
-        self._text = overlay(self.disk, self._baseline, _dump(self.tree))
+        # ruamel.yaml writes "\n": a file written with "\r\n" throughout is laid over as "\n"
+        # and given its "\r\n" back (else no line would match and the file end up mixed)
+        crlf = "\r\n" in self.disk and self.disk.count("\r\n") == self.disk.count("\n")
+        original = self.disk.replace("\r\n", "\n") if crlf else self.disk
+        text = overlay(original, self._baseline, _dump(self.tree))
+        self._text = text.replace("\n", "\r\n") if crlf else text
         self._root = None
 
     def _spelling_on_disk(self, path: PathKey, value: Any) -> str | None:

@@ -10,7 +10,7 @@ that does not validate still gives what can be compiled and drawn.
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -82,6 +82,7 @@ class EditorModel:
         library: The library it is checked against (``sct validate --library``); None: bundled.
         obj: The object to instantiate the template for (default: the first it applies to).
         world: The world its frames are placed in (default: the first world that has it).
+        extra: More files checked with it (a world file not in the library).
 
     Raises:
         UsageError: The file cannot be read, or the object is unknown.
@@ -95,9 +96,17 @@ class EditorModel:
         library: Path | None = None,
         obj: str | None = None,
         world: str | None = None,
+        extra: Sequence[Path] = (),
     ) -> None:
         self.file = EditedFile(path, folder)
-        self.checker = Checker(path, library)
+        self.checker = Checker(path, library, extra)
+        try:
+            self._open(obj, world)
+        except BaseException:
+            self.checker.close()  # its scratch folder
+            raise
+
+    def _open(self, obj: str | None, world: str | None) -> None:
         self.requested_object, self.requested_world = obj, world
         self.object: str | None = None
         self.world: str | None = None

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import errno
 import socket
 import sys
 import threading
@@ -38,18 +39,23 @@ __all__ = ["EditorServer", "HostGuard", "check_port", "value_text"]
 
 LOOPBACK = {"127.0.0.1", "localhost", "::1", "[::1]"}
 INPUT_RATE_HZ = 30.0
+REFUSAL_REPEAT_S = 60.0
+"""A refused connection is reported once per reason in this time (a page retries at once)."""
 
 
 def check_port(host: str, port: int) -> None:
     """Fail with a clear message when ``host:port`` cannot be bound (viser would silently
-    take the next free port)."""
-    if port == 0:
-        return
+    take the next free port); with ``port`` 0, whether ``host`` is an address of this machine."""
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     with socket.socket(family, socket.SOCK_STREAM) as s:
         try:
             s.bind((host, port))
         except OSError as exc:
+            if isinstance(exc, socket.gaierror) or exc.errno == errno.EADDRNOTAVAIL:
+                raise UsageError(
+                    f"--host {host}: not an address of this machine: {exc.strerror or exc}; "
+                    "serve on 127.0.0.1 (the default) or one of its own addresses"
+                ) from None
             raise UsageError(
                 f"--port {port}: cannot listen on {host}:{port}: {exc.strerror or exc}; "
                 "choose another port with --port N (or --port 0 for any free one)"
@@ -164,6 +170,7 @@ class EditorServer:
         self._gizmo_at: Array | None = None
         self._constrained_at: Array | None = None
         self._pending_invalid = False
+        self._value_refused = False  # the status line shows a value that was not applied
         self._closed = threading.Event()
         self._build_gui()
         self._draw_frames()
@@ -190,6 +197,7 @@ class EditorServer:
 
     def _install_guard(self) -> None:
         infra = self.server._websock_server  # viser's websocket server (no public hook)
+        self._refused: dict[str, float] = {}  # when each reason was last reported
 
         async def check(conn: Any) -> None:
             ws = infra._live_connections.get(conn.client_id)
@@ -199,9 +207,13 @@ class EditorServer:
             peer = ws.remote_address[0] if ws.remote_address else None
             why = self.guard.why_refused(headers.get("Host"), headers.get("Origin"), peer)
             if why:
-                self.log(
-                    f"sct edit: refused a connection {why}: this editor serves only {self.url}"
-                )
+                now = time.monotonic()
+                if now - self._refused.get(why, -REFUSAL_REPEAT_S) >= REFUSAL_REPEAT_S:
+                    self._refused[why] = now  # the page retries many times a second: once
+                    self.log(
+                        f"sct edit: refused a connection {why}: this editor serves only "
+                        f"{self.url} (repeats are not reported for {REFUSAL_REPEAT_S:g} s)"
+                    )
                 await ws.close(1008, "refused: only the bound address is served")
 
         infra.on_client_connect(check)
@@ -216,10 +228,7 @@ class EditorServer:
         self.server.scene.configure_environment_map(None)
         self.server.scene.configure_default_lights(True, cast_shadow=False)
         self.server.scene.add_light_ambient("/ambient", intensity=1.2)
-        gui.add_markdown(
-            f"**sct edit** `{m.file.path.name}` — template `{m.template}`, object "
-            f"`{m.object}`, world `{m.world}`"
-        )
+        self.header_md = gui.add_markdown(self._header())
         states = m.states() or ["(no states)"]
         self.state_dropdown = gui.add_dropdown(
             "State", tuple(states), initial_value=m.state or states[0]
@@ -253,6 +262,13 @@ class EditorServer:
         self._ghost_hand("/constrained/hand", (240, 200, 60))
         self.server.scene.add_label("/constrained/label", "constrained pose")
         self._rebuild_parameters()
+
+    def _header(self) -> str:
+        m = self.model
+        return (
+            f"**sct edit** `{m.file.path.name}` — template `{m.template}`, object "
+            f"`{m.object}`, world `{m.world}`"
+        )
 
     def _ghost_hand(self, name: str, color: tuple[int, int, int]) -> None:
         """A simple hand at a frame: palm behind the origin, fingers along +x."""
@@ -301,6 +317,7 @@ class EditorServer:
             value = parse_value(text)
         except Exception as exc:
             self._status(f"{p.label}: not a YAML value ({str(exc).splitlines()[0]}); not applied")
+            self._value_refused = True
             return
         self._changed(p, value)
 
@@ -310,7 +327,11 @@ class EditorServer:
                 update = self.model.set_value(p.path, value)
             except (SaveError, KeyError, IndexError, TypeError) as exc:
                 self._status(f"{p.label}: cannot set: {exc}")
+                self._value_refused = True
                 return
+            if self._value_refused:  # the refusal shown is no longer true
+                self._value_refused = False
+                self.status_md.content = ""
             self.apply(update)
 
     def _select(self, state: str) -> None:
@@ -397,8 +418,12 @@ class EditorServer:
     def _draw_frames(self) -> None:
         """The bound objects' frames (named, with axes) and their grasps as ghost hands."""
         m, sc = self.model, self.server.scene
+        for node in ("/frames", "/grasps"):  # those of an earlier version of the file
+            sc.remove_by_name(node)
         if m.ctx is None or m.x_command is None:
             return
+        sc.add_frame("/frames", show_axes=False)  # parents: removed with their children
+        sc.add_frame("/grasps", show_axes=False)
         for name, pose in frames_preview(m.ctx, m.x_command):
             node = f"/frames/{name.replace('.', '/')}"
             if name in m.ctx.robot and name not in {"base", "mouth", "arm_base"}:
@@ -585,5 +610,7 @@ class EditorServer:
                     self.model.state = states[0]
                 cast(Any, self.state_dropdown).value = self.model.state
             self._rebuild_parameters()
+            self.header_md.content = self._header()
+            self._draw_frames()  # a file that did not compile at first may now
             self.apply(self.model._update())
             self._status(f"reloaded {self.model.file.path.name} from disk")

@@ -14,6 +14,7 @@ import dataclasses
 import os
 import shutil
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -61,11 +62,13 @@ class Checker:
         path: The file being edited.
         library: The library root it is checked against (None: the bundled one), as
             ``sct validate --library``.
+        extra: More loose files checked with it (``sct validate FILE EXTRA...``).
     """
 
-    def __init__(self, path: Path, library: Path | None = None) -> None:
+    def __init__(self, path: Path, library: Path | None = None, extra: Sequence[Path] = ()) -> None:
         self.path = path
         self.library = library
+        self.extra = tuple(extra)
         self._scratch_dir = Path(tempfile.mkdtemp(prefix="sct-edit-"))
         self._scratch = self._scratch_dir / path.name
         self._shown = _shown(path)
@@ -77,7 +80,8 @@ class Checker:
     def command(self) -> str:
         """The ``sct validate`` command whose output the diagnostics equal."""
         lib = f" --library {_shown(self.library)}" if self.library else ""
-        return f"sct validate{lib} {self._shown}"
+        more = "".join(f" {_shown(p)}" for p in self.extra)
+        return f"sct validate{lib} {self._shown}{more}"
 
     def _renamed(self, d: Diagnostic, scratch: str) -> Diagnostic:
         mark = d.mark
@@ -93,7 +97,7 @@ class Checker:
     def check(self, text: str) -> Validation:
         """Check ``text`` as the content of the edited file; never raises on bad content."""
         self._scratch.write_text(text, encoding="utf-8")
-        result = check((self._scratch,), context=self.library)
+        result = check((self._scratch, *self.extra), context=self.library)
         report = Report()
         scratch = _shown(self._scratch)
         report.extend(self._renamed(d, scratch) for d in result.report)

@@ -224,7 +224,11 @@ class TabletModel:
                 auto = " (autostart)" if row.autostart else ""
                 lines.append(f"- {mark} `{row.id}` {row.distance:.2f} m{auto}{chosen}")
         else:
-            lines += [f"- {t}: residual {r.residual}" for t, r in ((r.id, r) for r in self.tasks)]
+            lines += [
+                f"- `{r.id}`: distance {r.distance:.3f} m, constraint residual "
+                + ("—" if r.residual is None else f"{r.residual:.3f}")
+                for r in self.tasks
+            ]
             lines += [f"- not offered {t}: {why}" for t, why in self.not_offered]
         return "\n".join(lines)
 
@@ -244,12 +248,13 @@ class TabletModel:
 
 
 def _color(state: str, target: bool) -> tuple[int, int, int]:
+    """Fig. 5 E: green marks the current task's target; other colours the object's state."""
     if target:
-        return (230, 40, 200)
+        return (40, 200, 60)
     if state == "held":
         return (240, 140, 30)
     if state not in ("—", ""):
-        return (60, 170, 90)
+        return (70, 130, 230)
     return (150, 150, 150)
 
 

@@ -171,3 +171,20 @@ def test_the_editor_opens_an_invalid_template_and_draws_what_it_can(drawer: Path
         assert any(s.kind == "cone" for s in update.shapes)
     finally:
         model.close()
+
+
+def test_a_file_written_with_crlf_keeps_its_line_ends(drawer: Path) -> None:
+    """A mapping replaced (the round trip, which writes "\\n") in a "\\r\\n" file: only the
+    lines of that mapping change, and every line still ends in "\\r\\n"."""
+    lf = drawer.read_text(encoding="utf-8")
+    drawer.write_bytes(lf.replace("\n", "\r\n").encode("utf-8"))
+    f = EditedFile(drawer)
+    f.set(("states", "approach", "robot"), {"damping": 0.5})
+    f.set(HALF_ANGLE, "25deg")
+    assert f.text.count("\r\n") == f.text.count("\n")
+    drawer.write_text(lf, encoding="utf-8")  # the same edits of the "\n" file
+    reference = EditedFile(drawer)
+    reference.set(("states", "approach", "robot"), {"damping": 0.5})
+    reference.set(HALF_ANGLE, "25deg")
+    assert f.text == reference.text.replace("\n", "\r\n")
+    assert len(f.text.splitlines()) == len(lf.splitlines()) - 3  # 4 lines became 1

@@ -24,6 +24,53 @@ def test_a_missing_template_is_one_clear_line(tmp_path: Path) -> None:
     assert code == 2 and "no such file or template" in out and "pick" in out
     code, out = run()
     assert code == 2 and "needs a TEMPLATE" in out
+    code, out = run("pick")  # a name is not looked up in the bundled library: never edited
+    assert code == 2 and "copy its file first" in out
+
+
+def test_a_host_that_is_not_this_machine_is_named(library: Path) -> None:
+    pick = str(library / "templates" / "pick.yaml")
+    for host in ("no-such-host.invalid", "192.0.2.1"):  # unresolvable; TEST-NET-1
+        code, out = run(pick, "--host", host, "--port", "0")
+        assert code == 2 and f"sct: error: --host {host}: not an address of this machine" in out
+
+
+def test_a_world_file_names_its_world(library: Path, tmp_path: Path) -> None:
+    from sctkit.edit.model import EditorModel
+
+    pick = str(library / "templates" / "pick.yaml")
+    code, out = run(pick, "--world", str(library / "templates" / "place.yaml"))
+    assert code == 2 and "not a world file" in out
+    code, out = run(pick, "--world", str(tmp_path / "nowhere.yaml"))
+    assert code == 2 and "--world" in out and "no such file" in out
+    other = tmp_path / "flat.yaml"  # a world outside the library: checked with the template
+    text = (library / "worlds" / "kitchen.yaml").read_text(encoding="utf-8")
+    other.write_text(text.replace("world: kitchen", "world: flat", 1), encoding="utf-8")
+    model = EditorModel(
+        library / "templates" / "pick.yaml", library=library, world="flat", extra=(other,)
+    )
+    try:
+        assert model.world == "flat" and model.validation.ok, model.validation.lines()
+        assert model.checker.command().endswith("flat.yaml")
+    finally:
+        model.close()
+
+
+def test_failures_leave_no_scratch_folder(
+    library: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import tempfile
+
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    pick = str(library / "templates" / "pick.yaml")
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        assert run(pick, "--port", str(busy.getsockname()[1]))[0] == 2
+    assert run(pick, "--object", "blue_mug")[0] == 2
+    assert list(scratch.iterdir()) == []
 
 
 def test_a_port_in_use_is_refused_before_serving(library: Path) -> None:
@@ -68,14 +115,15 @@ def test_a_websocket_from_another_site_is_closed(library: Path) -> None:
     server = EditorServer(model, port=0, scene=False, log=log.append)
     url = f"ws://127.0.0.1:{server.port}"
     try:
-        with connect(
-            url, origin="http://evil.example", subprotocols=[f"viser-v{viser.__version__}"]
-        ) as ws:
-            with pytest.raises(ConnectionClosed) as closed:
-                for _ in range(1000):
-                    ws.recv(timeout=10)
-            assert closed.value.rcvd is not None and closed.value.rcvd.code == 1008
-        assert any("refused a connection from a page of http://evil.example" in m for m in log)
+        for _ in range(3):  # the page retries: reported once
+            with connect(
+                url, origin="http://evil.example", subprotocols=[f"viser-v{viser.__version__}"]
+            ) as ws:
+                with pytest.raises(ConnectionClosed) as closed:
+                    ws.recv(timeout=10)  # not one message (the document) before the close
+                assert closed.value.rcvd is not None and closed.value.rcvd.code == 1008
+        refusals = [m for m in log if "refused a connection from a page of http://evil." in m]
+        assert len(refusals) == 1, log
     finally:
         server.close()
         model.close()
@@ -98,6 +146,31 @@ def test_a_file_changed_while_open_is_reported(library: Path) -> None:
                 break
             time.sleep(0.1)
         assert any("Save will not overwrite it" in m for m in log), log
+    finally:
+        server.close()
+        model.close()
+
+
+def test_a_file_mended_on_disk_is_drawn_after_reload(library: Path) -> None:
+    """Opened as broken YAML (nothing to draw), mended in a text editor, reloaded: the states,
+    frames, grasps and the preview appear."""
+    from sctkit.edit.model import EditorModel
+    from sctkit.edit.server import EditorServer
+
+    path = library / "templates" / "pick.yaml"
+    good = path.read_text(encoding="utf-8")
+    path.write_text("template: pick\nstates: {a: [\n", encoding="utf-8")
+    model = EditorModel(path, library=library)
+    server = EditorServer(model, port=0, scene=False, log=lambda _: None)
+    try:
+        nodes = server.server.scene._handle_from_node_name
+        assert not model.states() and not any(n.startswith("/frames/") for n in nodes)
+        path.write_text(good, encoding="utf-8")
+        server._reload()
+        assert model.states()[0] == "approach" and "object `lab_bottle`" in server.header_md.content
+        assert "/frames/object/grasp_side_frame" in nodes
+        assert any(n.startswith("/grasps/object_") for n in nodes)
+        assert any(n.startswith("/preview/constraint/0/cone") for n in nodes)
     finally:
         server.close()
         model.close()

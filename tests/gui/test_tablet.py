@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import threading
-import time
 from pathlib import Path
 from typing import Any
 
@@ -75,6 +74,8 @@ def test_two_dofs_and_the_trigger_select_any_offered_task(kitchen: tuple[WorldSt
     assert m.navigate((0.0, 0.0), True) is None  # held down: selects once
     m.navigate((1.0, 0.0), False)
     assert m.tab == 2 and "Expert" in m.panel_d()
+    first = m.tasks[0]
+    assert f"`{first.id}`: distance {first.distance:.3f} m, constraint residual" in m.panel_d()
 
 
 def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) -> None:
@@ -138,9 +139,9 @@ def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) ->
         thread.join(timeout=30)
         page.close()
         tablet.close()
+    assert not thread.is_alive(), "the run did not stop"
     assert not errors, errors
     assert tablet.model.selected == ids[want]
     entered = [state for _, index, state in sim.events if index == 0]
     assert entered[:2] == ["reach", "approach"]  # pick's start state, entered on the selection
     assert sim.time < 40.0  # started by the selection, long before the reach gave up
-    time.sleep(0)  # the run thread has ended
