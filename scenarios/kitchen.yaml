@@ -3,8 +3,9 @@ scenario: kitchen
 world: kitchen
 doc: >-
   Pick the bottle, pour into the mug, put the bottle back, pick the mug, drink from it, put it
-  back; open and close the drawer, open the fridge, open the door and drive through it. Not all
-  of it succeeds in simulation yet: a run stops at the first task that fails and says why.
+  back; open and close the drawer, open the fridge, open the door and drive through it. The
+  chair drives to the drawer, the fridge and the door. After a task fails the next ones still
+  run while their precondition holds.
 tasks:
   - {task: pick, object: lab_bottle}
   - {task: pour, object: lab_bottle, target: red_mug}

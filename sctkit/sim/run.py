@@ -167,7 +167,9 @@ def run_tasks(
         interface: A :class:`~sctkit.emg.source.SemgInterface` the simulated user's commands
             go through (``--user semg``); ``None``: the user's device gives them directly.
 
-    A task that fails ends the run (the world is then not what the next task expects).
+    After a task fails, the next ones still run while their PDDL precondition holds in the
+    world state (what task inference would offer now, as a user would go on); one that is not
+    possible any more is reported as failed, with why, without running.
     """
     from sctkit.testing import put_in_hand
 
@@ -188,7 +190,16 @@ def run_tasks(
 
                 user = SemgUser(user, interface)
             label = f"{spec.template}({spec.object})"
-            if needs_held_object(lib, spec.template) and sim.held != spec.object:
+            if any(not r.success for r in results):
+                why_not = _not_possible(inference, spec.template, task_bindings)
+                if why_not:
+                    result = TaskResult(label, spec.template, task_bindings, False, why_not)
+                    sim.results.append(result)
+                    results.append(result)
+                    if progress is not None:
+                        progress(f"{label}: not run ({why_not})", True)
+                    continue
+            elif needs_held_object(lib, spec.template) and sim.held != spec.object:
                 sim.release()
                 put_in_hand(lib, world, spec.object, task_bindings["hand"])
                 t_ee_obj = world.object(spec.object).T_ee_obj
@@ -205,7 +216,9 @@ def run_tasks(
                 result = TaskResult(label, spec.template, task_bindings, False, why)
                 sim.results.append(result)
                 results.append(result)
-                break
+                if progress is not None:
+                    progress(f"{label}: FAILED ({why})", True)
+                continue
 
             def tick(t: float, label: str = label) -> None:
                 if progress is not None:
@@ -223,8 +236,17 @@ def run_tasks(
             results.append(result)
             if progress is not None:
                 progress(f"{label}: {'ok' if result.success else 'FAILED'} ({result.reason})", True)
-            if not result.success:
-                break
     finally:
         inference.close()
     return sim, results
+
+
+def _not_possible(inference: TaskInference, template: str, bindings: Mapping[str, str]) -> str:
+    """Why a task cannot be started now (its precondition fails), or ``""``."""
+    for task in inference.tasks:
+        if task.template == template and dict(task.bindings) == dict(bindings):
+            status = inference.cycle(np.eye(4)).status(task.id)
+            if status.applicable:
+                return ""
+            return "not possible after the failure: " + "; ".join(status.why_not)
+    return "not possible after the failure: the world offers no such task"
