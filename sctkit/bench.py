@@ -276,7 +276,7 @@ def seed_sweep(
 def editor_update(*, updates: int = 40) -> dict[str, Any]:
     """``sct edit``: server-side update after a parameter change (re-validate, re-compile and
     redraw the selected state in the viser scene), median over ``updates`` changes of the cone's
-    half angle of a copy of ``open_drawer`` (issue 6: ≤ 50 ms)."""
+    half angle of a copy of ``open_drawer``, each to a value not used before (issue 6: ≤ 50 ms)."""
     import tempfile
     from pathlib import Path
 
@@ -295,7 +295,9 @@ def editor_update(*, updates: int = 40) -> dict[str, Any]:
             param = Parameter(key, "half_angle", "20deg")
             times = []
             for k in range(updates):
-                value = parse_value(f"{20 + k % 5}deg")
+                # a new value each time, as an author's edits are: a value seen before would be
+                # served by the loader's content cache and time a lookup, not a re-check
+                value = parse_value(f"{20 + 10 * (k + 1) / updates:.4f}deg")
                 t0 = time.perf_counter()
                 server._changed(param, value)
                 times.append(time.perf_counter() - t0)

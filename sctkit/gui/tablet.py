@@ -4,8 +4,9 @@
 (:attr:`sctkit.sim.session.Simulation.observers`, one call per 30 Hz SCT step with a
 :class:`~sctkit.sim.session.Status`), and testable without a browser. Its panels:
 
-- **A** the device the user controls (the arm in translation or rotation, cycled by the head
-  switch; the SCT while a task runs), with the whole-body (wheelchair) state;
+- **A** the device the user controls, cycled by the head switch (:func:`head_switch`): robot
+  control (the arm in translation or rotation, or the SCT while a task runs), the tablet,
+  wheelchair control or nothing; with the whole-body (wheelchair) state;
 - **B** the control scheme: which input DoF moves what;
 - **C** the decoded command ``u`` per DoF against the activity threshold, and the trigger;
 - **D** tabs: the control schemes, the task list of task inference (every offered task, most
@@ -16,13 +17,27 @@
 - **F** the active task and its current state.
 
 It is operated with the 2-DoF + trigger input as the spec describes (:meth:`TabletModel.
-navigate`): y moves the highlight through the task list, x switches the tab of D, and the
-trigger selects the highlighted task. A selection sets ``Simulation.selected_task``, which the
-simulation honours while reaching (the task starts by hand, as from the task list of §2.5).
+navigate`), while the head switch has made the tablet the controlled device
+(``Simulation.device == "tablet"``; the arm then rests and the simulation's ``u`` and trigger
+reach the tablet in each :class:`~sctkit.sim.session.Status`): y moves the highlight through the
+task list, x switches the tab of D, and the trigger selects the highlighted task. The rule, per
+axis of the larger deflection ``d = max(|x|, |y|)``, is that of a joystick flicked by a person:
+
+- a deflection ``d >= DEFLECTION`` from rest moves the highlight one row (``y < 0``: down) or
+  the tab one step (``x > 0``: right), whichever of ``|x|``, ``|y|`` is larger;
+- it counts again only after a release, ``d < RELEASE`` (hysteresis: a tremor around the
+  threshold does not step twice), or, held, after :data:`REPEAT_DELAY` and then every
+  :data:`REPEAT_PERIOD` seconds (auto-repeat);
+- the trigger selects on its rising edge (held, it selects once); entering the tablet, a
+  deflection or press held over the switch counts only after its release.
+
+A selection sets ``Simulation.selected_task``, which the simulation honours while reaching (the
+task starts by hand, as from the task list of §2.5). :class:`~sctkit.gui.person.TabletUser` is
+a simulated person who does this.
 
 :class:`TabletServer` serves the model with viser (bound to 127.0.0.1 by default) and paces
 the simulation to real time, so that a person can follow it; the page has buttons that give the
-same 2-DoF deflections and trigger presses.
+same 2-DoF deflections and trigger presses, and a head switch.
 """
 
 from __future__ import annotations
@@ -35,12 +50,35 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ACTIVITY_THRESHOLD", "TABS", "TabletModel", "TabletServer", "TaskRow"]
+__all__ = [
+    "ACTIVITY_THRESHOLD",
+    "DEVICES",
+    "TABS",
+    "TabletModel",
+    "TabletServer",
+    "TaskRow",
+    "head_switch",
+]
 
 ACTIVITY_THRESHOLD = 0.1
 """|u| above which a DoF counts as active (panel C's indicator)."""
 DEFLECTION = 0.5
 """A 2-DoF deflection beyond this moves the highlight once (until the input returns)."""
+RELEASE = 0.3
+"""...and returns to rest below this (hysteresis)."""
+REPEAT_DELAY = 0.8
+"""A deflection held this long (s) steps again (auto-repeat)..."""
+REPEAT_PERIOD = 0.4
+"""...and then once every this many seconds."""
+DEVICES = ("robot", "tablet", "wheelchair", "nothing")
+"""The devices the head switch cycles through, in order (``Simulation.device``)."""
+DEVICE_NAMES = {
+    "robot": "robot control",
+    "tablet": "tablet",
+    "wheelchair": "wheelchair control",
+    "nothing": "nothing",
+}
+"""How panel A names them (Fig. 5 A; with ``nothing`` the user's commands have no effect)."""
 TABS = ("Control schemes", "Tasks", "Expert")
 """The tabs of panel D, in the order x moves through them."""
 SCHEMES = {
@@ -49,6 +87,14 @@ SCHEMES = {
     "sct": "the state's input mappings (shared control)",
 }
 """The control schemes the head switch cycles through (panel B and tab D1)."""
+
+
+def head_switch(sim: Any) -> str:
+    """One press of the head switch: the next device of :data:`DEVICES`; returns it."""
+    current = str(getattr(sim, "device", DEVICES[0]))
+    i = DEVICES.index(current) if current in DEVICES else -1
+    sim.device = DEVICES[(i + 1) % len(DEVICES)]
+    return str(sim.device)
 
 
 @dataclass(frozen=True)
@@ -68,6 +114,8 @@ class TabletModel:
     time: float = 0.0
     phase: str = "idle"
     mode: str = "translation"
+    device: str = "robot"
+    """The device the user controls (:data:`DEVICES`)."""
     whole_body: bool = False
     template: str = ""
     bindings: dict[str, str] = field(default_factory=dict)
@@ -92,6 +140,8 @@ class TabletModel:
     """The task chosen with the trigger."""
     _neutral: bool = True
     _trigger_down: bool = False
+    _held_since: float | None = None
+    _last_step: float = 0.0
 
     # --- from the simulation -----------------------------------------------------------
 
@@ -111,6 +161,14 @@ class TabletModel:
             if self.selected is not None and hasattr(sim, "selected_task"):
                 sim.selected_task = None  # started: a later reach is not started by it
             self._mappings(sim)
+        device = str(getattr(sim, "device", "robot"))
+        if device == "tablet":
+            if self.device != "tablet":
+                self.enter()
+            chosen = self.navigate(self.u, self.trigger, self.time)
+            if chosen is not None and self.phase != "task" and hasattr(sim, "selected_task"):
+                sim.selected_task = chosen
+        self.device = device
 
     def _tasks(self, result: Any) -> None:
         auto = result.autostart.id if result.autostart is not None else None
@@ -160,21 +218,33 @@ class TabletModel:
 
     # --- the 2-DoF + trigger input --------------------------------------------------------
 
-    def navigate(self, u: Sequence[float], trigger: bool) -> str | None:
-        """One input sample: a deflection of y moves the highlight (down for negative y), of
-        x the tab; the trigger's press selects the highlighted task. Returns the task
-        selected by this sample, if any."""
+    def enter(self) -> None:
+        """The head switch made the tablet the device: the highlight starts at the most likely
+        task, and what is held over the switch counts only after its release."""
+        self.highlight, self._neutral, self._trigger_down = 0, False, True
+
+    def navigate(self, u: Sequence[float], trigger: bool, time: float | None = None) -> str | None:
+        """One input sample (the rule of the module docstring): a deflection of y moves the
+        highlight (down for negative y), of x the tab; the trigger's press selects the
+        highlighted task. ``time`` (s) enables the auto-repeat of a held deflection. Returns
+        the task selected by this sample, if any."""
         x, y = (float(u[0]) if len(u) > 0 else 0.0), (float(u[1]) if len(u) > 1 else 0.0)
-        if max(abs(x), abs(y)) < DEFLECTION:
-            self._neutral = True
-        elif self._neutral:
-            self._neutral = False
-            if abs(y) >= abs(x):
-                n = len(self.tasks)
-                if n:
-                    self.highlight = (self.highlight + (1 if y < 0 else -1)) % n
-            else:
-                self.tab = (self.tab + (1 if x > 0 else -1)) % len(TABS)
+        d = max(abs(x), abs(y))
+        if d < RELEASE:
+            self._neutral, self._held_since = True, None
+        elif d >= DEFLECTION:
+            if self._neutral:
+                self._neutral = False
+                self._held_since = self._last_step = time if time is not None else 0.0
+                self._step(x, y)
+            elif (
+                time is not None
+                and self._held_since is not None
+                and time - self._held_since >= REPEAT_DELAY - 1e-9
+                and time - self._last_step >= REPEAT_PERIOD - 1e-9
+            ):
+                self._last_step = time
+                self._step(x, y)
         chosen = None
         if trigger and not self._trigger_down and self.tab == 1 and self.tasks:
             chosen = self.tasks[min(self.highlight, len(self.tasks) - 1)].id
@@ -182,14 +252,37 @@ class TabletModel:
         self._trigger_down = trigger
         return chosen
 
+    def _step(self, x: float, y: float) -> None:
+        if abs(y) >= abs(x):
+            n = len(self.tasks)
+            if n:
+                self.highlight = (self.highlight + (1 if y < 0 else -1)) % n
+        else:
+            self.tab = (self.tab + (1 if x > 0 else -1)) % len(TABS)
+
     # --- as text (the panels' contents) ------------------------------------------------------
 
     def panel_a(self) -> str:
-        device = {"translation": "arm, translation", "rotation": "arm, rotation"}.get(
-            self.mode, "arm under shared control (SCT)"
+        devices = " | ".join(
+            f"**[{DEVICE_NAMES[d]}]**" if d == self.device else DEVICE_NAMES[d] for d in DEVICES
         )
-        wb = "on: the wheelchair follows the hand" if self.whole_body else "off"
-        return f"**A · Device:** {device}  \nwhole-body motion: {wb}  \nt = {self.time:.1f} s"
+        if self.device == "robot":
+            what = {
+                "translation": "arm, translation",
+                "rotation": "arm, rotation",
+                "wheelchair": "the wheelchair, driving to the task",
+            }.get(self.mode, "arm under shared control (SCT)")
+        elif self.device == "tablet":
+            what = "this tablet: y moves the highlight, x the tab, the trigger selects"
+        elif self.device == "wheelchair":
+            what = "the wheelchair"
+        else:
+            what = "nothing: the user's commands have no effect"
+        wb = "**[WB]** on: the wheelchair follows the hand" if self.whole_body else "off"
+        return (
+            f"**A · Device:** {devices}  \n{what}  \nwhole-body motion: {wb}  \n"
+            f"t = {self.time:.1f} s"
+        )
 
     def panel_b(self) -> str:
         scheme = SCHEMES.get(self.mode, self.mode)
@@ -320,6 +413,7 @@ class TabletServer:
             for label, u in buttons.items():
                 gui.add_button(label).on_click(self._pusher(u, False))
             gui.add_button("Trigger", color="green").on_click(self._pusher((0.0, 0.0), True))
+            gui.add_button("Head switch").on_click(self._head_switch)
         self.refresh()
 
     # --- input ------------------------------------------------------------------------------
@@ -329,6 +423,14 @@ class TabletServer:
             self.input(u, trigger)
 
         return push
+
+    def _head_switch(self, _: Any) -> None:
+        """The page's head switch: the next device (``Simulation.device``)."""
+        with self.lock:
+            self.model.device = head_switch(self.sim)
+            if self.model.device == "tablet":
+                self.model.enter()
+        self.refresh()
 
     def input(self, u: Sequence[float], trigger: bool) -> str | None:
         """One 2-DoF + trigger sample, then back to rest (a deflection or a press and release)."""

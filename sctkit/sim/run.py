@@ -47,6 +47,11 @@ puts the target 0.8 m ahead of the arm's base: a target more than ``sqrt(1.15² 
 or below the arm's base is out of reach from anywhere."""
 
 
+PARK_AFTER = frozenset({"drink_from_mug", "drink_from_bottle"})
+"""Templates after which the arm is parked (:meth:`Simulation.park`) even with the object in
+the hand: they leave the wrist turned half round, a posture no other task starts well from."""
+
+
 @dataclass(frozen=True)
 class TaskSpec:
     """One task of a run: a template, its object and optional argument instances."""
@@ -206,6 +211,12 @@ def run_tasks(
                 if t_ee_obj is None:  # put_in_hand attaches it at the first grasp
                     raise UsageError(f"'{spec.object}' has no grasp to hold it by")
                 sim.put_in_hand(spec.object, t_ee_obj)
+            # the home button between tasks: with the hand free, or after drinking (the hand
+            # turned half round in front of the face); a held object rides along
+            after_drink = bool(results) and results[-1].template in PARK_AFTER
+            free = sim.held is None and not needs_held_object(lib, spec.template)
+            if results and (free or after_drink):
+                sim.park()
             so = sim.scene.objects.get(spec.object)
             if spec.template == "pick" and so is not None:
                 spots[spec.object] = sim.scene.object_pose(sim.data, spec.object)[:3, 3].copy()

@@ -38,7 +38,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from sctkit.control.impedance import ImpedanceController
+from sctkit.control.impedance import ARM_JOINTS, ImpedanceController
 from sctkit.control.interpolator import FrameInterpolator
 from sctkit.control.platform import PlatformController
 from sctkit.control.workspace import WorkspaceBoundaries
@@ -49,6 +49,10 @@ __all__ = ["ControlLoop", "SimulationDiverged", "dof_name", "qpos_name"]
 
 Array = NDArray[np.float64]
 
+JOINT_KP = np.array([400.0, 400.0, 250.0, 250.0, 100.0, 60.0, 40.0])
+"""Parking: joint stiffness (N m/rad), a1 ... a7."""
+JOINT_KD = 2.0 * np.sqrt(JOINT_KP * 0.5)
+"""Parking: joint damping (N m s/rad), near critical for ~0.5 kg m² of reflected inertia."""
 MAX_KINETIC_ENERGY = 1e4
 """Kinetic energy (J) above which the simulation counts as diverged."""
 
@@ -153,6 +157,12 @@ class ControlLoop:
         self.energy = 0.0
         """Kinetic energy (J) at the last tick."""
         self.ticks = 0
+        self.joint_target: Array | None = None
+        """Parking: while set, the arm holds these joint positions (joint-space PD with
+        gravity compensation) instead of following the Cartesian impedance controller."""
+        joints = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + n) for n in ARM_JOINTS]
+        self.arm_qpos_index = np.array([int(model.jnt_qposadr[j]) for j in joints])
+        self.arm_dof_index = np.array([int(model.jnt_dofadr[j]) for j in joints])
         self._warnings = (
             int(mujoco.mjtWarning.mjWARN_BADQPOS),
             int(mujoco.mjtWarning.mjWARN_BADQVEL),
@@ -173,6 +183,17 @@ class ControlLoop:
                     for n in ("wheel_l_vel", "wheel_r_vel")
                 ]
             )
+
+    # ------------------------------------------------------------------ parking
+    def _hold_joints(self, d: Any) -> None:
+        """Joint-space PD with gravity and Coriolis compensation towards :attr:`joint_target`:
+        ``τ = K_q (q_d − q) − D_q q̇ + b(q, q̇)``, ``b`` MuJoCo's bias forces of the last
+        forward pass, clamped to the motors' torque limits."""
+        assert self.joint_target is not None
+        ctl = self.controller
+        q, v = d.qpos[self.arm_qpos_index], d.qvel[self.arm_dof_index]
+        tau = JOINT_KP * (self.joint_target - q) - JOINT_KD * v + d.qfrc_bias[self.arm_dof_index]
+        d.ctrl[ctl.actuators] = np.clip(tau, ctl.tau_min, ctl.tau_max) / ctl.gear
 
     # ------------------------------------------------------------------ inputs
     def set_target(self, pose: Array) -> None:
@@ -196,7 +217,10 @@ class ControlLoop:
             self.controller.set_target(pose, t)
         elif self.target is not None:
             self.controller.set_target(self.target, t)
-        self.controller.apply(d, t)
+        if self.joint_target is None:
+            self.controller.apply(d, t)
+        else:
+            self._hold_joints(d)
         if self.platform is not None:
             # site_xpos is from the last mj_step's forward pass: the state of this tick.
             wheel_vel = d.sensordata[self._wheel_sensors]

@@ -99,6 +99,10 @@ DOCK_TOLERANCE = (0.15, math.radians(25.0))
 approach axis within 25° of the chair's heading) does not drive."""
 DRIVE_SPEED = (0.25, 0.5)
 """Direct wheelchair control: ``(v, ω)`` at full input (m/s, rad/s)."""
+PARK_TIME = 3.0
+"""Seconds the arm takes back to its start posture (:meth:`Simulation.park`)."""
+PARK_SETTLE = 0.5
+"""...and then holds it, before Cartesian control resumes."""
 HAND_CLEARANCE = 0.30
 """How close (m) the hand's centre may come to the world's geoms' bounding boxes, as predicted,
 while the chair turns in place: the fingers reach 8.5 cm past the palm, and a chair turning on
@@ -280,6 +284,8 @@ class Simulation:
         self._hand_bodies = {self._id(mujoco.mjtObj.mjOBJ_BODY, n) for n in HAND_BODIES}
         self._fingers = {self._id(mujoco.mjtObj.mjOBJ_BODY, n) for n in FINGER_BODIES}
         self._hand = self._id(mujoco.mjtObj.mjOBJ_BODY, HAND_BODY)
+        self._home_q = self.data.qpos[self.loop.arm_qpos_index].copy()
+        """The arm's joints in the start posture (:meth:`park` returns to it)."""
         # the rear axle's x in the base frame (the wheels are bodies of the base)
         self._axle = float(m.body_pos[self._id(mujoco.mjtObj.mjOBJ_BODY, "wheel_left")][0])
         robot_root = self._base
@@ -319,6 +325,11 @@ class Simulation:
         """Wall-clock seconds spent in :meth:`reach` and :meth:`run_task`."""
         self.selected_task: str | None = None
         """A task id chosen by the user on the tablet view: reaching for it starts it at once."""
+        self.device: str = "robot"
+        """The device the user's input controls, cycled by the head switch (§2.1.2): ``robot``,
+        ``tablet``, ``wheelchair`` or ``nothing``; set by an observer (the tablet view) or a
+        scripted user. While reaching, only ``robot`` moves the arm; the input reaches the
+        observers in the :class:`Status` (``u`` and the trigger) whatever the device."""
         self.observers: list[Observer] = []
         """Called at every SCT step of :meth:`reach` and :meth:`run_task` (:data:`Observer`)."""
 
@@ -557,6 +568,34 @@ class Simulation:
             )
         )
         return penetration
+
+    def park(self, seconds: float = PARK_TIME) -> None:
+        """Bring the arm back to its start posture in joint space (the ``home`` keyframe),
+        minimum-jerk over ``seconds``, then resume Cartesian control where the hand is.
+
+        What the user's *home* button does between tasks: a 7-DoF arm driven in Cartesian
+        space drifts through its null space task after task (a wrist turned half round after
+        drinking, the elbow stretched after a place), and a posture that one task left is a
+        poor start for the next."""
+        loop = self.loop
+        q0 = self.data.qpos[loop.arm_qpos_index].copy()
+        if float(np.abs(self._home_q - q0).max()) < math.radians(2.0):
+            return
+        t0 = next_sct = self.time
+        index = len(self.results)
+        self.events.append((t0, index, "park"))
+        while self.time - t0 < seconds + PARK_SETTLE:
+            s = min(1.0, (self.time - t0) / seconds)
+            loop.joint_target = q0 + (10 * s**3 - 15 * s**4 + 6 * s**5) * (self._home_q - q0)
+            if self.time >= next_sct - 1e-9:  # recorded at the SCT rate, like the rest
+                next_sct += 1.0 / SCT_RATE_HZ
+                ee = self.ee_pose()
+                self._sample(index, "park", np.zeros(3), False, ee, ee, self.base_pose())
+            self.tick()
+        loop.joint_target = None
+        pose = self.ee_pose()
+        self.interpolator.reset(pose, self.time)
+        self.controller.set_target(pose, self.time)
 
     def tick(self) -> None:
         """One 1 kHz tick: the hand's synergy loop, then the control loop and ``mj_step``."""
@@ -872,11 +911,12 @@ class Simulation:
                 else:
                     ideal = np.zeros(3)
                 try:
-                    u, _ = user.command(Intent(ideal[:n_inputs]), now - t0)
+                    u, trigger = user.command(Intent(ideal[:n_inputs]), now - t0)
                 except ReplayEnded:
                     return False, "the replay ended while reaching"
                 uu = np.zeros(3)
-                uu[: len(u)] = u
+                if self.device == "robot":  # another device (the tablet): the arm rests
+                    uu[: len(u)] = u
                 x_cmd = vi.step(uu, mode, None, dt_sct).pose
                 self.interpolator.set_target(t_base @ x_cmd, now)
                 self._sample(index, "reach", u, False, t_base @ x_cmd, ee, t_base)
@@ -891,7 +931,7 @@ class Simulation:
                             "reach",
                             mode,
                             np.asarray(u, float),
-                            False,
+                            bool(trigger),
                             r,
                         )
                     )

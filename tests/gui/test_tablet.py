@@ -9,11 +9,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from sctkit.gui.tablet import TabletModel, TabletServer
+from sctkit.gui.tablet import TabletModel, TabletServer, TaskRow
 from sctkit.runtime import se3
 from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
+from sctkit.sim.user import Intent
 
 TIMEOUT_MS = 30_000
 
@@ -145,3 +146,204 @@ def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) ->
     entered = [state for _, index, state in sim.events if index == 0]
     assert entered[:2] == ["reach", "approach"]  # pick's start state, entered on the selection
     assert sim.time < 40.0  # started by the selection, long before the reach gave up
+
+
+# --- the 2-DoF + trigger input through the simulation (Simulation.device == "tablet") ----------
+
+
+class DeviceSim(Sim):
+    """A stand-in for the simulation: its clock, the head switch's device, the selection."""
+
+    def __init__(self, world: WorldState) -> None:
+        super().__init__(world)
+        self.time, self.device = 0.0, "robot"
+
+
+def _status(result: Any, t: float, u: Any, trigger: bool) -> Status:
+    status = Status(result)
+    status.time, status.u, status.trigger = t, np.asarray(u, float), trigger
+    return status
+
+
+def test_the_navigation_rule_steps_once_per_flick_and_repeats_when_held() -> None:
+    m = TabletModel(tasks=[TaskRow(f"t{i}", 0.1 * i, None, False) for i in range(6)])
+    m.navigate((0.0, -1.0), False, 0.0)
+    m.navigate((0.0, -0.4), False, 0.1)  # between release and deflection: still held
+    m.navigate((0.0, -1.0), False, 0.2)
+    assert m.highlight == 1
+    m.navigate((0.0, -1.0), False, 0.7)  # held, not yet repeating
+    assert m.highlight == 1
+    m.navigate((0.0, -1.0), False, 0.8)  # REPEAT_DELAY
+    m.navigate((0.0, -1.0), False, 1.0)
+    m.navigate((0.0, -1.0), False, 1.2)  # REPEAT_PERIOD later
+    assert m.highlight == 3
+    m.navigate((0.0, 0.2), False, 1.3)  # released
+    m.navigate((0.0, 0.9), False, 1.4)  # up
+    assert m.highlight == 2
+    m.navigate((0.1, 0.0), False, 1.5)
+    m.navigate((0.8, 0.3), False, 1.6)  # x larger: the tab, not the row
+    assert (m.tab, m.highlight) == (2, 2)
+    assert m.navigate((0.0, 0.0), True, 1.7) is None  # not on the task list: no selection
+    m.navigate((0.0, 0.0), False, 1.8)
+    m.navigate((-1.0, 0.0), False, 1.9)
+    assert m.navigate((0.0, 0.0), True, 2.0) == "t2" == m.selected
+
+
+def test_the_input_reaches_the_tablet_only_when_it_is_the_device(
+    kitchen: tuple[WorldState, Any],
+) -> None:
+    world, result = kitchen
+    m, sim = TabletModel(), DeviceSim(world)
+    flicks = [((0.0, -1.0), False), ((0.0, 0.0), False), ((0.0, 0.0), True)]
+    for k, (u, trig) in enumerate(flicks):  # on the robot: the arm's input, not the tablet's
+        m.update(sim, _status(result, k / 30, u, trig))
+    assert (m.highlight, m.selected, sim.selected_task) == (0, None, None)
+    sim.device = "tablet"
+    m.update(sim, _status(result, 0.2, (0.0, -1.0), True))  # held over the switch: ignored
+    assert (m.highlight, sim.selected_task) == (0, None)
+    assert "**[tablet]**" in m.panel_a()
+    for k, (u, trig) in enumerate([((0.0, 0.0), False), *flicks]):
+        m.update(sim, _status(result, 0.3 + k / 30, u, trig))
+    assert m.highlight == 1 and sim.selected_task == m.tasks[1].id == m.selected
+
+
+def _person_selects(kitchen: tuple[WorldState, Any], model: str, seed: int) -> Any:
+    """A simulated person on the tablet, in a loop that stands for the simulation's reach: the
+    person's (u, trigger) go to the tablet only through the status, as in ``Simulation``."""
+    from sctkit.gui.person import TabletUser
+    from sctkit.sim.user import USER_MODELS, SimulatedUser
+
+    world, result = kitchen
+    m, sim = TabletModel(), DeviceSim(world)
+    hand = SimulatedUser(USER_MODELS[model], 3, 1.0 / 30, seed=seed)
+    person = TabletUser(hand, sim, m, want=result.likely[1].id)
+    for k in range(30 * 20):
+        sim.time = k / 30
+        u, trigger = person.command(Intent(np.zeros(3)), sim.time)
+        m.update(sim, _status(result, sim.time, u, trigger))
+        if person.stage == "done":
+            break
+    return person, m, sim
+
+
+@pytest.mark.parametrize(("model", "seed"), [("ideal", 0), ("default", 1), ("sluggish", 2)])
+def test_a_simulated_person_selects_the_second_task_with_the_2dof_input(
+    kitchen: tuple[WorldState, Any], model: str, seed: int
+) -> None:
+    _, result = kitchen
+    person, m, sim = _person_selects(kitchen, model, seed)
+    second = result.likely[1].id
+    assert person.stage == "done" and sim.device == "robot", person.log
+    assert person.chosen_row == 1 and m.selected == second == sim.selected_task, person.log
+    assert any("flicks y -1" in what for _, what in person.log)
+    devices = [what for _, what in person.log if what.startswith("head switch")]
+    assert devices == [f"head switch → {d}" for d in ("tablet", "wheelchair", "nothing", "robot")]
+
+
+def test_the_person_cannot_select_without_the_tablets_navigation(
+    kitchen: tuple[WorldState, Any],
+) -> None:
+    """The person only moves the input: with a tablet that never sees it, nothing is selected."""
+    from sctkit.gui.person import TabletUser
+    from sctkit.sim.user import USER_MODELS, SimulatedUser
+
+    world, result = kitchen
+    m, sim = TabletModel(), DeviceSim(world)
+    m.update(sim, _status(result, 0.0, (0.0, 0.0), False))
+    person = TabletUser(
+        SimulatedUser(USER_MODELS["ideal"], 3, 1.0 / 30), sim, m, want=result.likely[1].id
+    )
+    m.phase = "reach"
+    for k in range(30 * 20):
+        sim.time = k / 30
+        person.command(Intent(np.zeros(3)), sim.time)  # the status never reaches the tablet
+    assert sim.selected_task is None and m.selected is None
+    assert any("gives up" in what for _, what in person.log)
+
+
+def test_the_2dof_input_selects_a_task_during_a_run(browser: Any, artefacts: Path) -> None:
+    """A short run: the simulated person, reaching for the second most likely task, switches to
+    the tablet with the head switch, flicks y down to it and pulls the trigger; the page shows
+    the highlight move and the task start, and the person switches back to the robot."""
+    from sctkit.gui.person import TabletUser
+    from sctkit.sim.session import Simulation
+    from sctkit.sim.user import USER_MODELS, SimulatedUser
+
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, world)
+    inference = TaskInference(lib, world)
+    bindings = {"object": "red_mug", "surface": "table", "hand": "edan_hand"}
+    tablet = TabletServer(sim, port=0)
+    hand = SimulatedUser(USER_MODELS["default"], 3, 1.0 / 30, seed=5)
+    person = TabletUser(hand, sim, tablet.model, after=1.0)
+    stop = threading.Event()
+
+    class Stopped(Exception):
+        pass
+
+    def stopper(_sim: Any, status: Any) -> None:
+        if stop.is_set():
+            raise Stopped
+
+    sim.observers += [tablet, stopper]
+    errors: list[BaseException] = []
+    reached: list[tuple[bool, str]] = []
+
+    def run() -> None:
+        try:
+            reached.append(sim.reach("pick", bindings, user=person, inference=inference))
+            sim.run_task("pick", bindings, user=person, timeout=40.0)
+        except Stopped:
+            pass
+        except BaseException as exc:  # reported by the test
+            errors.append(exc)
+
+    thread = threading.Thread(target=run, daemon=True)
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    try:
+        page.goto(tablet.url)
+        page.get_by_text("sctkit tablet view").first.wait_for(timeout=TIMEOUT_MS)
+        thread.start()
+        page.get_by_text("reaching towards pick(red_mug)").first.wait_for(timeout=TIMEOUT_MS)
+        page.get_by_text("[robot control]").first.wait_for(timeout=TIMEOUT_MS)
+        ids = [r.id for r in tablet.model.tasks]
+        assert ids[1].startswith("pick(red_mug,"), ids  # reaching for the second of the list
+        page.get_by_text(f"▶ {ids[0]}", exact=False).first.wait_for(timeout=TIMEOUT_MS)
+        page.screenshot(path=str(artefacts / "tablet_2dof_before.png"))
+        page.get_by_text("[tablet]").first.wait_for(timeout=TIMEOUT_MS)
+        page.get_by_text(f"▶ {ids[1]}", exact=False).first.wait_for(timeout=TIMEOUT_MS)
+        page.screenshot(path=str(artefacts / "tablet_2dof_highlight.png"))
+        page.get_by_text("Active task: pick(red_mug) — state", exact=False).first.wait_for(
+            timeout=TIMEOUT_MS
+        )
+        page.get_by_text("✔ selected").first.wait_for(timeout=TIMEOUT_MS)
+        page.get_by_text("[robot control]").first.wait_for(timeout=TIMEOUT_MS)
+        page.screenshot(path=str(artefacts / "tablet_2dof_task.png"))
+    finally:
+        stop.set()
+        thread.join(timeout=30)
+        page.close()
+        tablet.close()
+        inference.close()
+    assert not thread.is_alive(), "the run did not stop"
+    assert not errors, errors
+    assert reached == [(True, "")]
+    assert person.chosen_row == 1 and tablet.model.selected == ids[1] != ids[0], person.log
+    assert person.stage == "done" and sim.device == "robot", person.log
+    entered = [state for _, index, state in sim.events if index == 0]
+    assert entered[:2] == ["reach", "approach"]
+    # on the tablet the arm rested: the commanded hand, in the chair's frame, did not move
+    switched = next(t for t, what in person.log if what == "head switch → tablet")
+    held = [_in_chair(s) for s in sim.samples if s.state == "reach" and s.t > switched + 1e-6]
+    moved = [_in_chair(s) for s in sim.samples if s.state == "reach" and s.t <= switched]
+    assert held and max(float(np.linalg.norm(p - held[0])) for p in held) < 1e-4
+    assert float(np.linalg.norm(moved[-1] - moved[0])) > 1e-3  # it had begun to reach
+
+
+def _in_chair(sample: Any) -> Any:
+    """The commanded hand position of a sample in the chair's frame (x, y, z)."""
+    x, y, yaw = (float(v) for v in sample.base)
+    d = sample.x_sct[:3, 3] - np.array([x, y, 0.0])
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]])

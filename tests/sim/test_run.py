@@ -338,3 +338,24 @@ def test_a_recording_folder_that_cannot_be_written_is_refused_before_the_run(
     assert code == 2, out + err
     assert "cannot write there" in err and len(err.strip().splitlines()) == 1
     assert not out  # nothing ran
+
+
+def test_park_brings_the_arm_back_to_its_start_posture_and_control_resumes_there() -> None:
+    from sctkit.sim.session import Simulation
+
+    lib = RuntimeLibrary.bundled()
+    sim = Simulation(lib, WorldState.from_world(lib, "kitchen"))
+    index = sim.loop.arm_qpos_index
+    home_q, home_ee = sim.data.qpos[index].copy(), sim.ee_pose()
+    moved = home_ee.copy()
+    moved[:3, 3] += [-0.2, 0.15, 0.15]  # a posture a task left behind
+    sim.interpolator.set_target(moved, sim.time)
+    for _ in range(3000):
+        sim.tick()
+    assert np.abs(sim.data.qpos[index] - home_q).max() > np.radians(20)
+    sim.park()
+    np.testing.assert_allclose(sim.data.qpos[index], home_q, atol=np.radians(0.5))
+    assert sim.events[-1][2] == "park" and sim.samples[-1].state == "park"
+    for _ in range(1000):  # Cartesian control takes over where the hand is: no jump
+        sim.tick()
+    assert np.linalg.norm(sim.ee_pose()[:3, 3] - home_ee[:3, 3]) < 0.005
