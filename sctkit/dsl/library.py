@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import hashlib
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
 from sctkit.dsl.diagnostics import Diagnostic, Mark, Report
-from sctkit.dsl.schema import FILE_KINDS, validate_document
+from sctkit.dsl.schema import FILE_KINDS, SchemaMemo, validate_document
 from sctkit.dsl.yaml_loader import MAX_BYTES, Document, load_file
 
 LIBRARY_FOLDERS = ("object_db", "templates", "domains", "robot", "worlds")
@@ -100,13 +100,16 @@ class Library:
 
 
 _Loaded = tuple[Document | None, list[Diagnostic], list[Diagnostic]]
+Loaded = _Loaded
+"""What loading one file gives: the document (None if unreadable), its loading problems and its
+schema problems (see :func:`load_checked`)."""
 _CACHE: dict[tuple[Path, str, bytes], _Loaded] = {}
 """Parsed and schema-checked files by (path, shown name, content digest): documents are never
 modified after loading, so a long-lived process (the editor, the test suite) parses each
 unchanged file once. Keyed by content, not by modification time, which tools may keep."""
 
 
-def _load_checked(path: Path) -> _Loaded:
+def _load_checked(path: Path, memo: SchemaMemo | None = None) -> _Loaded:
     """A file parsed and schema-checked: the document, its loading and its schema problems."""
     shown = _shown(path)
     try:
@@ -118,7 +121,7 @@ def _load_checked(path: Path) -> _Loaded:
     if key is not None and key in _CACHE:
         return _CACHE[key]
     doc, problems = load_file(path, shown)
-    loaded = (doc, problems, validate_document(doc) if doc is not None else [])
+    loaded = (doc, problems, validate_document(doc, memo) if doc is not None else [])
     if key is not None:
         if len(_CACHE) > 4096:
             _CACHE.clear()
@@ -126,11 +129,23 @@ def _load_checked(path: Path) -> _Loaded:
     return loaded
 
 
-def _read(paths: Iterable[Path], lib: Library, report: Report) -> list[Document]:
+def load_checked(path: Path, memo: SchemaMemo | None = None) -> Loaded:
+    """A file parsed and schema-checked as :func:`load_library` reads it (cached by content);
+    what a caller may hand back to it as ``reuse``. ``memo``: see :func:`validate_document`."""
+    return _load_checked(path, memo)
+
+
+def _read(
+    paths: Iterable[Path],
+    lib: Library,
+    report: Report,
+    reuse: Mapping[Path, Loaded] | None = None,
+) -> list[Document]:
     """Parse and schema-check files; documents that fail the schema are kept, marked invalid."""
     docs = []
     for path in paths:
-        doc, problems, schema_problems = _load_checked(path)
+        loaded = reuse.get(path) if reuse else None
+        doc, problems, schema_problems = loaded if loaded is not None else _load_checked(path)
         report.extend(problems)
         if doc is None:
             continue
@@ -164,7 +179,10 @@ def _index(lib: Library, docs: Sequence[Document], report: Report, *, replace: b
 
 
 def load_library(
-    paths: Sequence[Path] = (), *, context: Path | None = None
+    paths: Sequence[Path] = (),
+    *,
+    context: Path | None = None,
+    reuse: Mapping[Path, Loaded] | None = None,
 ) -> tuple[Library, Report]:
     """Read and schema-check a library and index its definitions; never raises on bad content.
 
@@ -172,6 +190,8 @@ def load_library(
         paths: Files or folders to check. Empty: the bundled library. A library root: that
             library alone. Other files and folders: checked in the context of ``context``.
         context: The library loose files are checked against (default: the bundled one).
+        reuse: Files already loaded by :func:`load_checked` and known not to have changed since
+            (a long-lived caller such as the editor): used instead of reading them again.
 
     Returns:
         The library and the report of every problem found in the user's files.
@@ -190,19 +210,19 @@ def load_library(
         for root in roots or [lib.root]:
             files = [f for sub in LIBRARY_FOLDERS for f in yaml_files(root / sub)]
             lib.user_paths.extend(files)
-            docs = _read(files, lib, report)
+            docs = _read(files, lib, report, reuse)
             lib.user_files.update(d.path for d in docs)
             _index(lib, docs, report, replace=False)
     else:
         # the context library is not the user's: its problems are not reported here
         files = [f for sub in LIBRARY_FOLDERS for f in yaml_files(lib.root / sub)]
-        _index(lib, _read(files, lib, Report()), Report(), replace=False)
+        _index(lib, _read(files, lib, Report(), reuse), Report(), replace=False)
     if loose:
         files = [f for p in loose for f in (yaml_files(p) if p.is_dir() else [p])]
         # files the user opened may refer to files beside them (meshes)
         lib.allowed_roots += [(p if p.is_dir() else p.parent).resolve() for p in loose]
         lib.user_paths.extend(files)
-        docs = _read(files, lib, report)
+        docs = _read(files, lib, report, reuse)
         lib.user_files.update(d.path for d in docs)
         _index(lib, docs, report, replace=True)
     return lib, report

@@ -38,8 +38,8 @@ def schemas_dir() -> Path:
 
 
 @functools.cache
-def _validators() -> dict[str, Any]:
-    from jsonschema import Draft202012Validator
+def _schemas() -> tuple[dict[str, Any], Any]:
+    """The schemas by name, and the registry that resolves their references."""
     from referencing import Registry, Resource
 
     resources = []
@@ -49,7 +49,65 @@ def _validators() -> dict[str, Any]:
         raw[path.name.removesuffix(".schema.json")] = schema
         resources.append((schema["$id"], Resource.from_contents(schema)))
     registry: Registry[Any] = Registry().with_resources(resources)
+    return raw, registry
+
+
+@functools.cache
+def _validators() -> dict[str, Any]:
+    from jsonschema import Draft202012Validator
+
+    raw, registry = _schemas()
     return {kind: Draft202012Validator(raw[kind], registry=registry) for kind in FILE_KINDS}
+
+
+def _frozen(value: Any) -> Any:
+    """A hashable copy of a parsed value that tells apart every value the schema could."""
+    if isinstance(value, dict):
+        return (dict, tuple((k, _frozen(v)) for k, v in value.items()))
+    if isinstance(value, list):
+        return (list, tuple(_frozen(v) for v in value))
+    return (type(value), value)
+
+
+class SchemaMemo:
+    """Parts of documents found valid, for a long-lived caller (the editor) that checks the
+    same document again and again with one value changed.
+
+    Whether a value is valid against a referenced schema (``$ref``) depends on the value and
+    on that schema only (the schemas have no dynamic references): a part found valid before,
+    under the same ``$ref``, is valid again and is not descended into. Parts with errors are
+    always checked again, so every error is what :func:`validate_document` finds without it.
+    """
+
+    LIMIT = 20_000
+    """Most parts remembered (then it starts again)."""
+
+    def __init__(self) -> None:
+        self._valid: set[tuple[int, Any]] = set()
+        self._by_kind: dict[str, Any] = {}
+
+    def validator(self, kind: str) -> Any:
+        """The schema validator of a file kind, remembering what it found valid."""
+        if kind not in self._by_kind:
+            from jsonschema import Draft202012Validator, validators
+
+            plain_ref = Draft202012Validator.VALIDATORS["$ref"]
+
+            def ref(validator: Any, ref: str, instance: Any, schema: Any) -> Iterator[Any]:
+                key = (id(schema), _frozen(instance))  # the schemas live as long as the process
+                if key in self._valid:
+                    return
+                errors = list(plain_ref(validator, ref, instance, schema))
+                if not errors:
+                    if len(self._valid) >= self.LIMIT:
+                        self._valid.clear()
+                    self._valid.add(key)
+                yield from errors
+
+            cls = validators.extend(Draft202012Validator, {"$ref": ref})  # type: ignore[no-untyped-call]
+            raw, registry = _schemas()
+            self._by_kind[kind] = cls(raw[kind], registry=registry)
+        return self._by_kind[kind]
 
 
 def _type_name(value: object) -> str:
@@ -131,8 +189,11 @@ def _diagnose(doc: Document, error: Any) -> Diagnostic:
     return Diagnostic("E-schema", message, doc.mark(path))
 
 
-def validate_document(doc: Document) -> list[Diagnostic]:
-    """Check one document against the schema of its kind; all problems, in file order."""
+def validate_document(doc: Document, memo: SchemaMemo | None = None) -> list[Diagnostic]:
+    """Check one document against the schema of its kind; all problems, in file order.
+
+    ``memo`` skips the parts found valid in earlier checks (the same problems, found faster).
+    """
     kind = doc.kind
     if not isinstance(doc.data, dict) or kind not in FILE_KINDS:
         shown = f"'{kind}'" if kind else "nothing"
@@ -144,7 +205,7 @@ def validate_document(doc: Document) -> list[Diagnostic]:
                 did_you_mean(kind, FILE_KINDS) if kind else f"one of: {', '.join(FILE_KINDS)}",
             )
         ]
-    validator = _validators()[kind]
+    validator = memo.validator(kind) if memo is not None else _validators()[kind]
     out: list[Diagnostic] = []
     for error in validator.iter_errors(doc.data):
         path = tuple(error.absolute_path)

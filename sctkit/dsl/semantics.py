@@ -11,13 +11,16 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sctkit.dsl.diagnostics import Mark, Report, did_you_mean
 from sctkit.dsl.inheritance import ResolvedObject, resolve
 from sctkit.dsl.library import Library
 from sctkit.dsl.values import LiteralRef, ValueReader, format_literal, parse_literal
 from sctkit.dsl.yaml_loader import Document
+
+if TYPE_CHECKING:
+    from sctkit.dsl.templates import TemplateMemo
 
 
 @dataclass(frozen=True)
@@ -566,8 +569,14 @@ def _controllers(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
             report.error("E-value", "platform: y_min must be below y_max", doc.mark(("platform",)))
 
 
-def check_library(lib: Library, report: Report) -> ResolvedLibrary:
-    """Resolve inheritance and check every cross-file reference; problems go to ``report``."""
+def check_library(
+    lib: Library, report: Report, *, memo: TemplateMemo | None = None
+) -> ResolvedLibrary:
+    """Resolve inheritance and check every cross-file reference; problems go to ``report``.
+
+    ``memo``: a :class:`~sctkit.dsl.templates.TemplateMemo` kept between checks of the same
+    library (the editor's), so that unchanged templates are not checked again.
+    """
     from sctkit.dsl.templates import check_templates
 
     rl = ResolvedLibrary(library=lib)
@@ -608,5 +617,5 @@ def check_library(lib: Library, report: Report) -> ResolvedLibrary:
     _applies(rl, report)
     _worlds(rl, report)
     _controllers(lib, rl, report)
-    check_templates(rl, report)
+    check_templates(rl, report, memo)
     return rl

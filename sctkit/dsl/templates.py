@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from dataclasses import dataclass
 from typing import Any
 
-from sctkit.dsl.diagnostics import Mark, Report, did_you_mean
+from sctkit.dsl.diagnostics import Diagnostic, Mark, Report, did_you_mean
 from sctkit.dsl.inheritance import ResolvedObject
 from sctkit.dsl.semantics import ResolvedLibrary, check_literal, iter_literals
 from sctkit.dsl.units import parse_quantity
@@ -739,16 +740,81 @@ def _reach(start: str, edges: dict[str, list[str]]) -> set[str]:
     return seen
 
 
-def check_templates(rl: ResolvedLibrary, report: Report) -> None:
-    """Check every template alone, then instantiated for every object it applies to."""
-    for _name, doc in rl.templates.items():
-        _structure(rl, doc, report)
-        if doc.data["applies_to"] not in rl.parents:
-            continue
-        # a template no class lists yet (E-applies) is still checked against the objects of
-        # the class it applies to, so its other mistakes show up at once
-        objs: list[ResolvedObject | None] = [
-            *(rl.template_objects(doc.data["template"]) or rl.objects_of(doc.data["applies_to"]))
+_Found = tuple[Document, list[Diagnostic]]
+"""A template document, and the diagnostics checking it gave."""
+
+
+@dataclass
+class TemplateMemo:
+    """The diagnostics of each template's checks in an earlier :func:`check_templates`, for a
+    long-lived caller (the editor) that re-checks a library where one template changed.
+
+    What checking a template finds depends only on its document and on the library's other
+    definitions that are not templates (classes, objects, vocabulary, robot); the documents
+    are never modified once loaded, and unchanged files load as the same document objects. So
+    a template whose document is the same object, in a library whose other definitions are the
+    same objects, gives the same diagnostics: they are replayed instead of re-computed. Any
+    other change of the library forgets everything.
+    """
+
+    _last: tuple[tuple[Any, ...], list[Document], dict[int, _Found]] = ((), [], {})
+    """The last check: its context, the documents the context names by ``id`` (kept alive, so
+    that no id is reused), and the diagnostics of each template document by ``id``. One
+    attribute, replaced at once: a check never sees a context with another's diagnostics."""
+
+    def _context(self, rl: ResolvedLibrary) -> tuple[tuple[Any, ...], list[Document]]:
+        lib = rl.library
+        docs = [
+            doc
+            for kind, table in sorted(lib.definitions.items())
+            if kind != "template"
+            for _, doc in sorted(table.items())
         ]
-        for obj in objs or [None]:
-            instantiate(rl, doc, obj, report)
+        key = (
+            lib.root,
+            tuple(sorted(lib.definitions)),
+            tuple((id(d), d.path, d.path in lib.invalid) for d in docs),
+        )
+        return key, docs
+
+    def check(self, rl: ResolvedLibrary, report: Report) -> None:
+        """:func:`check_templates`, reusing what the last check found if still valid."""
+        key, docs = self._context(rl)
+        last_key, _, last = self._last
+        before = last if key == last_key else {}
+        found: dict[int, _Found] = {}
+        for _name, doc in rl.templates.items():
+            seen = before.get(id(doc))
+            if seen is None or seen[0] is not doc:
+                own = Report()
+                _check_template(rl, doc, own)
+                seen = (doc, list(own))
+            found[id(doc)] = seen
+            report.extend(seen[1])
+        self._last = (key, docs, found)  # only this check's documents: older edits go
+
+
+def _check_template(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
+    _structure(rl, doc, report)
+    if doc.data["applies_to"] not in rl.parents:
+        return
+    # a template no class lists yet (E-applies) is still checked against the objects of
+    # the class it applies to, so its other mistakes show up at once
+    objs: list[ResolvedObject | None] = [
+        *(rl.template_objects(doc.data["template"]) or rl.objects_of(doc.data["applies_to"]))
+    ]
+    for obj in objs or [None]:
+        instantiate(rl, doc, obj, report)
+
+
+def check_templates(rl: ResolvedLibrary, report: Report, memo: TemplateMemo | None = None) -> None:
+    """Check every template alone, then instantiated for every object it applies to.
+
+    With ``memo``, the diagnostics of templates checked before in the same context are reused
+    (the report is the same: it keeps the first of identical diagnostics, in sorted order).
+    """
+    if memo is not None:
+        memo.check(rl, report)
+        return
+    for _name, doc in rl.templates.items():
+        _check_template(rl, doc, report)
