@@ -99,6 +99,10 @@ DOCK_TOLERANCE = (0.15, math.radians(25.0))
 approach axis within 25° of the chair's heading) does not drive."""
 DRIVE_SPEED = (0.25, 0.5)
 """Direct wheelchair control: ``(v, ω)`` at full input (m/s, rad/s)."""
+SELECT_AFTER = 2.0
+"""Seconds at the aim, hand turned, without an automatic start, after which the simulated
+person selects the task on the tablet (task inference's autostart distance is to a frame's
+pose in the world state, which for an articulated handle is the closed one)."""
 PARK_TIME = 3.0
 """Seconds the arm takes back to its start posture (:meth:`Simulation.park`)."""
 PARK_SETTLE = 0.5
@@ -877,6 +881,7 @@ class Simulation:
         x_cmd = x
         n_inputs = run.interpreter.n_inputs
         r = None
+        aimed_since: float | None = None
         while True:
             now = self.time
             if now >= next_inf - 1e-9:
@@ -901,6 +906,16 @@ class Simulation:
                 turn = se3.matrix_to_quat(target[:3, :3] @ x_cmd[:3, :3].T)  # w >= 0
                 angle = 2.0 * math.atan2(float(np.linalg.norm(turn[1:])), float(turn[0]))
                 at_aim = len(waypoints) == 1 and dist < 0.01
+                if at_aim and angle <= 0.02 and r is not None:
+                    # at the aim, turned, and still not started automatically: the person
+                    # picks it from the tablet's task list (selectable even when it is not
+                    # the most likely, §2.1.2) once it is offered
+                    aimed_since = now if aimed_since is None else aimed_since
+                    if now - aimed_since >= SELECT_AFTER and r.status(task.id).applicable:
+                        self.events.append((now, index, "selected"))
+                        return True, ""
+                else:
+                    aimed_since = None
                 mode = "rotation" if at_aim and angle > 0.02 else "translation"
                 if mode == "rotation":
                     ideal = turn[1:] / max(float(np.linalg.norm(turn[1:])), 1e-12)

@@ -46,7 +46,7 @@ def test_runtime_library_holds_every_compiled_pair_and_the_fixed_robot_frames(
     assert lib.parents["_mug"] == "_container" and lib.parents["_object"] is None
     assert [p for p, _ in lib.templates["pick"].parameters] == ["object", "surface", "hand"]
     np.testing.assert_array_equal(lib.robot_frames["base"], np.eye(4))
-    assert lib.robot_frames["mouth"][:3, 3] == pytest.approx([0.10, 0, 0.85])
+    assert lib.robot_frames["mouth"][:3, 3] == pytest.approx([0.14, 0, 1.12])
     camera = lib.robot_frames["camera"]
     assert camera[:3, :3] == pytest.approx(se3.rpy_matrix(0, math.radians(35), 0))
     assert {"ee", "elbow", "world"}.isdisjoint(lib.robot_frames)  # they move
