@@ -29,6 +29,7 @@ from sctkit.runtime.constraints import (
     matrix_to_rpy,
 )
 from sctkit.runtime.frames import CompiledError, FrameContext, residual_between
+from sctkit.runtime.library import RuntimeLibrary
 from tests.strategies import poses, rotations
 
 SETTINGS = settings(deadline=None, max_examples=40)
@@ -396,9 +397,8 @@ def test_builds_and_applies_every_bundled_constraint(
             for b, cls in fsm["bindings"].items()
         }
         poses_world = {name: se3.make(rng.uniform(-1, 1, 3)) for name in bindings.values()}
-        ctx = FrameContext.for_task(
-            bindings, objects, poses_world, np.eye(4), {"mouth": se3.make([0.1, 0, 0.85])}
-        )
+        robot = RuntimeLibrary.bundled().robot_frames
+        ctx = FrameContext.for_task(bindings, objects, poses_world, np.eye(4), dict(robot))
         for state in fsm["states"].values():
             for d in state.get("active_constraints", []):
                 c = constraint_from_json(d)

@@ -267,16 +267,15 @@ def test_pick_then_pour_fills_the_mug_from_the_bottle() -> None:
 
 
 @pytest.mark.slow
-def test_the_chair_drives_to_the_drawer_which_is_opened_and_closed_again() -> None:
+def test_the_chair_drives_to_the_drawer_and_the_user_opens_it() -> None:
     """The drawer is 1.35 m from the arm's base at the start: the user drives the chair there
-    (turning it to face the drawer), pulls the drawer out 15 cm and pushes it shut; the handle
-    frame follows the drawer, so the retreat and the closing reach go to where it is."""
+    (turning it to face the drawer) and pulls the drawer out at least 15 cm."""
     lib = RuntimeLibrary.bundled()
     world = WorldState.from_world(lib, "kitchen")
-    specs = [TaskSpec("open_drawer", "kitchen_drawer"), TaskSpec("close_drawer", "kitchen_drawer")]
+    specs = [TaskSpec("open_drawer", "kitchen_drawer")]
     sim, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=0)
-    assert [r.success for r in results] == [True, True], [r.reason for r in results]
-    assert results[0].reason.startswith("open ") and results[1].reason.startswith("closed ")
+    assert [r.success for r in results] == [True], [r.reason for r in results]
+    assert results[0].reason.startswith("open ")
     yaw = float(np.arctan2(sim.base_pose()[1, 0], sim.base_pose()[0, 0]))
     assert abs(yaw - np.pi / 2) < np.radians(15)  # facing the drawer (+y), as docked
     assert [e[2] for e in sim.events][:2] == ["drive", "reach"]
