@@ -1,8 +1,11 @@
 """Shared fixtures: the bundled library, checked once per session; the robot model and its
-pinocchio kinematics (imported only by the tests that ask for them)."""
+pinocchio kinematics (imported only by the tests that ask for them); Debian's chromium for the
+browser tests of the editor and the tablet view, and where their screenshots go."""
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -35,3 +38,32 @@ def kin(m: Any) -> Any:
     from sctkit.control.kinematics import RobotKinematics
 
     return RobotKinematics(m)
+
+
+CHROMIUM = Path("/usr/bin/chromium")
+
+
+@pytest.fixture
+def artefacts(tmp_path: Path) -> Path:
+    """Where screenshots go: $SCT_TEST_ARTEFACTS if set, else the test's tmp_path."""
+    folder = Path(os.environ.get("SCT_TEST_ARTEFACTS") or tmp_path)
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+@pytest.fixture(scope="module")  # one Playwright at a time
+def browser() -> Iterator[Any]:
+    """Debian's chromium driven by Playwright (never a downloaded browser). Outside CI a
+    machine without it skips the browser tests; in CI (``CI`` set) that is a failure, since
+    .ci/run installs it."""
+    if not CHROMIUM.exists():
+        why = "Debian's chromium is not installed (.ci/run installs it: apt-get install chromium)"
+        if os.environ.get("CI"):
+            pytest.fail(why)
+        pytest.skip(why)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), args=["--no-sandbox"])
+        yield b
+        b.close()

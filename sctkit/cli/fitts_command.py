@@ -13,6 +13,7 @@ from typing import Any
 
 import click
 
+from sctkit.cli.run_command import writable_folder
 from sctkit.errors import UsageError
 from sctkit.fitts.analysis import FittsSummary, GoalResult, summarize
 from sctkit.fitts.interface import INTERFACES, make_interface
@@ -22,17 +23,6 @@ __all__ = ["fitts_command"]
 
 DEFAULT_INTERFACE = "hybrid"
 """The interface of a plain ``sct fitts``: the one P-C used in the spec's test (Fig. 2)."""
-
-
-def _writable(folder: Path) -> None:
-    """Refuse a recording folder that cannot be written before the run, not after it."""
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / ".sct-write-test"
-        probe.write_text("", encoding="utf-8")
-        probe.unlink()
-    except OSError as exc:
-        raise UsageError(f"--record {folder}: cannot write there: {exc.strerror or exc}") from exc
 
 
 def _fmt(v: float | None, spec: str) -> str:
@@ -139,7 +129,7 @@ def fitts_command(
         raise UsageError(f"--goals must be between 1 and {len(layout)}, got {goals}")
     model = parse_user_model(user_model)
     if record is not None:
-        _writable(record)
+        writable_folder(record)
     chosen = layout if goals is None else layout[:goals]
     if interface != "joystick":
         click.echo(f"sct fitts: preparing the {interface} interface ...", err=True)

@@ -36,7 +36,7 @@ def _table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def _writable(folder: Path) -> None:
+def writable_folder(folder: Path) -> None:
     """Refuse a recording folder that cannot be written before the run, not after it."""
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -133,7 +133,7 @@ def run_command(
         )
     bindings = plan_tasks(lib, ws, specs)  # every check before the scene is even built
     if record is not None:
-        _writable(record)
+        writable_folder(record)
     tty = sys.stderr.isatty()
 
     def progress(line: str, done: bool) -> None:

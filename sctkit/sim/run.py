@@ -195,14 +195,24 @@ def run_tasks(
 
                 user = SemgUser(user, interface)
             label = f"{spec.template}({spec.object})"
+
+            def failed(
+                why: str,
+                outcome: str,
+                label: str = label,
+                template: str = spec.template,
+                bindings: Mapping[str, str] = task_bindings,
+            ) -> None:
+                result = TaskResult(label, template, bindings, False, why)
+                sim.results.append(result)
+                results.append(result)
+                if progress is not None:
+                    progress(f"{label}: {outcome} ({why})", True)
+
             if any(not r.success for r in results):
                 why_not = _not_possible(inference, spec.template, task_bindings)
                 if why_not:
-                    result = TaskResult(label, spec.template, task_bindings, False, why_not)
-                    sim.results.append(result)
-                    results.append(result)
-                    if progress is not None:
-                        progress(f"{label}: not run ({why_not})", True)
+                    failed(why_not, "not run")
                     continue
             elif needs_held_object(lib, spec.template) and sim.held != spec.object:
                 sim.release()
@@ -224,11 +234,7 @@ def run_tasks(
                 spec.template, task_bindings, user=user, inference=inference, timeout=timeout
             )
             if not started:
-                result = TaskResult(label, spec.template, task_bindings, False, why)
-                sim.results.append(result)
-                results.append(result)
-                if progress is not None:
-                    progress(f"{label}: FAILED ({why})", True)
+                failed(why, "FAILED")
                 continue
 
             def tick(t: float, label: str = label) -> None:
