@@ -43,6 +43,8 @@ import pinocchio as pin
 import yaml
 from numpy.typing import NDArray
 
+from sctkit.control import _kernel
+from sctkit.control._kernel import impedance_tick
 from sctkit.control.gains import ControllerConfig, ImpedanceGains, load_controller_config
 from sctkit.control.kinematics import RobotKinematics
 from sctkit.control.null_space import NullSpaceElbow
@@ -279,6 +281,16 @@ class ImpedanceController:
         self._free_columns = np.eye(6, 3)
         self._free_columns_linear = np.eye(3)
         self._limits = list(zip(self.tau_min.tolist(), self.tau_max.tolist(), strict=True))
+        self.jit = _kernel.AVAILABLE
+        """Whether :meth:`compute` runs the compiled algebra (numba installed and
+        ``SCTKIT_NO_JIT`` unset); ``False`` runs the numpy statement of the same law."""
+        self._arm_index = np.ascontiguousarray(pin_arm, dtype=np.int64)
+        self._lin_index = np.ascontiguousarray(lin, dtype=np.int64)
+        nv_pin = self.kin.model.nv
+        self._no_elbow = (np.zeros((6, nv_pin)), np.eye(4), np.zeros(3), np.zeros(3))
+        self._zero_torque = np.zeros(len(ARM_JOINTS))
+        self._eigenbasis = np.eye(6)
+        """The eigenvectors of the last tick's ``Λ⁻¹``: the compiled eigen-solver's start."""
         self.last: dict[str, Array] = {}
         """Terms of the last :meth:`compute`: ``error``, ``imp``, ``null``, ``ve``, ``g``, ``tau``,
         ``ee_pose``, ``ee_vel``, ``damping``."""
@@ -311,13 +323,17 @@ class ImpedanceController:
         """The arm torques (7, N m, clamped) for the model's full ``qpos``, ``qvel`` at ``time``.
 
         One tick costs a handful of pinocchio passes (joint Jacobians and frame placements, CRBA,
-        gravity) and ~30 small numpy calls: the arm block of ``M`` is factored once (Cholesky),
-        ``J M⁻¹`` of the EE and the elbow are formed once and shared by ``Λ``, the elbow's
-        Cartesian mass and the null-space projector, and the 3-vector algebra is plain floats.
+        gravity) and the algebra: the arm block of ``M`` is factored once (Cholesky), ``J M⁻¹``
+        of the EE and the elbow are formed once and shared by ``Λ``, the elbow's Cartesian mass
+        and the null-space projector. With numba the algebra is one compiled call
+        (:mod:`sctkit.control._kernel`, ~10× faster); while a point penetrates a workspace
+        boundary, or with :attr:`jit` off, :meth:`_compute_numpy` states it with numpy.
         """
         qpos = np.asarray(qpos, dtype=float)
         qvel = np.asarray(qvel, dtype=float)
-        if not (_all_finite(qpos) and _all_finite(qvel)):
+        # one dot product each: NaN and ±inf propagate (and a state so large that its square
+        # overflows counts as non-finite too); np.isfinite(...).all() costs 3 µs a vector
+        if not math.isfinite(float(qpos @ qpos) + float(qvel @ qvel)):
             if self.status.fault != "non-finite state":
                 self._fault("non-finite state", "non-finite state; sending gravity torques", time)
             return np.clip(self._last_gravity, self.tau_min, self.tau_max)
@@ -329,8 +345,87 @@ class ImpedanceController:
             age = time - self.last_update
             self._fault("stale target", f"target {age * 1e3:.0f} ms old; holding", time)
         kin = self.kin
-        model, data = kin.model, kin.data
+        data = kin.data
         kin.update(qpos)
+        pose: Array = data.oMf[self._fid_ee].homogeneous  # a copy
+        if self.target is None:
+            self.target = pose.copy()
+        if self.jit and not self._penetrating(pose):
+            return self._compute_compiled(qvel, pose, time)
+        return self._compute_numpy(qvel, pose, time)
+
+    def _penetrating(self, pose: Array) -> bool:
+        """Whether a point penetrates a workspace boundary (``τ_d,VE ≠ 0``); it then takes the
+        numpy path, which computes the boundaries' points and Jacobians."""
+        ws = self.workspace
+        if not ws.boundaries:
+            return False
+        positions = {
+            name: pose[:3, 3] if name == self.ee_site else self.kin.frame_pose(name)[:3, 3]
+            for name in ws.points
+        }
+        if ws.any_penetration(positions):
+            return True
+        ws.total_force = np.zeros(3)
+        ws.contacts = []
+        return False
+
+    def _compute_compiled(self, qvel: Array, pose: Array, time: float) -> Array:
+        """:func:`sctkit.control._kernel.impedance_tick`: the algebra of :meth:`_compute_numpy`
+        (no boundary penetrated) in one compiled call."""
+        kin = self.kin
+        model, data = kin.model, kin.data
+        elbow = self.null_space.target_in_base is not None
+        jee = pin.getFrameJacobian(model, data, self._fid_ee, _LWA)
+        if elbow:
+            je = pin.getFrameJacobian(model, data, self._fid_elbow, _LWA)
+            base = data.oMf[self._fid_base].homogeneous
+            elbow_pos = data.oMf[self._fid_elbow].translation
+            elbow_target = self.null_space.target_in_base
+        else:
+            je, base, elbow_pos, elbow_target = self._no_elbow
+        k_neg, k_sqrt_zeta = self._gains()
+        n = len(self.arm)
+        err, xd, damping = np.empty(6), np.empty(6), np.empty((6, 6))
+        tau_imp, tau_null, g, tau = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        elbow_err = np.zeros(3)
+        impedance_tick(
+            jee,
+            je,
+            qvel[self._v_src],
+            self._lin_index,
+            self._arm_index,
+            pin.crba(model, data, kin.q),
+            pin.computeGeneralizedGravity(model, data, kin.q),
+            pose,
+            self.target,
+            k_neg,
+            k_sqrt_zeta,
+            elbow,
+            base,
+            elbow_pos,
+            elbow_target,
+            self.null_space.stiffness,
+            self.null_space.damping_ratio,
+            self._zero_torque,
+            self._eigenbasis,
+            err,
+            xd,
+            damping,
+            tau_imp,
+            tau_null,
+            g,
+            elbow_err,
+            tau,
+        )
+        if elbow:
+            self.null_space.last_error = elbow_err
+        return self._finish(tau, err, tau_imp, tau_null, np.zeros(n), g, pose, xd, damping, time)
+
+    def _compute_numpy(self, qvel: Array, pose: Array, time: float) -> Array:
+        """The control law with numpy (the statement of record; the compiled path must agree)."""
+        kin = self.kin
+        model, data = kin.model, kin.data
         # MuJoCo's velocities in pinocchio's order. The chair's linear dofs are world
         # translations in MuJoCo: their Jacobian columns are [I; 0] for every frame
         # (J_mj = J_pin T, and pinocchio's LOCAL_WORLD_ALIGNED columns are [R; 0], R Rᵀ = I)
@@ -345,9 +440,7 @@ class ImpedanceController:
         xd = jee @ v
         jst[:6] = jee[:, sa]
         jac = jst[:6]
-        pose: Array = data.oMf[self._fid_ee].homogeneous  # a copy
-        if self.target is None:
-            self.target = pose.copy()
+        assert self.target is not None  # compute latched it
         err = pose_error(pose, self.target)
         elbow = self.null_space.target_in_base is not None
         if elbow:
@@ -400,7 +493,24 @@ class ImpedanceController:
         else:
             tau_ve = np.zeros(len(self.arm))
         tau += g
-        # the finiteness check and the clamp (np.clip) on floats
+        return self._finish(tau, err, tau_imp, tau_null, tau_ve, g, pose, xd, damping, time)
+
+    def _finish(
+        self,
+        tau: Array,
+        err: Array,
+        tau_imp: Array,
+        tau_null: Array,
+        tau_ve: Array,
+        g: Array,
+        pose: Array,
+        xd: Array,
+        damping: Array,
+        time: float,
+    ) -> Array:
+        """The finiteness check and the torque limits of the summed ``tau``; records
+        :attr:`last`."""
+        # on floats: np.clip and np.isfinite cost more than the loop on seven values
         saturated = False
         clamped = tau.tolist()
         for i, (lo, hi) in enumerate(self._limits):

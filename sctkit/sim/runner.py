@@ -168,6 +168,7 @@ class ControlLoop:
             int(mujoco.mjtWarning.mjWARN_BADQVEL),
             int(mujoco.mjtWarning.mjWARN_BADQACC),
         )
+        self._warnings_seen = [int(data.warning[w].number) for w in self._warnings]
         if platform is not None:
             self._arm_base = _id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + "arm_base")
             self._ee = _id(model, mujoco.mjtObj.mjOBJ_SITE, prefix + controller.ee_site)
@@ -225,11 +226,10 @@ class ControlLoop:
             # site_xpos is from the last mj_step's forward pass: the state of this tick.
             wheel_vel = d.sensordata[self._wheel_sensors]
             d.ctrl[self._wheels] = self.platform.step(self.ee_in_w(), wheel_vel, self.dt)
-        before = [int(d.warning[w].number) for w in self._warnings]
         qvel = d.qvel.copy()  # MuJoCo resets the data on a blow-up: keep the culprit
         mujoco.mj_step(m, d)
         self.ticks += 1
-        self._check(t, before, qvel)
+        self._check(t, qvel)
 
     def run(self, seconds: float) -> None:
         """``ceil(seconds / timestep)`` ticks (bounded: it never hangs)."""
@@ -250,11 +250,23 @@ class ControlLoop:
         kind = "non-finite" if bad.size else "fastest"
         return name, f"{kind} joint {name!r} (qvel {float(qvel[dof]):.3g})"
 
-    def _check(self, t: float, warnings_before: list[int], qvel_before: Array) -> None:
+    def _check(self, t: float, qvel_before: Array) -> None:
+        """The guard after one ``mj_step`` from time ``t``, in its cheapest form first: MuJoCo's
+        own check resets the data (its clock restarts at 0), non-finite entries make a dot
+        product non-finite, and the energy is one number. Only a failed test looks further."""
+        d = self.data
+        if float(d.time) <= t:
+            self._check_reset(t, qvel_before)
+        if not math.isfinite(float(d.qpos @ d.qpos) + float(d.qvel @ d.qvel + d.qacc @ d.qacc)):
+            self._check_finite(t)
+        self._check_energy(t, qvel_before)
+
+    def _check_reset(self, t: float, qvel_before: Array) -> None:
+        """MuJoCo reset the data: which of its checks fired (``_warnings_seen`` holds the counts
+        the data came with)."""
         m, d = self.model, self.data
-        for w, n0, what in zip(
-            self._warnings, warnings_before, ("qpos", "qvel", "qacc"), strict=True
-        ):
+        checks = zip(self._warnings, self._warnings_seen, ("qpos", "qvel", "qacc"), strict=True)
+        for w, n0, what in checks:
             if int(d.warning[w].number) > n0:
                 index = int(d.warning[w].lastinfo)
                 name = qpos_name(m, index) if what == "qpos" else dof_name(m, index)
@@ -265,6 +277,11 @@ class ControlLoop:
                     f"(index {index}) and reset the data; before the step: {phrase}",
                     culprit if what != "qpos" else name,
                 )
+        culprit, phrase = self._fastest(qvel_before)
+        raise self._fail(t, f"MuJoCo reset the data; before the step: {phrase}", culprit)
+
+    def _check_finite(self, t: float) -> None:
+        m, d = self.model, self.data
         for what, arr in (("qpos", d.qpos), ("qvel", d.qvel), ("qacc", d.qacc)):
             bad = np.flatnonzero(~np.isfinite(arr))
             if bad.size:
@@ -273,6 +290,9 @@ class ControlLoop:
                 raise self._fail(
                     t, f"non-finite {what} ({arr[index]}) at joint {name!r} (index {index})", name
                 )
+
+    def _check_energy(self, t: float, qvel_before: Array) -> None:
+        d = self.data
         energy = float(d.energy[1])
         previous, self.energy = self.energy, energy
         blown = energy > self.max_energy or not math.isfinite(energy)

@@ -285,3 +285,46 @@ def test_factorization_damping_design(m: Any, kin: RobotKinematics) -> None:
     expected = factorization_damping(lam, np.sqrt(c.stiffness), 1.0)
     assert np.allclose(c.last["damping"], expected, rtol=1e-8)
     assert np.allclose(c.last["damping"], c.last["damping"].T)
+
+
+@pytest.mark.parametrize("elbow", [True, False])
+def test_compiled_tick_equals_the_numpy_statement(
+    m: Any, kin: RobotKinematics, elbow: bool
+) -> None:
+    """The compiled algebra (numba) and the numpy path give the same torques and terms, over
+    random arm states, chair poses and targets far from and near the current pose."""
+    from sctkit.control import _kernel
+
+    if not _kernel.AVAILABLE:
+        pytest.skip("numba is not installed (or SCTKIT_NO_JIT is set): no compiled path")
+    d, fast, target = _setup(m, kin)
+    _, slow, _ = _setup(m, kin)
+    slow.jit = False
+    if not elbow:
+        fast.null_space.target_in_base = slow.null_space.target_in_base = None
+    rng = np.random.default_rng(7)
+    arm = [m.joint(n).qposadr[0] for n in ("a1", "a2", "a3", "a4", "a5", "a6", "a7")]
+    for k in range(40):
+        qpos, qvel = d.qpos.copy(), rng.normal(scale=0.5, size=m.nv)
+        qpos[arm] += rng.normal(scale=0.4, size=7)
+        qpos[:2] += rng.normal(scale=1.0, size=2)  # the chair somewhere else in the world
+        goal = target.copy()
+        goal[:3, 3] += rng.normal(scale=0.1, size=3)
+        axis = rng.normal(size=3)
+        angle = rng.uniform(0, 3.0)  # up to 172°: every branch of the quaternion error
+        goal[:3, :3] = _rotation(axis, angle) @ goal[:3, :3]
+        for c in (fast, slow):
+            c.set_target(goal, k * 1e-3)
+            c.compute(qpos, qvel, k * 1e-3)
+        for key in ("error", "imp", "null", "g", "tau", "ee_vel", "damping"):
+            a, b = fast.last[key], slow.last[key]
+            assert np.allclose(a, b, rtol=1e-9, atol=1e-9 * max(1.0, np.abs(b).max())), key
+        assert np.allclose(fast.null_space.last_error, slow.null_space.last_error, atol=1e-12)
+    assert fast.jit and not slow.jit
+
+
+def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues' formula (an independent rotation for the test)."""
+    x, y, z = axis / np.linalg.norm(axis)
+    k = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
