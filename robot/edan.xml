@@ -38,7 +38,13 @@
   <compiler angle="degree" autolimits="true" inertiafromgeom="false"/>
 
   <!-- 1 kHz, the control rate of the spec (§2.3); implicitfast treats joint damping implicitly. -->
-  <option timestep="0.001" integrator="implicitfast" gravity="0 0 -9.81"/>
+  <!-- Sleep: a free object at rest (the mug or bottle on the table, a closed drawer) leaves the
+       collision and constraint passes until something awake touches it or a constraint ties
+       it to an awake body; the kitchen's mj_step takes 60 us instead of 100 (robot trees,
+       actuated, never sleep). -->
+  <option timestep="0.001" integrator="implicitfast" gravity="0 0 -9.81">
+    <flag sleep="enable"/>
+  </option>
 
   <!-- No shadows: no shadow map (shadowsize 0) and no light casts one; a renderer pays about
        40 ms a frame for them. -->

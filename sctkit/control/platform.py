@@ -31,6 +31,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -153,14 +154,24 @@ class WheelPI:
     def reset(self) -> None:
         self.integral = np.zeros(2)
 
-    def step(self, desired: Array, measured: Array, dt: float) -> Array:
-        err = np.asarray(desired, dtype=float) - np.asarray(measured, dtype=float)
-        raw = self.kp * err + self.ki * (self.integral + err * dt)
-        out: Array = np.clip(raw, self.lo, self.hi)
+    def step(
+        self, desired: Array | Sequence[float], measured: Array | Sequence[float], dt: float
+    ) -> Array:
+        # on floats: for two wheels numpy's per-call overhead is most of the cost
+        lo0, lo1 = self.lo.tolist()
+        hi0, hi1 = self.hi.tolist()
+        i0, i1 = self.integral.tolist()
+        e0 = float(desired[0]) - float(measured[0])
+        e1 = float(desired[1]) - float(measured[1])
+        r0 = self.kp * e0 + self.ki * (i0 + e0 * dt)
+        r1 = self.kp * e1 + self.ki * (i1 + e1 * dt)
         # Integrate only where the output is not saturated in the error's direction.
-        free = ~(((raw > self.hi) & (err > 0)) | ((raw < self.lo) & (err < 0)))
-        self.integral = self.integral + np.where(free, err * dt, 0.0)
-        return out
+        if not ((r0 > hi0 and e0 > 0) or (r0 < lo0 and e0 < 0)):
+            i0 += e0 * dt
+        if not ((r1 > hi1 and e1 > 0) or (r1 < lo1 and e1 < 0)):
+            i1 += e1 * dt
+        self.integral = np.array((i0, i1))
+        return np.array((min(max(r0, lo0), hi0), min(max(r1, lo1), hi1)))
 
 
 class PlatformController:
@@ -217,9 +228,14 @@ class PlatformController:
 
     def admittance(self, tau: Array, dt: float) -> Array:
         """One exact step of ``M η̇ + D η = τ``; returns ``η_d`` (clamped to the limits)."""
-        eta_inf = np.asarray(tau, dtype=float) / self.damping
-        decay = np.exp(-dt * self.damping / self.mass)
-        self.eta = np.clip(eta_inf + (self.eta - eta_inf) * decay, -self.limits, self.limits)
+        m0, m1 = self.mass.tolist()
+        d0, d1 = self.damping.tolist()
+        l0, l1 = self.limits.tolist()
+        e0, e1 = self.eta.tolist()
+        inf0, inf1 = float(tau[0]) / d0, float(tau[1]) / d1
+        e0 = inf0 + (e0 - inf0) * math.exp(-dt * d0 / m0)
+        e1 = inf1 + (e1 - inf1) * math.exp(-dt * d1 / m1)
+        self.eta = np.array((min(max(e0, -l0), l0), min(max(e1, -l1), l1)))
         return self.eta
 
     def step(
@@ -247,4 +263,4 @@ class PlatformController:
         wl, wr = float(wheel_velocities[0]), float(wheel_velocities[1])
         self.odometry.update(wl, wr, dt)
         desired = self.drive.wheel_velocities(float(eta[0]), float(eta[1]))
-        return self.pi.step(desired, np.array([wl, wr]), dt)
+        return self.pi.step(desired, (wl, wr), dt)
