@@ -100,7 +100,8 @@ def _pose_error(pose: Any, target: Any, err: Any) -> None:
 @njit(cache=True, fastmath=False)
 def _inverse_product(mat: Any, js: Any) -> Any:
     """``js M⁻¹ jsᵀ`` for the SPD ``M`` (upper triangle): Cholesky ``M = L Lᵀ``, ``X = L⁻¹ jsᵀ``,
-    ``XᵀX``; a general solve when the factorization fails."""
+    ``XᵀX``. A mass matrix that is not positive definite (never a physical one: the rotors'
+    armature alone makes it so) gives NaN, and the controller's watchdog holds."""
     n = mat.shape[0]
     rows = js.shape[0]
     low = np.zeros((n, n))
@@ -136,11 +137,7 @@ def _inverse_product(mat: Any, js: Any) -> Any:
                 out[i, j] = s
                 out[j, i] = s
         return out
-    sym = np.empty((n, n))
-    for i in range(n):
-        for j in range(n):
-            sym[i, j] = mat[i, j] if i <= j else mat[j, i]
-    return js @ np.linalg.solve(sym, np.ascontiguousarray(js.T))
+    return np.full((rows, rows), np.nan)  # the torque turns non-finite: the watchdog holds
 
 
 @njit(cache=True, fastmath=False)
@@ -202,11 +199,18 @@ def _jacobi_eigh(mat: Any, basis: Any) -> Any:
     w = np.empty(n)
     for i in range(n):
         w[i] = a[i, i]
-    order = np.argsort(w)
+    order = np.arange(n)  # insertion sort of the eigenvalues (numba compiles argsort slowly)
+    for i in range(1, n):
+        j = i
+        while j > 0 and w[order[j - 1]] > w[order[j]]:
+            order[j - 1], order[j] = order[j], order[j - 1]
+            j -= 1
+    out = np.empty(n)
     for j in range(n):
+        out[j] = w[order[j]]
         for i in range(n):
             basis[i, j] = v[i, order[j]]
-    return w[order]
+    return out
 
 
 @njit(cache=True, fastmath=False)
