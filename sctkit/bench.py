@@ -133,7 +133,9 @@ def inference_cycle(lib: Any, *, cycles: int = 400) -> dict[str, Any]:
 def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     """Bare ``mj_step`` of the kitchen scene, the 1 kHz control tick (interpolator + impedance
     controller, without ``mj_step``) side by side, their ratio, and the real-time factor of
-    plant + control + SCT step (30 Hz) + task inference (10 Hz) on one core."""
+    plant + control + SCT step (30 Hz) + task inference (10 Hz) on one core. The controller
+    alone is timed on both paths in the same ticks: compiled (``controller_us``, numba) and the
+    numpy statement of the law (``controller_numpy_path_us``)."""
     import mujoco
 
     from sctkit.control.impedance import ImpedanceController
@@ -158,17 +160,26 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     home = ctl.last["ee_pose"].copy()
     interp = FrameInterpolator(home, t0=0.0)
     ctl.set_target(home, 0.0)
-    tick = []
+    reference = ImpedanceController(m)  # the numpy statement of the law, side by side
+    reference.jit = False
+    reference.set_target(home, 0.0)
+    tick, tick_ctl, tick_numpy = [], [], []
     for k in range(ticks):
         t = k * m.opt.timestep
         t0 = time.perf_counter()
         if k % 33 == 0:
             interp.set_target(home, t)
         pose, _ = interp.step(t)
+        tc = time.perf_counter()
         ctl.set_target(pose, t)
         tau = ctl.compute(d.qpos, d.qvel, t)
         d.ctrl[ctl.actuators] = tau / ctl.gear
-        tick.append(time.perf_counter() - t0)
+        t1 = time.perf_counter()
+        reference.set_target(pose, t)
+        reference.compute(d.qpos, d.qvel, t)
+        tick.append(t1 - t0)
+        tick_ctl.append(t1 - tc)
+        tick_numpy.append(time.perf_counter() - t1)
         mujoco.mj_step(m, d)
     # closed loop: everything at its rate, for `ticks` simulated milliseconds
     d = scene.make_data("home")
@@ -201,6 +212,9 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
         "nv": int(m.nv),
         "mj_step_us": round(step_us, 2),
         "control_tick_us": round(tick_us, 2),
+        "controller_us": round(statistics.median(tick_ctl) * 1e6, 2),
+        "controller_numpy_path_us": round(statistics.median(tick_numpy) * 1e6, 2),
+        "controller_compiled": ctl.jit,
         "ratio": round(ratio, 2),
         "ratio_budget": BUDGETS["control_tick_over_mj_step"],
         "closed_loop_real_time_factor": round(rtf, 2),
