@@ -157,6 +157,19 @@ class _Instance:
             return {"object": "object", "frame": name, "pose": pose_si(self.obj.frames[name].value)}
         return {"object": binding, "frame": name}
 
+    def dock(self) -> dict[str, Any] | None:
+        """The ``dock``: a frame of a bound object (the chair stands there, in the world)."""
+        ref = self.frame(("dock",))
+        if ref is not None and "robot" in ref:
+            self.report.error(
+                "E-reference",
+                f"the dock '{ref['robot']}' is a robot frame: it moves with the wheelchair",
+                self.doc.mark(("dock",)),
+                "name a frame of a bound object, e.g. 'object.dock'",
+            )
+            return None
+        return ref
+
     def grasp(self, path: Path_) -> dict[str, Any] | None:
         ref = str(get_path(self.doc.data, path))
         mark = self.doc.mark(path)
@@ -608,6 +621,7 @@ class _Instance:
             "target": self.frame(("target",))
             if "target" in data
             else {"object": "object", "frame": None, "pose": IDENTITY_POSE},
+            **({"dock": self.dock()} if "dock" in data else {}),
             "autostart": autostart,
             "start": data["start"],
             "end": data["end"],
