@@ -97,6 +97,16 @@ DOCK_Y = (-0.60, -0.10)
 DOCK_TOLERANCE = (0.15, math.radians(25.0))
 """A chair within this of a dock (m, rad: the target within ``DOCK_X`` ± 0.15 m ahead and the
 approach axis within 25° of the chair's heading) does not drive."""
+STAND_TOLERANCE = (0.05, math.radians(5.0))
+"""A chair within this (m, rad) of a template's ``dock`` frame does not drive: the dock of a
+passage (a door) is on its centre line, with a few centimetres to spare on either side."""
+LEAD_IN = 0.4
+"""The chair drives to a template's ``dock`` from a stop this far (m) behind it, straight in
+along its x axis, so that it hardly turns at the dock: a chair turning in place drifts on its
+casters, too far for a dock on a door's centre line."""
+LINE_UP_TURN = 0.5
+"""...and the user turns it at most at this deflection on the way: turning in place at full
+speed (0.5 rad/s) drifts 0.25 m in 60°, at half speed 5 cm (measured)."""
 DRIVE_SPEED = (0.25, 0.5)
 """Direct wheelchair control: ``(v, ω)`` at full input (m/s, rad/s)."""
 SELECT_AFTER = 2.0
@@ -680,6 +690,24 @@ class Simulation:
         y = float(p[1] - s * DOCK_X - c * side)
         return x, y, yaw
 
+    def stand(self, pose: Array) -> list[tuple[float, float, float]]:
+        """Where the chair drives for a template's ``dock`` frame at ``pose`` (4×4, world):
+        ``(x, y, yaw)`` stops, x its heading: none when it stands within
+        :data:`STAND_TOLERANCE` of the dock; else the dock, after a stop :data:`LEAD_IN`
+        behind it on its x axis unless the chair is on that line already, facing along it."""
+        t_base = self.base_pose()
+        yaw = math.atan2(float(pose[1, 0]), float(pose[0, 0]))
+        heading = np.array([math.cos(yaw), math.sin(yaw)])
+        rel = t_base[:2, 3] - pose[:2, 3]
+        behind = -float(rel @ heading)
+        side = abs(float(rel @ np.array([-heading[1], heading[0]])))
+        turn = abs(math.remainder(yaw - _yaw(t_base), 2 * math.pi))
+        dock = (float(pose[0, 3]), float(pose[1, 3]), yaw)
+        if side <= STAND_TOLERANCE[0] and turn <= STAND_TOLERANCE[1]:
+            return [] if abs(behind) <= STAND_TOLERANCE[0] else [dock] if behind > 0 else []
+        x, y = pose[:2, 3] - LEAD_IN * heading
+        return [(float(x), float(y), yaw), dock]
+
     def _sweep_hits(self, t_base: Array, x_cmd: Array, angle: float) -> int:
         """How many of the hand's positions, every 5° of a turn in place by ``angle`` (about
         the rear axle), come within :data:`HAND_CLEARANCE` of the world's geoms (their
@@ -733,12 +761,19 @@ class Simulation:
         self.tick()
 
     def _drive(
-        self, run: TaskRun, dock: tuple[float, float, float], *, user: Source, timeout: float
+        self,
+        run: TaskRun,
+        dock: tuple[float, float, float],
+        *,
+        user: Source,
+        timeout: float,
+        on_line: bool = False,
     ) -> tuple[bool, str]:
         """The user drives the chair to ``dock`` (direct wheelchair control through the
         platform's admittance): the hand in and up first (:data:`DRIVE_HAND`, direct control
         of the arm), then turn toward the dock, drive there, turn to its heading. The arm holds
-        its pose in the chair frame meanwhile."""
+        its pose in the chair frame meanwhile. ``on_line``: steer onto the dock's line on the
+        way (:data:`LINE_UP_TURN`)."""
         model = _model_of(user)
         t_base, t_base_world, ee = self._sync_world(run)
         x_cmd = t_base_world @ ee
@@ -803,6 +838,8 @@ class Simulation:
                             turn_goal = None
                         else:
                             turn = min(1.0, max(model.min_speed, abs(err) / 0.4))
+                            if on_line:
+                                turn = min(turn, LINE_UP_TURN)
                             ideal[1] = math.copysign(turn, err)
                             if leg == "drive":
                                 ideal[0] = min(1.0, max(model.min_speed, along / 0.3))
@@ -859,11 +896,17 @@ class Simulation:
         _, t_base_world, ee = self._sync_world(run)
         x = t_base_world @ ee
         target = run.ctx.resolve(run.fsm["target"], x)
-        dock = self.dock(self.base_pose() @ target)
-        if dock is not None:
-            driven, why = self._drive(run, dock, user=user, timeout=timeout)
+        on_line = "dock" in run.fsm  # the template says where the chair stands (a door's)
+        if on_line:
+            stops = self.stand(self.base_pose() @ run.ctx.resolve(run.fsm["dock"], x))
+        else:
+            dock = self.dock(self.base_pose() @ target)
+            stops = [] if dock is None else [dock]
+        for stop in stops:
+            driven, why = self._drive(run, stop, user=user, timeout=timeout, on_line=on_line)
             if not driven:
                 return False, why
+        if stops:
             _, t_base_world, ee = self._sync_world(run)
             x = t_base_world @ ee
             target = run.ctx.resolve(run.fsm["target"], x)
