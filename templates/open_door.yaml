@@ -2,15 +2,19 @@
 # SCT open_door: push a door open about its hinge and drive the wheelchair through (§2.3.1-2).
 template: open_door
 doc: >-
-  The user grasps the door handle, then pushes the door open on an arc about the hinge while
-  whole-body control moves the wheelchair after the hand (§2.3.2). From 60deg on the elbow
-  tucks in (compact, §2.3.1) and the wheelchair follows the hand closely through the doorway,
-  the hand holding the door open; the trigger says the user is through, and the hand lets go.
+  The wheelchair stands on the door's centre line (dock). The user grasps the door handle,
+  then pushes the door open on an arc about the hinge while whole-body control moves the
+  wheelchair straight after the hand (§2.3.2), until the leaf is past square, out of the
+  opening. The hand lets go; the elbow tucks in (compact, §2.3.1) and the user leads the hand
+  along the opening's centre line, the wheelchair following it through the door frame.
 applies_to: _door
 arguments: {hand: _hand}
 parameters:
-  pass_angle: 60deg      # open enough for the 0.70 m wide wheelchair
+  # the leaf swings into the opening's far side: at 60deg its edge is on the centre line, at
+  # 90deg it is flush with the hinge post; pushed past square it clears the 0.71 m wheelchair
+  pass_angle: 95deg
 target: object.handle
+dock: object.dock
 pddl:
   precondition: [free hand, not open object]
   effect: [open object, passed object]
@@ -47,51 +51,71 @@ states:
       - {to: approach, when: {hand: empty}}
   push_open:
     doc: >-
-      Horizontal input is projected on the handle's arc; the wheelchair drives after the hand
-      when it leaves the boundaries x_min, r_x, y_min, y_max around the arm base (§2.3.2).
+      Horizontal input is projected on the handle's arc; the wheelchair drives straight after
+      the hand when it leaves the arc r_x around the arm base (§2.3.2), and does not turn (the
+      y boundaries lie beyond the hand's way): it stays on the centre line. Soft: the hand
+      grasps the handle a few centimetres off its frame, off the arc the constraint keeps,
+      and a stiff hand would push the chair aside with the difference.
     robot:
-      stiffness: {translation: 1200N/m, rotation: 100Nm/rad}
+      stiffness: {translation: 400N/m, rotation: 40Nm/rad}
       damping: 0.7
-      elbow: outward
+      elbow: compact
       hand: hold
-      whole_body: {enabled: true, x_min: 0.30, r_x: 0.80, y_min: -0.30, y_max: 0.30}
+      whole_body: {enabled: true, x_min: 0.20, r_x: 0.80, y_min: -0.90, y_max: 0.90}
     input_mappings:
       # the tangent of the circle (§2.6.1): x turns the hand about the hinge, with the door
       - {type: linear, frame: local, feature: object.hinge, axes: {x: rz}, gain: {rotation: 0.3rad/s}}
     active_constraints:
       - {type: arc, frame: object.hinge, axis: z, radius: object.handle_radius, range: [0, 110deg]}
     transitions:
-      - {to: pass, when: {joint: {of: object, above: $pass_angle}}}
-  pass:
-    doc: >-
-      Elbow compact to narrow the system; tight boundaries so the wheelchair follows the hand,
-      which keeps the door open on the rest of its arc.
-    robot:
-      stiffness: {translation: 1200N/m, rotation: 100Nm/rad}
-      damping: 0.7
-      elbow: compact
-      hand: hold
-      whole_body: {enabled: true, x_min: 0.25, r_x: 0.60, y_min: -0.20, y_max: 0.20}
-    effects: [open object]
-    input_mappings:
-      # the tangent of the circle (§2.6.1): x turns the hand about the hinge, with the door
-      - {type: linear, frame: local, feature: object.hinge, axes: {x: rz}, gain: {rotation: 0.3rad/s}}
-    active_constraints:
-      - type: arc
-        frame: object.hinge
-        axis: z
-        radius: object.handle_radius
-        range: [$pass_angle, 110deg]
-    transitions:
-      - {to: release_handle, when: {trigger: true}}
+      - {to: release_handle, when: {joint: {of: object, above: $pass_angle}}}
   release_handle:
+    doc: The door stays open where it is (its latch friction); the wheelchair rests.
     robot:
       stiffness: {translation: 800N/m, rotation: 50Nm/rad}
       damping: 0.7
       elbow: compact
       hand: open
       whole_body: {enabled: false}
-    effects: [passed object]
+    effects: [open object]
     transitions:
-      - {to: done, when: {hand: open}}
-  done: {}
+      - {to: line_up, when: {hand: open}}
+  line_up:
+    doc: >-
+      The open hand moves off the leaf onto the opening's centre line, palm forward, while
+      the wheelchair still rests: whole-body motion starts with the hand where the chair
+      should follow it.
+    robot:
+      stiffness: {translation: 800N/m, rotation: 50Nm/rad}
+      damping: 0.7
+      elbow: compact
+      whole_body: {enabled: false}
+    active_constraints:
+      - {type: line, frame: object.passage, axis: x, range: [0, 1.25m]}
+      - {type: orientation, frame: object.passage, lock: [rx, ry, rz]}
+    transitions:
+      - {to: pass, when: {timer: 3s}}
+  pass:
+    doc: >-
+      The hand on the opening's centre line, palm forward; x leads it through. The wheelchair
+      follows it out of r_x, turning while it is off the band y_min..y_max: 0.29 m left of the
+      arm base, the hand 3.5 cm right of the chair's centre, so the chair's 0.32 m left and
+      0.39 m right (the arm's base) clear the posts alike.
+    robot:
+      stiffness: {translation: 800N/m, rotation: 50Nm/rad}
+      damping: 0.7
+      elbow: compact
+      whole_body: {enabled: true, x_min: 0.20, r_x: 0.60, y_min: 0.25, y_max: 0.32}
+    input_mappings:
+      - {type: linear, frame: local, feature: object.passage, axes: {x: tx}, gain: {translation: 8cm/s}}
+    active_constraints:
+      - {type: line, frame: object.passage, axis: x, range: [0, 1.25m]}
+      - {type: orientation, frame: object.passage, lock: [rx, ry, rz]}
+    transitions:
+      - to: done
+        when:
+          all:
+            - {distance: {from: ee, to: object.beyond, below: 2cm}}
+            - {distance: {from: base, to: object.past, below: 15cm}}
+  done:
+    effects: [passed object]
