@@ -18,7 +18,9 @@ drink_from_*        the drinking edge (the mug's ``opening``, the bottle's ``tip
                     :data:`MOUTH_RADIUS` of the ``mouth`` frame for :data:`SIP_MIN` in all
 open_drawer         the drawer open by at least 15 cm; close_drawer: closed within 1 cm
 open_fridge         the door open by at least 60°
-open_door           the door open by at least 60°, and the chair through the door frame
+open_door           the door open by at least 60°, the chair through the door frame (its centre
+                    30 cm past the door plane, between the posts) and no robot geom touching
+                    the door on the way but the hand on the leaf or the handle
 ==================  =========================================================================
 """
 
@@ -55,6 +57,8 @@ SIP_MIN = 0.5
 DRAWER_OPEN = 0.15
 DRAWER_CLOSED = 0.01
 DOOR_OPEN = math.radians(60)
+DOOR_PAST = 0.3
+"""How far (m) the chair's centre must be past the door plane, between the posts."""
 SCT_DT = 1.0 / SCT_RATE_HZ
 
 
@@ -207,25 +211,85 @@ class _Joint(Criterion):
 
 
 class _Door(_Joint):
+    """Open by :data:`DOOR_OPEN`, the chair's centre :data:`DOOR_PAST` past the door plane
+    between the posts, and no robot geom touching the door (its frame, leaf or handle) on the
+    way, except the hand (palm, fingers) until it lets go of the door: it reaches for the
+    handle beside the post, pushes and holds the leaf. The first collision is the reason of a
+    failure."""
+
     def __init__(self, sim: Simulation, run: TaskRun) -> None:
         super().__init__(sim, run, DOOR_OPEN, True)
         # the door plane: the carcass origin, its x axis the side the user starts on
         self.door = self.pose(self.obj)
+        self._door_inv = se3.inverse(self.door)
+        attrs = sim.lib.objects[sim.world.object(self.obj).object].get("attributes", {})
+        self.half_width = float(attrs.get("width", 0.9)) / 2
         self.through = False
+        so = sim.scene.objects[self.obj]
+        m = sim.model
+        self._frame = {so.body_id}
+        self._moving = {so.moving_body_id} if so.moving_body_id is not None else set()
+        self._robot = set(sim._robot_bodies)
+        self._hand = set(sim._hand_bodies)
+        self._names = {
+            g: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom {g}"
+            for g in range(m.ngeom)
+            if int(m.geom_bodyid[g]) in self._frame | self._moving | self._robot
+        }
+        self.grasped = self.released = False
+        """Whether the hand has held the door, and let go of it since."""
+        self.collision: str | None = None
+        """The first collision of the robot with the door (what, when, in which state)."""
+
+    def _robot_geom(self, g: int) -> str:
+        name = mujoco.mj_id2name(self.sim.model, mujoco.mjtObj.mjOBJ_GEOM, g)
+        if name:
+            return name
+        body = int(self.sim.model.geom_bodyid[g])
+        return f"a geom of {mujoco.mj_id2name(self.sim.model, mujoco.mjtObj.mjOBJ_BODY, body)}"
 
     def update(self, t: float) -> None:
         base = self.sim.base_pose()[:3, 3]
-        local = se3.inverse(self.door) @ np.append(base, 1.0)
-        if local[0] < -0.3:  # the chair's origin 30 cm past the door plane
+        local = self._door_inv @ np.append(base, 1.0)
+        # the chair's centre DOOR_PAST past the door plane, inside the opening
+        if local[0] < -DOOR_PAST and abs(local[1]) < self.half_width:
             self.through = True
+        held = self.sim.held == self.obj
+        self.released = self.released or (self.grasped and not held)
+        self.grasped = self.grasped or held
+        if self.collision is None:
+            self.collision = self.touching(t)
+
+    def touching(self, t: float) -> str | None:
+        """The robot touching the door at this instant (``None``: it does not)."""
+        m, d = self.sim.model, self.sim.data
+        door = self._frame | self._moving
+        for c in d.contact[: d.ncon]:
+            if c.dist > 0:
+                continue
+            g1, g2 = int(c.geom1), int(c.geom2)
+            b1, b2 = int(m.geom_bodyid[g1]), int(m.geom_bodyid[g2])
+            for rg, rb, og, ob in ((g1, b1, g2, b2), (g2, b2, g1, b1)):
+                if rb not in self._robot or ob not in door:
+                    continue
+                if rb in self._hand and not self.released:
+                    continue  # the hand working at the handle: reaching, pushing, holding
+                state = self.run.interpreter.state
+                return (
+                    f"{self._robot_geom(rg)} touched {self._names[og]} at {t:.1f} s "
+                    f"(state '{state}')"
+                )
+        return None
 
     def result(self) -> tuple[bool, str]:
         ok, why = super().result()
         if not ok:
             return ok, why
+        if self.collision is not None:
+            return False, f"{why}, but the robot collided with the door: {self.collision}"
         if not self.through:
             return False, f"{why}, but the wheelchair did not pass through the door frame"
-        return True, f"{why}, the wheelchair through the door frame"
+        return True, f"{why}, the wheelchair through the door frame without collision"
 
 
 def criterion_for(template: str, sim: Simulation, run: TaskRun) -> Criterion:

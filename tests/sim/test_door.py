@@ -1,0 +1,157 @@
+"""``open_door``: the door open, the wheelchair through its frame, nothing touching the door.
+
+The criterion is checked on poses put into the simulation (no user, no controller): the chair
+through the opening, beside it, against the hinge post. The slow test drives the whole task
+from where the kitchen scenario leaves the chair after the fridge.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from sctkit.runtime import se3
+from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.task import TaskRun
+from sctkit.runtime.world_state import WorldState
+from sctkit.sim.criteria import criterion_for
+from sctkit.sim.run import TaskSpec, run_tasks
+from sctkit.sim.session import Simulation
+from sctkit.sim.user import USER_MODELS
+
+BINDINGS = {"object": "room_door", "hand": "edan_hand"}
+
+
+def _pose(x: float, y: float, yaw_deg: float) -> np.ndarray:
+    t = np.eye(4)
+    c, s = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
+    t[:2, :2] = [[c, -s], [s, c]]
+    t[0, 3], t[1, 3] = x, y
+    return t
+
+
+def _door_world(yaw_deg: float = 0.0) -> tuple[Simulation, TaskRun]:
+    """The kitchen with the chair on the door's centre line, 0.9 m before the door, facing it
+    (the door at (-3.20, 0.60), its x axis towards the kitchen)."""
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen", T_world_base=_pose(-2.30, 0.60, 180.0))
+    sim = Simulation(lib, world)
+    run = TaskRun(lib, world, "open_door", BINDINGS)
+    return sim, run
+
+
+def _open(sim: Simulation, degrees: float) -> None:
+    adr = sim.scene.objects["room_door"].qpos_adr
+    assert adr is not None
+    sim.data.qpos[adr] = math.radians(degrees)
+    mujoco.mj_forward(sim.model, sim.data)
+
+
+def _put_chair(sim: Simulation, x: float, y: float, yaw_deg: float) -> None:
+    """Teleport the chair (its free joint) keeping its height."""
+    m, d = sim.model, sim.data
+    base = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "base"))
+    adr = int(m.jnt_qposadr[m.body_jntadr[base]])
+    d.qpos[adr : adr + 2] = [x, y]
+    d.qpos[adr + 3 : adr + 7] = se3.matrix_to_quat(_pose(0, 0, yaw_deg)[:3, :3])
+    mujoco.mj_forward(m, d)
+
+
+def test_through_the_open_door_without_touching_it_succeeds() -> None:
+    sim, run = _door_world()
+    criterion = criterion_for("open_door", sim, run)
+    _open(sim, 100.0)
+    _put_chair(sim, -3.70, 0.60, 180.0)  # 0.5 m past the door plane, on its centre line
+    criterion.update(1.0)
+    ok, why = criterion.result()
+    assert ok, why
+    assert why == "open 100°, the wheelchair through the door frame without collision"
+
+
+def test_a_chair_that_stays_before_the_door_did_not_pass() -> None:
+    sim, run = _door_world()
+    criterion = criterion_for("open_door", sim, run)
+    _open(sim, 100.0)
+    criterion.update(1.0)
+    ok, why = criterion.result()
+    assert not ok
+    assert why.endswith("but the wheelchair did not pass through the door frame")
+
+
+def test_past_the_door_plane_beside_the_opening_is_not_through() -> None:
+    sim, run = _door_world()
+    criterion = criterion_for("open_door", sim, run)
+    _open(sim, 100.0)
+    _put_chair(sim, -3.70, -0.60, 180.0)  # around the frame, 1.2 m to the side
+    criterion.update(1.0)
+    assert not criterion.result()[0]
+
+
+def test_a_wheel_against_the_door_post_is_a_collision_named_in_the_reason() -> None:
+    sim, run = _door_world()
+    criterion = criterion_for("open_door", sim, run)
+    _open(sim, 100.0)
+    # 0.18 m right of the centre line: the right rear wheel (0.29 m right of the centre,
+    # 3 cm wide) in the hinge post (0.45-0.50 m right of the centre line)
+    _put_chair(sim, -3.40, 0.78, 180.0)
+    criterion.update(2.5)
+    _put_chair(sim, -3.70, 0.60, 180.0)  # and on through the opening
+    criterion.update(3.0)
+    ok, why = criterion.result()
+    assert not ok
+    assert "but the robot collided with the door: " in why
+    assert "wheel_right touched room_door/carcass_1 at 2.5 s (state 'approach')" in why
+
+
+def test_the_hand_holding_the_leaf_is_no_collision_but_touching_it_after_letting_go_is() -> None:
+    sim, run = _door_world()
+    criterion = criterion_for("open_door", sim, run)
+    m, d = sim.model, sim.data
+    leaf = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "room_door/leaf"))
+    palm = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm"))
+    criterion.update(0.0)
+    assert criterion.collision is None  # nothing touches the closed door yet
+    # the chair forward until the palm (arm in its home posture) is in the closed leaf: the
+    # criterion reads contacts only, so a teleported palm is as good as a pushing one
+    base = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "base"))
+    adr = int(m.jnt_qposadr[m.body_jntadr[base]])
+    d.qpos[adr] += float(d.geom_xpos[leaf][0] - d.geom_xpos[palm][0])
+    mujoco.mj_forward(m, d)
+    pairs = {frozenset((int(c.geom1), int(c.geom2))) for c in d.contact[: d.ncon]}
+    assert frozenset((palm, leaf)) in pairs, "the palm could not be put against the leaf"
+    sim.held = "room_door"  # holding it (the grasp weld is not needed to read contacts)
+    criterion.update(1.0)
+    assert criterion.collision is None  # the hand at work on the door: allowed
+    sim.held = None  # let go, the palm still on the leaf
+    criterion.update(1.5)
+    assert criterion.collision == "palm touched room_door/leaf at 1.5 s (state 'approach')"
+
+
+@pytest.mark.slow
+def test_the_chair_docks_on_the_centre_line_opens_the_door_and_drives_through() -> None:
+    """From where the kitchen scenario leaves the chair after opening the fridge (facing the
+    fridge, its door open): the chair drives to the door's dock, the user pushes the door open
+    and leads the hand through; the chair follows through the frame without touching it."""
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen", T_world_base=_pose(-1.31, -0.10, 86.0))
+    sim = Simulation(lib, world)
+    fridge = sim.scene.objects["fridge"].qpos_adr
+    assert fridge is not None
+    sim.data.qpos[fridge] = math.radians(65.0)
+    mujoco.mj_forward(sim.model, sim.data)
+    specs = [TaskSpec("open_door", "room_door")]
+    _, results = run_tasks(
+        lib, world, specs, model=USER_MODELS["default"], seed=9 * 7919, sim=sim, timeout=90.0
+    )
+    (r,) = results
+    assert r.success, r.reason
+    assert r.reason.endswith("the wheelchair through the door frame without collision")
+    door = world.object("room_door").pose
+    assert door is not None
+    local = se3.inverse(door) @ sim.base_pose()
+    assert local[0, 3] < -0.3  # the chair's centre past the door plane
+    assert abs(local[1, 3]) < 0.1  # ... on the opening's centre line
+    assert world.holds("passed", "room_door") and world.holds("open", "room_door")
