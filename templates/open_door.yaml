@@ -112,10 +112,22 @@ states:
       - {type: line, frame: object.passage, axis: x, range: [0, 1.25m]}
       - {type: orientation, frame: object.passage, lock: [rx, ry, rz]}
     transitions:
+      - {to: follow, when: {distance: {from: ee, to: object.beyond, below: 2cm}}}
+  follow:
+    doc: >-
+      The hand held at the end of its way, the wheelchair comes on after it until the hand is
+      within r_x: through the door frame, its centre at 'past'; at most 10 s.
+    robot:
+      elbow: compact
+      whole_body: {enabled: true, x_min: 0.20, r_x: 0.60, y_min: 0.25, y_max: 0.32}
+    active_constraints:
+      - {type: line, frame: object.passage, axis: x, range: [0, 1.25m]}
+      - {type: orientation, frame: object.passage, lock: [rx, ry, rz]}
+    transitions:
       - to: done
         when:
-          all:
-            - {distance: {from: ee, to: object.beyond, below: 2cm}}
+          any:
+            - {timer: 10s}
             - {distance: {from: base, to: object.past, below: 15cm}}
   done:
     effects: [passed object]

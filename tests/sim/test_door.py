@@ -94,8 +94,8 @@ def test_a_wheel_against_the_door_post_is_a_collision_named_in_the_reason() -> N
     sim, run = _door_world()
     criterion = criterion_for("open_door", sim, run)
     _open(sim, 100.0)
-    # 0.18 m right of the centre line: the right rear wheel (0.29 m right of the centre,
-    # 3 cm wide) in the hinge post (0.45-0.50 m right of the centre line)
+    # 0.18 m right of the centre line: the right armrest and rear wheel (0.30 and 0.32 m right
+    # of the centre) in the hinge post (0.45-0.50 m right of the centre line)
     _put_chair(sim, -3.40, 0.78, 180.0)
     criterion.update(2.5)
     _put_chair(sim, -3.70, 0.60, 180.0)  # and on through the opening
@@ -103,7 +103,10 @@ def test_a_wheel_against_the_door_post_is_a_collision_named_in_the_reason() -> N
     ok, why = criterion.result()
     assert not ok
     assert "but the robot collided with the door: " in why
-    assert "wheel_right touched room_door/carcass_1 at 2.5 s (state 'approach')" in why
+    what = why.split("collided with the door: ", 1)[1]
+    part, _, rest = what.partition(" touched ")
+    assert rest == "room_door/carcass_1 at 2.5 s (state 'approach')"
+    assert part in ("armrest_right", "a geom of wheel_right")  # the chair's right side
 
 
 def test_the_hand_holding_the_leaf_is_no_collision_but_touching_it_after_letting_go_is() -> None:
