@@ -21,11 +21,11 @@ frames:
   hinge: {xyz: [0.02, 0.45, 1.05], rpy: [180deg, 0, -86.6deg], doc: Hinge; z is the hinge axis.}
   handle: {xyz: [0.07, -0.38, 1.05], rpy: [0, 0, 180deg]}   # palm 5 cm off the leaf face
   # Driving through: the opening's centre line (y = 0, between the posts at +-0.45), x
-  # pointing through the door (-x). The wheelchair docks on it before the door (dock: 0.90 m
+  # pointing through the door (-x). The wheelchair docks on it before the door (dock: 1.00 m
   # ahead of the leaf, the handle within the arm's reach across the chair's front), the hand
   # is led along it at handle height (passage), and the chair's centre is through the frame
   # once it is near `past` (its rear wheels, 0.37 m behind the centre, past the posts).
-  dock: {xyz: [0.90, 0, 0], rpy: [0, 0, 180deg], doc: Where the wheelchair stands to open the door.}
+  dock: {xyz: [1.00, 0, 0], rpy: [0, 0, 180deg], doc: Where the wheelchair stands to open the door.}
   passage: {xyz: [0, 0, 1.05], rpy: [0, 0, 180deg], doc: The opening's centre; x through it.}
   beyond: {xyz: [-1.25, 0, 1.05], rpy: [0, 0, 180deg], doc: The end of the hand's way through.}
   past: {xyz: [-0.55, 0, 0], rpy: [0, 0, 180deg], doc: The wheelchair's centre once through.}

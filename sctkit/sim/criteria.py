@@ -213,9 +213,9 @@ class _Joint(Criterion):
 class _Door(_Joint):
     """Open by :data:`DOOR_OPEN`, the chair's centre :data:`DOOR_PAST` past the door plane
     between the posts, and no robot geom touching the door (its frame, leaf or handle) on the
-    way, except the hand (palm, fingers) until it lets go of the door: it reaches for the
-    handle beside the post, pushes and holds the leaf. The first collision is the reason of a
-    failure."""
+    way, except the hand (palm, fingers) until it has let go of the door and moved off it: it
+    reaches for the handle beside the post, pushes and holds the leaf. The first collision is
+    the reason of a failure."""
 
     def __init__(self, sim: Simulation, run: TaskRun) -> None:
         super().__init__(sim, run, DOOR_OPEN, True)
@@ -236,8 +236,8 @@ class _Door(_Joint):
             for g in range(m.ngeom)
             if int(m.geom_bodyid[g]) in self._frame | self._moving | self._robot
         }
-        self.grasped = self.released = False
-        """Whether the hand has held the door, and let go of it since."""
+        self.grasped = self.released = self.clear = False
+        """Whether the hand has held the door, let go of it since, and been off it since."""
         self.collision: str | None = None
         """The first collision of the robot with the door (what, when, in which state)."""
 
@@ -264,6 +264,7 @@ class _Door(_Joint):
         """The robot touching the door at this instant (``None``: it does not)."""
         m, d = self.sim.model, self.sim.data
         door = self._frame | self._moving
+        hand_on_door = False
         for c in d.contact[: d.ncon]:
             if c.dist > 0:
                 continue
@@ -272,13 +273,16 @@ class _Door(_Joint):
             for rg, rb, og, ob in ((g1, b1, g2, b2), (g2, b2, g1, b1)):
                 if rb not in self._robot or ob not in door:
                     continue
-                if rb in self._hand and not self.released:
+                if rb in self._hand and not self.clear:
+                    hand_on_door = True
                     continue  # the hand working at the handle: reaching, pushing, holding
                 state = self.run.interpreter.state
                 return (
                     f"{self._robot_geom(rg)} touched {self._names[og]} at {t:.1f} s "
                     f"(state '{state}')"
                 )
+        # let go and moved off the door: from now on the hand must not touch it either
+        self.clear = self.clear or (self.released and not hand_on_door)
         return None
 
     def result(self) -> tuple[bool, str]:

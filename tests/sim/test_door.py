@@ -109,7 +109,7 @@ def test_a_wheel_against_the_door_post_is_a_collision_named_in_the_reason() -> N
     assert part in ("armrest_right", "a geom of wheel_right")  # the chair's right side
 
 
-def test_the_hand_holding_the_leaf_is_no_collision_but_touching_it_after_letting_go_is() -> None:
+def test_the_hand_may_touch_the_door_until_it_let_go_and_moved_off() -> None:
     sim, run = _door_world()
     criterion = criterion_for("open_door", sim, run)
     m, d = sim.model, sim.data
@@ -128,9 +128,16 @@ def test_the_hand_holding_the_leaf_is_no_collision_but_touching_it_after_letting
     sim.held = "room_door"  # holding it (the grasp weld is not needed to read contacts)
     criterion.update(1.0)
     assert criterion.collision is None  # the hand at work on the door: allowed
-    sim.held = None  # let go, the palm still on the leaf
+    sim.held = None  # let go, the palm still on the leaf: opening the hand takes a moment
     criterion.update(1.5)
-    assert criterion.collision == "palm touched room_door/leaf at 1.5 s (state 'approach')"
+    assert criterion.collision is None
+    d.qpos[adr] += 0.3  # the chair backs off: the hand is off the door
+    mujoco.mj_forward(m, d)
+    criterion.update(2.0)
+    d.qpos[adr] -= 0.3  # ... and back onto it: now a collision
+    mujoco.mj_forward(m, d)
+    criterion.update(2.5)
+    assert criterion.collision == "palm touched room_door/leaf at 2.5 s (state 'approach')"
 
 
 @pytest.mark.slow
