@@ -244,7 +244,7 @@ class _Door(_Joint):
     def _robot_geom(self, g: int) -> str:
         name = mujoco.mj_id2name(self.sim.model, mujoco.mjtObj.mjOBJ_GEOM, g)
         if name:
-            return name
+            return str(name)
         body = int(self.sim.model.geom_bodyid[g])
         return f"a geom of {mujoco.mj_id2name(self.sim.model, mujoco.mjtObj.mjOBJ_BODY, body)}"
 

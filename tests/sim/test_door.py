@@ -17,7 +17,7 @@ from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.criteria import criterion_for
+from sctkit.sim.criteria import _Door, criterion_for
 from sctkit.sim.run import TaskSpec, run_tasks
 from sctkit.sim.session import Simulation
 from sctkit.sim.user import USER_MODELS
@@ -112,6 +112,7 @@ def test_a_wheel_against_the_door_post_is_a_collision_named_in_the_reason() -> N
 def test_the_hand_may_touch_the_door_until_it_let_go_and_moved_off() -> None:
     sim, run = _door_world()
     criterion = criterion_for("open_door", sim, run)
+    assert isinstance(criterion, _Door)
     m, d = sim.model, sim.data
     leaf = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "room_door/leaf"))
     palm = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm"))
