@@ -24,11 +24,13 @@ frames:
   # pointing through the door (-x). The wheelchair docks on it before the door (dock: 1.00 m
   # ahead of the leaf, the handle within the arm's reach across the chair's front), the hand
   # is led along it at handle height (passage), and the chair's centre is through the frame
-  # once it is near `past` (its rear wheels, 0.37 m behind the centre, past the posts).
-  dock: {xyz: [1.00, 0, 0], rpy: [0, 0, 180deg], doc: Where the wheelchair stands to open the door.}
-  passage: {xyz: [0, 0, 1.05], rpy: [0, 0, 180deg], doc: The opening's centre; x through it.}
-  beyond: {xyz: [-1.25, 0, 1.05], rpy: [0, 0, 180deg], doc: The end of the hand's way through.}
-  past: {xyz: [-0.55, 0, 0], rpy: [0, 0, 180deg], doc: The wheelchair's centre once through.}
+  # once it is near `past` (its rear wheels, 0.37 m behind the centre, past the posts). All four
+  # lie 3.5 cm towards -y: the chair is 0.71 m wide but not symmetric (0.39 m to the arm's
+  # side, 0.32 m to the other), so this centres its width, 9.5 cm to spare on either side.
+  dock: {xyz: [1.00, -0.035, 0], rpy: [0, 0, 180deg], doc: Where the wheelchair stands to open the door.}
+  passage: {xyz: [0, -0.035, 1.05], rpy: [0, 0, 180deg], doc: The opening's centre; x through it.}
+  beyond: {xyz: [-1.25, -0.035, 1.05], rpy: [0, 0, 180deg], doc: The end of the hand's way through.}
+  past: {xyz: [-0.55, -0.035, 0], rpy: [0, 0, 180deg], doc: The wheelchair's centre once through.}
 geometry: {box: {size: [0.04, 0.90, 2.00]}}
 # friction: the latch, modelled as 6 Nm of static friction (7 N at the handle): a hand
 # touching the handle does not push the door open, the push_open state's stiffness does

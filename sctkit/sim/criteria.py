@@ -212,10 +212,11 @@ class _Joint(Criterion):
 
 class _Door(_Joint):
     """Open by :data:`DOOR_OPEN`, the chair's centre :data:`DOOR_PAST` past the door plane
-    between the posts, and no robot geom touching the door (its frame, leaf or handle) on the
-    way, except the hand (palm, fingers) until it has let go of the door and moved off it: it
-    reaches for the handle beside the post, pushes and holds the leaf. The first collision is
-    the reason of a failure."""
+    between the posts, and no robot geom touching the door on the way, except the hand (palm,
+    fingers): it may touch the leaf and its handle at any time (it pushes and holds them, and
+    opening it on the leaf touches it), and the frame until it has let go of the door and moved
+    off it (it reaches for the handle beside the post). The first collision is the reason of a
+    failure."""
 
     def __init__(self, sim: Simulation, run: TaskRun) -> None:
         super().__init__(sim, run, DOOR_OPEN, True)
@@ -273,9 +274,9 @@ class _Door(_Joint):
             for rg, rb, og, ob in ((g1, b1, g2, b2), (g2, b2, g1, b1)):
                 if rb not in self._robot or ob not in door:
                     continue
-                if rb in self._hand and not self.clear:
+                if rb in self._hand and (ob in self._moving or not self.clear):
                     hand_on_door = True
-                    continue  # the hand working at the handle: reaching, pushing, holding
+                    continue  # the hand working at the door: reaching, pushing, holding
                 state = self.run.interpreter.state
                 return (
                     f"{self._robot_geom(rg)} touched {self._names[og]} at {t:.1f} s "
