@@ -486,7 +486,12 @@ def _has(event: Mapping[str, Any], kind: str) -> bool:
 class SimulatedUser:
     """Intent → device input with the imperfections of :class:`UserModel`, seeded.
 
-    Call :meth:`command` once per SCT step with the intent of that step.
+    Call :meth:`command` once per SCT step with the intent of that step. The person's own
+    timing (wrong-direction episodes, the trigger, the tremor) runs on a clock of its own that
+    advances one step per call: the callers' times restart with every phase (driving,
+    reaching, each task), and an episode timed on such a clock outlived its phase. A wrong
+    episode begun late in a reach reversed the whole next task: the drawer's and fridge's
+    approach timeouts of the kitchen sweep.
     """
 
     def __init__(self, model: UserModel, n_inputs: int, dt: float, seed: int = 0) -> None:
@@ -506,9 +511,14 @@ class SimulatedUser:
         self._stubborn = self.rng.normal(size=self.n)
         self._stubborn /= max(float(np.linalg.norm(self._stubborn)), 1e-9)
         self.wrong_episodes = 0
+        self._steps = 0
 
     def command(self, intent: Intent, time: float) -> tuple[Array, bool]:
-        """``(u, trigger)`` for this step."""
+        """``(u, trigger)`` for this step. ``time`` (s, the caller's) is not used for the
+        person's own timing, which counts calls (``dt`` each)."""
+        del time  # the person's clock: monotonic across the callers' phases
+        time = self._steps * self.dt
+        self._steps += 1
         m = self.model
         if m.behaviour == "idle":
             return np.zeros(self.n), False

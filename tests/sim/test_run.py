@@ -7,6 +7,7 @@ simulation (see issue 5's status note); their failure is reported, which a test 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 from pathlib import Path
 
@@ -358,3 +359,20 @@ def test_park_brings_the_arm_back_to_its_start_posture_and_control_resumes_there
     for _ in range(1000):  # Cartesian control takes over where the hand is: no jump
         sim.tick()
     assert np.linalg.norm(sim.ee_pose()[:3, 3] - home_ee[:3, 3]) < 0.005
+
+
+def test_a_wrong_direction_episode_ends_when_a_new_phase_restarts_the_callers_clock() -> None:
+    """The simulation restarts the time it passes with every phase (drive, reach, each task);
+    the person's own episodes must not outlive their 0.4 s because of it (one begun late in a
+    reach once reversed the whole next task)."""
+    model = dataclasses.replace(USER_MODELS["ideal"], wrong_rate=0.5, wrong_duration=0.4)
+    user = SimulatedUser(model, 3, 1 / 30, seed=3)
+    ideal = Intent(np.ones(3))
+    longest = run = 0
+    for _phase in range(4):
+        for k in range(600):  # 20 s, the caller's clock from 0
+            u, _ = user.command(ideal, k / 30)
+            run = run + 1 if u[0] < 0 else 0
+            longest = max(longest, run)
+    assert longest <= 2 * round(0.4 * 30)  # at most two back to back
+    assert user.wrong_episodes >= 20  # and episodes did happen
