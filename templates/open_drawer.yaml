@@ -9,7 +9,7 @@ applies_to: _drawer
 arguments: {hand: _hand}
 parameters:
   contact_force: 5N      # fingers touching the handle or the drawer front
-  open_distance: 16cm    # opened enough to reach into (the criterion: 15 cm), 1 cm to spare
+  open_distance: 17cm    # opened enough to reach into (the criterion: 15 cm): it settles back ~1 cm
   retreat_distance: 10cm
 target: object.handle
 autostart: {distance: 0.25, residual: 0.05}
