@@ -214,6 +214,25 @@ def _jacobi_eigh(mat: Any, basis: Any) -> Any:
 
 
 @njit(cache=True, fastmath=False)
+def _arm_rows(
+    jac: Any, rows: int, lin: Any, v: Any, arm: Any, js: Any, row0: int, vel: Any
+) -> None:
+    """The first ``rows`` rows of a pinocchio Jacobian in MuJoCo's convention (its free-linear
+    columns ``lin`` set to ``[I; 0]``, in place), their velocity ``vel = J v``, and their arm
+    columns into ``js[row0:row0 + rows]``."""
+    for c in range(lin.shape[0]):
+        for r in range(rows):
+            jac[r, lin[c]] = 1.0 if r == c else 0.0
+    for r in range(rows):
+        s = 0.0
+        for c in range(v.shape[0]):
+            s += jac[r, c] * v[c]
+        vel[r] = s
+        for c in range(arm.shape[0]):
+            js[row0 + r, c] = jac[r, arm[c]]
+
+
+@njit(cache=True, fastmath=False)
 def impedance_tick(
     jee: Any,
     je: Any,
@@ -261,33 +280,13 @@ def impedance_tick(
         basis: 6×6, in: the last tick's eigenvectors of ``Λ⁻¹`` (the identity at first); out:
             this tick's (see :func:`_jacobi_eigh`).
     """
-    nv = v.shape[0]
     n = arm.shape[0]
-    for c in range(lin.shape[0]):
-        for r in range(6):
-            jee[r, lin[c]] = 1.0 if r == c else 0.0
-    for r in range(6):
-        s = 0.0
-        for c in range(nv):
-            s += jee[r, c] * v[c]
-        xd[r] = s
     rows = 9 if elbow else 6
     js = np.empty((rows, n))
-    for r in range(6):
-        for c in range(n):
-            js[r, c] = jee[r, arm[c]]
+    _arm_rows(jee, 6, lin, v, arm, js, 0, xd)
     ve = np.zeros(3)
     if elbow:
-        for c in range(lin.shape[0]):
-            for r in range(3):
-                je[r, lin[c]] = 1.0 if r == c else 0.0
-        for r in range(3):
-            s = 0.0
-            for c in range(nv):
-                s += je[r, c] * v[c]
-            ve[r] = s
-            for c in range(n):
-                js[6 + r, c] = je[r, arm[c]]
+        _arm_rows(je, 3, lin, v, arm, js, 6, ve)
     _pose_error(pose, target, err)
     marm = np.empty((n, n))
     for i in range(n):
