@@ -179,6 +179,68 @@ def _check_time(t: float) -> float:
     return t
 
 
+def _reference(
+    p_a: Vec3, q_a: Quat, dp: Vec3, phi: Vec3, t_a: float, t_q: float, t: float
+) -> tuple[Vec3, Quat]:
+    """``r(t)`` of the segment from ``(p_a, q_a)`` at ``t_a`` by ``(dp, φ)`` in ``T_q``."""
+    s = min(max((t - t_a) / t_q, 0.0), 1.0)
+    return _add(p_a, _scale(dp, s)), _qmul(_qexp(_scale(phi, s)), q_a)
+
+
+def _advance(
+    p0: Vec3,
+    q0: Quat,
+    v0: Vec3,
+    w0: Vec3,
+    p_ref: Vec3,
+    q_ref: Quat,
+    reference: tuple[Vec3, Quat],
+    dt: float,
+    wn: float,
+    v_max: float,
+    w_max: float,
+) -> tuple[Vec3, Quat, Vec3, Vec3, Vec3, Quat]:
+    """One tick of the filter (``dt > 0``): from the output ``(p0, q0)``, its velocity
+    ``(v0, w0)`` and the reference of the last tick to the new ``reference``; returns the new
+    output, its velocity and the reference (to keep for the next tick).
+
+    A function of floats and tuples only: :meth:`FrameInterpolator.step` runs it in Python and
+    :mod:`sctkit.sim._fastloop` compiles the same code into the 1 kHz loop."""
+    decay = math.exp(-wn * dt)
+    p_r, q_r = reference
+
+    # translation: the exact solution for a reference moving at its chord velocity
+    e, v = _filter_exact(
+        _sub(p0, p_ref),
+        v0,
+        _scale(_sub(p_r, p_ref), 1.0 / dt),
+        wn,
+        dt,
+        decay,
+    )
+    p = _add(p_r, e)
+    # rotation: the same law on the rotation vector e of q = exp(e) ⊗ q_r
+    q_ref_inv = _qconj(q_ref)
+    e, w = _filter_exact(
+        _qlog(_qmul(q0, q_ref_inv)),
+        w0,
+        _scale(_qlog(_qmul(q_r, q_ref_inv)), 1.0 / dt),
+        wn,
+        dt,
+        decay,
+    )
+    q = _qmul(_qexp(e), q_r)
+
+    # the guard: increments within limit · dt, velocities within the limits
+    p = _add(p0, _clamp(_sub(p, p0), v_max * dt))
+    rot = _qlog(_qmul(q, _qconj(q0)))
+    if _norm(rot) > w_max * dt:
+        q = _qmul(_qexp(_clamp(rot, w_max * dt)), q0)
+    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    q = (q[0] / n, q[1] / n, q[2] / n, q[3] / n)
+    return p, q, _clamp(v, v_max), _clamp(w, w_max), p_r, q_r
+
+
 class FrameInterpolator:
     """Linear + slerp interpolation towards ``X_sct``, then a critically damped filter (§2.3.5).
 
@@ -280,6 +342,32 @@ class FrameInterpolator:
         """The output velocity of the last tick: linear (m/s) then angular (rad/s), base axes."""
         return np.array(self._v + self._w)
 
+    # -- the state as numbers (the compiled 1 kHz loop) -------------------------------------
+
+    STATE_SIZE = 39
+    """Length of :meth:`export_state`'s vector."""
+
+    def export_state(self) -> Array:
+        """The whole state as one vector: ``t``, the output ``p, q, v, w``, the last tick's
+        reference ``p_r, q_r``, the segment ``t_a, p_a, q_a, dp, φ, T_q`` and ``ω_n, v_max,
+        ω_max`` (:mod:`sctkit.sim._fastloop` runs the ticks on it, :meth:`import_state` takes
+        it back)."""
+        return np.array(
+            (
+                *(self._t, *self._p, *self._q, *self._v, *self._w, *self._p_ref, *self._q_ref),
+                *(self._t_a, *self._p_a, *self._q_a, *self._dp, *self._phi, self._t_q),
+                *(self._wn, self._v_max, self._w_max),
+            )
+        )
+
+    def import_state(self, state: Array) -> None:
+        """Take back the ticks' part of :meth:`export_state` (``t``, output, reference)."""
+        x = state.tolist()
+        self._t = x[0]
+        self._p, self._q = (x[1], x[2], x[3]), (x[4], x[5], x[6], x[7])
+        self._v, self._w = (x[8], x[9], x[10]), (x[11], x[12], x[13])
+        self._p_ref, self._q_ref = (x[14], x[15], x[16]), (x[17], x[18], x[19], x[20])
+
     # -- inputs ------------------------------------------------------------------------------
 
     def set_limits(self, max_velocity: float, max_angular_velocity: float) -> None:
@@ -322,8 +410,7 @@ class FrameInterpolator:
         self._t_q = max(t_m, self._ts)
 
     def _reference(self, t: float) -> tuple[Vec3, Quat]:
-        s = min(max((t - self._t_a) / self._t_q, 0.0), 1.0)
-        return _add(self._p_a, _scale(self._dp, s)), _qmul(_qexp(_scale(self._phi, s)), self._q_a)
+        return _reference(self._p_a, self._q_a, self._dp, self._phi, self._t_a, self._t_q, t)
 
     # -- the tick ----------------------------------------------------------------------------
 
@@ -343,41 +430,21 @@ class FrameInterpolator:
             raise ValueError(f"frame interpolator: time went backwards ({t!r} < {self._t!r})")
         if dt == 0.0:
             return self.pose, self.twist
-        wn, decay = self._wn, math.exp(-self._wn * dt)
-        p_r, q_r = self._reference(t)
-
-        # translation: the exact solution for a reference moving at its chord velocity
-        e, v = _filter_exact(
-            _sub(self._p, self._p_ref),
+        p, q, v, w, p_r, q_r = _advance(
+            self._p,
+            self._q,
             self._v,
-            _scale(_sub(p_r, self._p_ref), 1.0 / dt),
-            wn,
-            dt,
-            decay,
-        )
-        p = _add(p_r, e)
-        # rotation: the same law on the rotation vector e of q = exp(e) ⊗ q_r
-        q_ref_inv = _qconj(self._q_ref)
-        e, w = _filter_exact(
-            _qlog(_qmul(self._q, q_ref_inv)),
             self._w,
-            _scale(_qlog(_qmul(q_r, q_ref_inv)), 1.0 / dt),
-            wn,
+            self._p_ref,
+            self._q_ref,
+            self._reference(t),
             dt,
-            decay,
+            self._wn,
+            self._v_max,
+            self._w_max,
         )
-        q = _qmul(_qexp(e), q_r)
-
-        # the guard: increments within limit · dt, velocities within the limits
-        p = _add(self._p, _clamp(_sub(p, self._p), self._v_max * dt))
-        rot = _qlog(_qmul(q, _qconj(self._q)))
-        if _norm(rot) > self._w_max * dt:
-            q = _qmul(_qexp(_clamp(rot, self._w_max * dt)), self._q)
-        n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-
         self._t = t
-        self._p, self._v = p, _clamp(v, self._v_max)
-        self._q, self._w = (q[0] / n, q[1] / n, q[2] / n, q[3] / n), _clamp(w, self._w_max)
+        self._p, self._q, self._v, self._w = p, q, v, w
         self._p_ref, self._q_ref = p_r, q_r
         return self.pose, self.twist
 

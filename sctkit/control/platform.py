@@ -85,6 +85,49 @@ def platform_forces(ee_in_w: Array, gains: PlatformGains) -> Array:
     )
 
 
+# The integration steps as functions of floats: the classes below call them, and
+# sctkit.sim._fastloop compiles the same code into the 1 kHz loop.
+
+
+def admittance_step(
+    e0: float,
+    e1: float,
+    tau0: float,
+    tau1: float,
+    m0: float,
+    m1: float,
+    d0: float,
+    d1: float,
+    l0: float,
+    l1: float,
+    dt: float,
+) -> tuple[float, float]:
+    """One exact step of ``M η̇ + D η = τ`` from ``η = (e0, e1)``, clamped to ``±(l0, l1)``."""
+    inf0, inf1 = tau0 / d0, tau1 / d1
+    e0 = inf0 + (e0 - inf0) * math.exp(-dt * d0 / m0)
+    e1 = inf1 + (e1 - inf1) * math.exp(-dt * d1 / m1)
+    return min(max(e0, -l0), l0), min(max(e1, -l1), l1)
+
+
+def pi_step(
+    e: float, integral: float, kp: float, ki: float, lo: float, hi: float, dt: float
+) -> tuple[float, float]:
+    """One wheel's PI step on the velocity error ``e``: the clamped output and the integral.
+    The integral grows only where the output is not saturated in the error's direction."""
+    r = kp * e + ki * (integral + e * dt)
+    if not ((r > hi and e > 0) or (r < lo and e < 0)):
+        integral += e * dt
+    return min(max(r, lo), hi), integral
+
+
+def odometry_step(
+    x: float, y: float, theta: float, v: float, omega: float, dt: float
+) -> tuple[float, float, float]:
+    """The planar pose advanced by the twist ``(v, ω)`` over ``dt`` (midpoint heading)."""
+    heading = theta + 0.5 * omega * dt
+    return x + v * math.cos(heading) * dt, y + v * math.sin(heading) * dt, theta + omega * dt
+
+
 @dataclass(frozen=True)
 class DiffDrive:
     """The chair's differential drive: wheel radius and track (m)."""
@@ -136,10 +179,9 @@ class Odometry:
     def update(self, wl: float, wr: float, dt: float) -> tuple[float, float, float]:
         """Advance by ``dt`` with the wheel velocities; returns the pose."""
         self.v, self.omega = self.drive.twist(wl, wr)
-        heading = self.theta + 0.5 * self.omega * dt
-        self.x += self.v * math.cos(heading) * dt
-        self.y += self.v * math.sin(heading) * dt
-        self.theta += self.omega * dt
+        self.x, self.y, self.theta = odometry_step(
+            self.x, self.y, self.theta, self.v, self.omega, dt
+        )
         return self.x, self.y, self.theta
 
 
@@ -163,15 +205,10 @@ class WheelPI:
         i0, i1 = self.integral.tolist()
         e0 = float(desired[0]) - float(measured[0])
         e1 = float(desired[1]) - float(measured[1])
-        r0 = self.kp * e0 + self.ki * (i0 + e0 * dt)
-        r1 = self.kp * e1 + self.ki * (i1 + e1 * dt)
-        # Integrate only where the output is not saturated in the error's direction.
-        if not ((r0 > hi0 and e0 > 0) or (r0 < lo0 and e0 < 0)):
-            i0 += e0 * dt
-        if not ((r1 > hi1 and e1 > 0) or (r1 < lo1 and e1 < 0)):
-            i1 += e1 * dt
+        u0, i0 = pi_step(e0, i0, self.kp, self.ki, lo0, hi0, dt)
+        u1, i1 = pi_step(e1, i1, self.kp, self.ki, lo1, hi1, dt)
         self.integral = np.array((i0, i1))
-        return np.array((min(max(r0, lo0), hi0), min(max(r1, lo1), hi1)))
+        return np.array((u0, u1))
 
 
 class PlatformController:
@@ -232,10 +269,9 @@ class PlatformController:
         d0, d1 = self.damping.tolist()
         l0, l1 = self.limits.tolist()
         e0, e1 = self.eta.tolist()
-        inf0, inf1 = float(tau[0]) / d0, float(tau[1]) / d1
-        e0 = inf0 + (e0 - inf0) * math.exp(-dt * d0 / m0)
-        e1 = inf1 + (e1 - inf1) * math.exp(-dt * d1 / m1)
-        self.eta = np.array((min(max(e0, -l0), l0), min(max(e1, -l1), l1)))
+        self.eta = np.array(
+            admittance_step(e0, e1, float(tau[0]), float(tau[1]), m0, m1, d0, d1, l0, l1, dt)
+        )
         return self.eta
 
     def step(

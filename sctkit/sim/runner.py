@@ -32,7 +32,7 @@ never waits on anything else, so a loop cannot hang.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
@@ -43,9 +43,10 @@ from sctkit.control.interpolator import FrameInterpolator
 from sctkit.control.platform import PlatformController
 from sctkit.control.workspace import WorkspaceBoundaries
 from sctkit.errors import SctError
+from sctkit.sim import _fastloop
 from sctkit.sim.model import RobotModelError
 
-__all__ = ["ControlLoop", "SimulationDiverged", "dof_name", "qpos_name"]
+__all__ = ["ControlLoop", "HandDrive", "SimulationDiverged", "dof_name", "qpos_name"]
 
 Array = NDArray[np.float64]
 
@@ -109,6 +110,131 @@ def _id(m: Any, kind: Any, name: str) -> int:
     return i
 
 
+class HandDrive(NamedTuple):
+    """The hand's synergy loop, run before every tick of :meth:`ControlLoop.advance`:
+    ``ctrl = clip(gain (velocity − v), ±effort)`` with ``v`` the grasp tendon's velocity."""
+
+    tendon: int
+    actuator: int
+    velocity: float
+    gain: float
+    effort: float
+
+    def tick(self, d: Any) -> None:
+        v = float(d.ten_velocity[self.tendon])
+        d.ctrl[self.actuator] = min(self.effort, max(-self.effort, self.gain * (self.velocity - v)))
+
+
+class _FastTicks:
+    """The constant arrays of :func:`sctkit.sim._fastloop.run_ticks` for one loop, and the
+    exchange of the platform's and the controller's state with it."""
+
+    def __init__(self, loop: ControlLoop) -> None:
+        m, ctl = loop.model, loop.controller
+        prefix = loop.prefix
+
+        def ident(kind: Any, name: str) -> int:
+            return _id(m, kind, prefix + name)
+
+        site, body = mujoco.mjtObj.mjOBJ_SITE, mujoco.mjtObj.mjOBJ_BODY
+        first_link = int(m.jnt_bodyid[_id(m, mujoco.mjtObj.mjOBJ_JOINT, prefix + ARM_JOINTS[0])])
+        self.ints = np.zeros(11, dtype=np.int64)
+        self.ints[:5] = (
+            ident(site, ctl.ee_site),
+            ident(site, ctl.elbow_site),
+            ident(body, ctl.base_body),
+            first_link,
+            ident(body, "arm_base"),
+        )
+        if loop.platform is not None:
+            self.ints[7:9] = loop._wheels
+            self.ints[9:11] = loop._wheel_sensors
+        self.gravity = np.array(m.opt.gravity, dtype=float)
+        self.ctl = np.zeros(15)
+        self.ctl[2] = float(m.body_subtreemass[first_link])
+        self.zero3 = np.zeros(3)
+        self.actuators = np.ascontiguousarray(ctl.actuators, dtype=np.int64)
+        self.arm = np.ascontiguousarray(loop.arm_dof_index, dtype=np.int64)
+        if not (np.diff(self.arm) > 0).all():
+            raise RobotModelError("the arm joints must come in MuJoCo's dof order")
+        self.hand = np.zeros(4)
+        self.pstate = np.zeros(11)
+        self.pparams = np.zeros(25)
+        self.guard = np.array([loop.max_energy, loop.energy_jump, loop.energy_floor, 0.0, 0.0])
+        n = len(ARM_JOINTS)
+        self.pose = np.eye(4)
+        self.err, self.xd, self.damping = np.zeros(6), np.zeros(6), np.zeros((6, 6))
+        self.tau_imp, self.tau_null, self.g = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.elbow_err, self.tau = np.zeros(3), np.zeros(n)
+
+    def load_platform(self, pc: PlatformController) -> None:
+        gains, odo = pc.gains, pc.odometry
+        command = pc.command is not None
+        cmd = (0.0, 0.0) if pc.command is None else tuple(float(c) for c in pc.command)
+        lo, hi = pc.pi.lo.tolist(), pc.pi.hi.tolist()
+        self.pparams[:] = (
+            1.0,
+            float(command),
+            float(pc.enabled),
+            *pc.damping.tolist(),
+            *pc.limits.tolist(),
+            *(float(k) for k in gains.stiffness),
+            gains.x_min,
+            gains.r_x,
+            gains.y_min,
+            gains.y_max,
+            *pc.mass.tolist(),
+            pc.drive.radius,
+            pc.drive.track,
+            pc.pi.kp,
+            pc.pi.ki,
+            lo[0],
+            hi[0],
+            *cmd,
+            lo[1],
+            hi[1],
+        )
+        self.pstate[:] = (
+            *pc.eta.tolist(),
+            *pc.tau_b.tolist(),
+            *pc.pi.integral.tolist(),
+            odo.x,
+            odo.y,
+            odo.theta,
+            odo.v,
+            odo.omega,
+        )
+
+    def store_platform(self, pc: PlatformController) -> None:
+        x = self.pstate.tolist()
+        pc.eta, pc.tau_b, pc.pi.integral = np.array(x[0:2]), np.array(x[2:4]), np.array(x[4:6])
+        odo = pc.odometry
+        odo.x, odo.y, odo.theta, odo.v, odo.omega = x[6:11]
+
+    def store_controller(self, ctl: ImpedanceController, t: float, elbow: bool) -> None:
+        """The controller as the last compiled tick left it (as ``ImpedanceController._finish``
+        does)."""
+        target = np.eye(4)
+        target[:3] = self.ctl[3:15].reshape(3, 4)
+        ctl.target, ctl.last_update = target, t
+        ctl.status.saturated = bool(self.guard[4])
+        g = self.g.copy()
+        ctl._last_gravity = g
+        if elbow:
+            ctl.null_space.last_error = self.elbow_err.copy()
+        ctl.last = {
+            "error": self.err.copy(),
+            "imp": self.tau_imp.copy(),
+            "null": self.tau_null.copy(),
+            "ve": np.zeros(len(g)),
+            "g": g,
+            "tau": self.tau.copy(),
+            "ee_pose": self.pose.copy(),
+            "ee_vel": self.xd.copy(),
+            "damping": self.damping.copy(),
+        }
+
+
 class ControlLoop:
     """The closed loop at the model's timestep (1 kHz for ``robot/edan.xml``).
 
@@ -141,6 +267,7 @@ class ControlLoop:
         energy_floor: float = ENERGY_FLOOR,
     ) -> None:
         self.model, self.data, self.controller = model, data, controller
+        self.prefix = prefix
         self.platform, self.interpolator = platform, interpolator
         if workspace is not None:
             controller.workspace = workspace
@@ -184,6 +311,12 @@ class ControlLoop:
                     for n in ("wheel_l_vel", "wheel_r_vel")
                 ]
             )
+
+        self.fast = _fastloop.AVAILABLE
+        """Whether :meth:`advance` runs the compiled ticks where it can."""
+        self._fast: _FastTicks | None = None
+        self._qvel_before = np.zeros(model.nv)
+        self._t_last = 0.0
 
     # ------------------------------------------------------------------ parking
     def _hold_joints(self, d: Any) -> None:
@@ -230,6 +363,121 @@ class ControlLoop:
         mujoco.mj_step(m, d)
         self.ticks += 1
         self._check(t, qvel)
+
+    def advance(self, until: float, hand: HandDrive | None = None) -> None:
+        """Ticks until the clock reaches ``until`` (s, within 1e-9): what :meth:`step` would
+        do tick by tick, with ``hand`` (the hand's synergy loop) before each. Where it can, one
+        compiled call runs them all (:mod:`sctkit.sim._fastloop`): with an interpolator, the
+        Cartesian controller (no parking), no workspace boundary and no controller fault. The
+        compiled ticks stop where the Python tick must decide (a fault, the guard), which then
+        runs that tick; the result is the same either way (``tests/sim/test_fastloop.py``)."""
+        if not math.isfinite(until):
+            raise ValueError(f"advance: the end time must be finite, got {until!r}")
+        d = self.data
+        while float(d.time) < until - 1e-9:
+            if self.fast and self._compilable():
+                code = self._fast_ticks(until, hand)
+                if code == _fastloop.OK:
+                    continue
+                if code == _fastloop.CHECK:  # the tick from _t_last was done
+                    self._check(self._t_last, self._qvel_before)
+                    continue
+            if hand is not None:
+                hand.tick(d)
+            self.step()
+
+    def _compilable(self) -> bool:
+        ctl = self.controller
+        return (
+            self.interpolator is not None
+            and self.joint_target is None
+            and ctl.jit
+            and ctl.status.fault is None
+            and ctl.target is not None
+            and not ctl.workspace.boundaries
+        )
+
+    def _fast_ticks(self, until: float, hand: HandDrive | None) -> int:
+        """The compiled ticks up to ``until``; returns :func:`~sctkit.sim._fastloop.run_ticks`'s
+        code after taking its state back into the Python objects."""
+        m, d, ctl = self.model, self.data, self.controller
+        fast = self._fast
+        if fast is None:
+            fast = self._fast = _FastTicks(self)
+        interp = self.interpolator
+        assert interp is not None
+        istate = interp.export_state()
+        k_neg, k_sqrt_zeta = ctl._gains()
+        ns = ctl.null_space
+        elbow = ns.target_in_base is not None
+        fast.ctl[0], fast.ctl[1] = float(elbow), float(ns.damping_ratio)
+        elbow_target = ns.target_in_base if elbow else fast.zero3
+        if hand is None:
+            fast.hand[0] = 0.0
+        else:
+            fast.hand[:] = (1.0, hand.velocity, hand.gain, hand.effort)
+            fast.ints[5], fast.ints[6] = hand.tendon, hand.actuator
+        if self.platform is not None:
+            fast.load_platform(self.platform)
+        fast.guard[3] = self.energy
+        mj = _fastloop.MJ
+        assert mj is not None
+        done, code, t_last = _fastloop.run_ticks(
+            mj.addresses,
+            m._address,
+            d._address,
+            d.qpos,
+            d.qvel,
+            d.qacc,
+            d.ctrl,
+            d.site_xpos,
+            d.site_xmat,
+            d.xpos,
+            d.xmat,
+            d.sensordata,
+            d.ten_velocity,
+            d.energy,
+            float(until),
+            1 << 30,
+            self.dt,
+            fast.gravity,
+            istate,
+            fast.ints,
+            fast.ctl,
+            k_neg,
+            k_sqrt_zeta,
+            elbow_target,
+            ns.stiffness,
+            ctl._eigenbasis,
+            ctl.tau_min,
+            ctl.tau_max,
+            ctl.gear,
+            fast.actuators,
+            fast.arm,
+            fast.hand,
+            fast.pstate,
+            fast.pparams,
+            fast.guard,
+            self._qvel_before,
+            fast.pose,
+            fast.err,
+            fast.xd,
+            fast.damping,
+            fast.tau_imp,
+            fast.tau_null,
+            fast.g,
+            fast.elbow_err,
+            fast.tau,
+        )
+        interp.import_state(istate)
+        self.ticks += done
+        self.energy = float(fast.guard[3])
+        if self.platform is not None:
+            fast.store_platform(self.platform)
+        if done:
+            fast.store_controller(ctl, float(istate[0]), elbow)
+        self._t_last = float(t_last)
+        return int(code)
 
     def run(self, seconds: float) -> None:
         """``ceil(seconds / timestep)`` ticks (bounded: it never hangs)."""

@@ -61,7 +61,7 @@ from sctkit.runtime.se3 import Array
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim.criteria import Criterion, criterion_for
-from sctkit.sim.runner import ControlLoop, SimulationDiverged
+from sctkit.sim.runner import ControlLoop, HandDrive, SimulationDiverged
 from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, Scene, SceneError, build_scene
 from sctkit.sim.user import Intent, IntentModel, UserModel
 
@@ -999,7 +999,7 @@ class Simulation:
                         f"not started by task inference after {timeout:g} s of reaching: "
                         + "; ".join(st.why_not)
                     )
-            self.tick()
+            self.advance(min(next_inf, next_sct))
 
     # ------------------------------------------------------------------ one task
     def run_task(
@@ -1113,7 +1113,7 @@ class Simulation:
                 if progress is not None and now >= next_progress:
                     next_progress += 1.0
                     progress(now - t0)
-                self.tick()
+                self.advance(next_sct)
         except SimulationDiverged as exc:
             reason = str(exc)
         self.wall += _time.perf_counter() - wall0
@@ -1136,14 +1136,20 @@ class Simulation:
         self.results.append(result)
         return result
 
-    def _hand_tick(self) -> None:
+    def _hand_drive(self) -> HandDrive:
         """The synergy's velocity loop: close or open at :data:`HAND_SPEED`, at most
         :data:`HAND_EFFORT` (the grip once the fingers stall on an object)."""
         v_des = -HAND_SPEED if self.hand_command == "open" else HAND_SPEED
-        v = float(self.data.ten_velocity[self._tendon])
-        self.data.ctrl[self._hand_act] = min(
-            HAND_EFFORT, max(-HAND_EFFORT, HAND_GAIN * (v_des - v))
-        )
+        return HandDrive(self._tendon, self._hand_act, v_des, HAND_GAIN, HAND_EFFORT)
+
+    def _hand_tick(self) -> None:
+        self._hand_drive().tick(self.data)
+
+    def advance(self, until: float) -> None:
+        """Ticks (the hand's loop, the control loop and ``mj_step``) until the clock reaches
+        ``until``: :meth:`tick` repeated, compiled where it can be
+        (:meth:`~sctkit.sim.runner.ControlLoop.advance`)."""
+        self.loop.advance(until, self._hand_drive())
 
     def _penetration(self) -> float:
         """The deepest penetration of a virtual boundary at the last control tick (m)."""

@@ -1,0 +1,514 @@
+"""The 1 kHz ticks between two 30 Hz steps in one compiled call (numba + libmujoco).
+
+:meth:`sctkit.sim.runner.ControlLoop.step` is the statement of one tick in Python: the frame
+interpolator, the impedance controller (pinocchio for the kinematics, the compiled algebra of
+:mod:`sctkit.control._kernel`), the hand's synergy loop, the platform and ``mj_step``, then the
+divergence guard. Run 1000 times a second from Python, the calls between them (~20 pybind
+calls, attribute access, small arrays) cost more than the physics. :func:`run_ticks` runs the
+same tick in a compiled loop, for all the ticks up to the next 30 Hz step:
+
+1. the interpolator's :func:`~sctkit.control.interpolator._advance` (the same Python function,
+   compiled through numba's ``register_jitable``) gives the controller's target;
+2. the values the Python tick reads *before* ``mj_step`` are read (the wheel velocity sensors,
+   the grasp tendon's velocity, the EE and the manipulator base W: MuJoCo's last forward pass);
+3. ``mj_step1`` (kinematics, ``M``, sensors at the current state), then the controller's terms
+   straight from MuJoCo: the EE and elbow Jacobians (``mj_jacSite``), ``M`` (``mj_fullM``), the
+   gravity torques ``τ_g = −m_s J_cᵀ g`` of the arm's subtree (mass ``m_s``, centre-of-mass
+   Jacobian ``J_c``, ``mj_jacSubtreeCom``: the generalized gravity of every arm joint, whose
+   downstream bodies are exactly that subtree's below it); the algebra is
+   :func:`~sctkit.control._kernel.impedance_tick`;
+4. the torque limits, the hand's and the platform's commands (the platform's steps are the same
+   functions as :class:`~sctkit.control.platform.PlatformController`'s), then ``mj_step2``;
+5. the guard's cheap tests: the clock (``mj_getState``) went back (MuJoCo reset the data), a
+   dot product for finiteness, the kinetic energy's bound and jump.
+
+It stops early, with a code, where the Python tick must decide: a non-finite state or torque
+before the step (the tick is then left to Python, which faults and holds), or a guard test
+after it (Python's :meth:`~sctkit.sim.runner.ControlLoop._check` then judges and reports).
+``tests/sim/test_fastloop.py`` holds one compiled tick equal to the numpy statement of the law
+to 1e-9 (these terms included) and whole runs equal to the Python ticks.
+
+libmujoco is called through ctypes with the addresses of the bindings' ``MjModel``/``MjData``
+(``_address``); the functions are passed as arguments, so numba can cache the compiled loop.
+The cache lives in a folder named by a hash of the sources the loop compiles (this file, the
+kernel, the interpolator and the platform): numba itself only notices changes to this file.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import hashlib
+import importlib
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from sctkit.control import _kernel, interpolator, platform
+
+__all__ = ["AVAILABLE", "Mujoco", "run_ticks"]
+
+OK, NOT_DONE, CHECK = 0, 1, 2
+"""Codes of :func:`run_ticks`: all ticks done; the last tick not done (non-finite state or
+torque: Python runs it); the last tick done but the guard must look at it."""
+
+_SOURCES = (*(Path(m.__file__ or "") for m in (_kernel, interpolator, platform)), Path(__file__))
+
+
+def _library() -> Any:
+    """libmujoco as loaded by the Python bindings (the same file, so the same handle)."""
+    here = os.path.dirname(mujoco.__file__)
+    for pattern in ("libmujoco.so*", "libmujoco*.dylib", "mujoco.dll"):
+        found = sorted(glob.glob(os.path.join(here, pattern)))
+        if found:
+            return ctypes.CDLL(found[0])
+    return None
+
+
+class Mujoco:
+    """The addresses of the libmujoco functions the loop calls (:data:`FUNCTIONS` order)."""
+
+    FUNCTIONS = (
+        "mj_step1",
+        "mj_step2",
+        "mj_jacSite",
+        "mj_fullM",
+        "mj_jacSubtreeCom",
+        "mj_getState",
+    )
+
+    def __init__(self, lib: Any) -> None:
+        self.addresses = np.array(
+            [ctypes.cast(getattr(lib, name), ctypes.c_void_p).value for name in self.FUNCTIONS],
+            dtype=np.int64,
+        )
+
+
+def _load() -> tuple[Any, Mujoco | None]:
+    if not _kernel.AVAILABLE or not hasattr(mujoco.MjData, "_address"):
+        return None, None
+    lib = _library()
+    if lib is None:  # pragma: no cover - the bindings ship the library
+        return None, None
+    return _kernel._NUMBA, Mujoco(lib)
+
+
+_NUMBA, MJ = _load()
+AVAILABLE = MJ is not None
+"""Whether the compiled ticks run (numba and libmujoco found, ``SCTKIT_NO_JIT`` unset)."""
+
+
+def _codegen(last_is_int: bool) -> Any:
+    """LLVM for ``f(p_1, ..., p_n)``, ``f`` a ``void`` C function at a run-time address (the
+    first value), ``p_i`` pointers (64-bit integers) but an ``int`` last one if
+    ``last_is_int``."""
+    ir: Any = importlib.import_module("llvmlite.ir")  # numba's own dependency
+
+    def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
+        i64 = ir.IntType(64)
+        params = [i64] * (len(values) - 1)
+        if last_is_int:
+            params[-1] = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), params)
+        fptr = builder.inttoptr(values[0], fnty.as_pointer())
+        args = [
+            builder.trunc(v, t) if t.width < v.type.width else v
+            for v, t in zip(values[1:], params, strict=True)
+        ]
+        builder.call(fptr, args)
+        return context.get_dummy_value()
+
+    return codegen
+
+
+# Foreign calls at an address passed as a number. A ctypes function in the code is a constant
+# numba cannot cache; as an argument, numba types it in Python (~5 ms a call); a number is
+# neither.
+if _NUMBA is not None:
+    types: Any = _NUMBA.types
+    intrinsic: Any = importlib.import_module("numba.extending").intrinsic
+
+    @intrinsic  # type: ignore[untyped-decorator]
+    def _call2(typingctx: Any, addr: Any, m: Any, d: Any) -> Any:
+        return types.void(addr, m, d), _codegen(False)
+
+    @intrinsic  # type: ignore[untyped-decorator]
+    def _call3(typingctx: Any, addr: Any, m: Any, d: Any, a: Any) -> Any:
+        return types.void(addr, m, d, a), _codegen(False)
+
+    @intrinsic  # type: ignore[untyped-decorator]
+    def _call4i(typingctx: Any, addr: Any, m: Any, d: Any, a: Any, i: Any) -> Any:
+        return types.void(addr, m, d, a, i), _codegen(True)
+
+    @intrinsic  # type: ignore[untyped-decorator]
+    def _call5i(typingctx: Any, addr: Any, m: Any, d: Any, a: Any, b: Any, i: Any) -> Any:
+        return types.void(addr, m, d, a, b, i), _codegen(True)
+
+
+def _cache_dir() -> str:
+    digest = hashlib.sha1(b"".join(p.read_bytes() for p in _SOURCES)).hexdigest()[:16]
+    base = os.environ.get("NUMBA_CACHE_DIR") or str(Path(__file__).parent / "__pycache__")
+    return os.path.join(base, f"fastloop-{digest}")
+
+
+def _compile(fn: Any) -> Any:
+    """``fn`` compiled and cached in :func:`_cache_dir` (numba reads its cache folder when the
+    dispatcher is made)."""
+    if _NUMBA is None:
+        return fn
+    from numba.extending import register_jitable
+
+    for f in (
+        interpolator._qmul,
+        interpolator._qconj,
+        interpolator._qlog,
+        interpolator._qexp,
+        interpolator._scale,
+        interpolator._add,
+        interpolator._sub,
+        interpolator._norm,
+        interpolator._clamp,
+        interpolator._filter_exact,
+        interpolator._reference,
+        interpolator._advance,
+        platform.h1,
+        platform.h2,
+        platform.admittance_step,
+        platform.pi_step,
+        platform.odometry_step,
+    ):
+        register_jitable(f)
+    config = _NUMBA.config
+    saved = config.CACHE_DIR
+    config.CACHE_DIR = _cache_dir()
+    try:
+        return _NUMBA.njit(cache=True, fastmath=False)(fn)
+    finally:
+        config.CACHE_DIR = saved
+
+
+_advance = interpolator._advance
+_reference = interpolator._reference
+_h1, _h2 = platform.h1, platform.h2
+_admittance_step, _pi_step = platform.admittance_step, platform.pi_step
+_odometry_step = platform.odometry_step
+_impedance_tick = _kernel.impedance_tick
+
+
+def _ticks(  # one compiled loop, its arguments flat for numba
+    fns: Any,
+    mp: int,
+    dp: int,
+    qpos: Any,
+    qvel: Any,
+    qacc: Any,
+    ctrl: Any,
+    site_xpos: Any,
+    site_xmat: Any,
+    xpos: Any,
+    xmat: Any,
+    sensordata: Any,
+    ten_velocity: Any,
+    energy: Any,
+    t_end: float,
+    max_ticks: int,
+    dt: float,
+    gravity: Any,
+    istate: Any,
+    ints: Any,
+    ctl: Any,
+    k_neg: Any,
+    k_sqrt_zeta: Any,
+    elbow_target: Any,
+    k_elbow: Any,
+    basis: Any,
+    tau_lo: Any,
+    tau_hi: Any,
+    gear: Any,
+    actuators: Any,
+    arm: Any,
+    hand: Any,
+    pstate: Any,
+    pparams: Any,
+    guard: Any,
+    qvel_before: Any,
+    out_pose: Any,
+    err: Any,
+    xd: Any,
+    damping: Any,
+    tau_imp: Any,
+    tau_null: Any,
+    g: Any,
+    elbow_err: Any,
+    tau: Any,
+) -> tuple[int, int, float]:
+    """Up to ``max_ticks`` ticks until MuJoCo's clock reaches ``t_end``; returns ``(ticks done,
+    code, the start time of the last tick)``. The layouts of the state and parameter vectors
+    are :class:`sctkit.sim.runner._FastTicks`'s."""
+    nv = qvel.shape[0]
+    n = arm.shape[0]
+    ee, elbow_site, base_body, subtree, arm_base, tendon, hand_act = (
+        ints[0],
+        ints[1],
+        ints[2],
+        ints[3],
+        ints[4],
+        ints[5],
+        ints[6],
+    )
+    wheel_l, wheel_r, sensor_l, sensor_r = ints[7], ints[8], ints[9], ints[10]
+    elbow = ctl[0] != 0.0
+    zeta_elbow, subtree_mass = ctl[1], ctl[2]
+    jp = np.zeros((3, nv))
+    jr = np.zeros((3, nv))
+    jee = np.zeros((6, nv))
+    je = np.zeros((6, nv))
+    mass = np.zeros((nv, nv))
+    jc = np.zeros((3, nv))
+    gvec = np.zeros(nv)
+    lin = np.zeros(0, dtype=np.int64)
+    pose = np.eye(4)
+    target = np.eye(4)
+    base = np.eye(4)
+    elbow_pos = np.zeros(3)
+    tau_extra = np.zeros(n)
+    # the interpolator's state as tuples (the types of interpolator._advance)
+    p = (istate[1], istate[2], istate[3])
+    q = (istate[4], istate[5], istate[6], istate[7])
+    v = (istate[8], istate[9], istate[10])
+    w = (istate[11], istate[12], istate[13])
+    p_ref = (istate[14], istate[15], istate[16])
+    q_ref = (istate[17], istate[18], istate[19], istate[20])
+    t_a = istate[21]
+    p_a = (istate[22], istate[23], istate[24])
+    q_a = (istate[25], istate[26], istate[27], istate[28])
+    dp_seg = (istate[29], istate[30], istate[31])
+    phi = (istate[32], istate[33], istate[34])
+    t_q, wn, v_max, w_max = istate[35], istate[36], istate[37], istate[38]
+    t_interp = istate[0]
+    energy_prev = guard[3]
+    clock = np.zeros(1)
+    _call4i(fns[5], mp, dp, clock.ctypes.data, 1)  # mj_getState(mjSTATE_TIME): d.time
+    t = clock[0]
+    done = 0
+    code = OK
+    while done < max_ticks and t < t_end - 1e-9:
+        # 1. the interpolator (FrameInterpolator.step at time t)
+        if t - t_interp > 0.0:
+            p, q, v, w, p_ref, q_ref = _advance(
+                p,
+                q,
+                v,
+                w,
+                p_ref,
+                q_ref,
+                _reference(p_a, q_a, dp_seg, phi, t_a, t_q, t),
+                t - t_interp,
+                wn,
+                v_max,
+                w_max,
+            )
+            t_interp = t
+        qw, qx, qy, qz = q
+        target[0, 0] = 1 - 2 * (qy * qy + qz * qz)
+        target[0, 1] = 2 * (qx * qy - qw * qz)
+        target[0, 2] = 2 * (qx * qz + qw * qy)
+        target[1, 0] = 2 * (qx * qy + qw * qz)
+        target[1, 1] = 1 - 2 * (qx * qx + qz * qz)
+        target[1, 2] = 2 * (qy * qz - qw * qx)
+        target[2, 0] = 2 * (qx * qz - qw * qy)
+        target[2, 1] = 2 * (qy * qz + qw * qx)
+        target[2, 2] = 1 - 2 * (qx * qx + qy * qy)
+        target[0, 3], target[1, 3], target[2, 3] = p
+        # the controller's test of the state (ImpedanceController.compute)
+        s = 0.0
+        for i in range(qpos.shape[0]):
+            s += qpos[i] * qpos[i]
+        for i in range(nv):
+            s += qvel[i] * qvel[i]
+        if not math.isfinite(s):
+            code = NOT_DONE
+            break
+        # 2. what the Python tick reads from the last forward pass
+        hand_v = ten_velocity[tendon]
+        wl, wr = sensordata[sensor_l], sensordata[sensor_r]
+        rx = site_xpos[ee, 0] - xpos[arm_base, 0]
+        ry = site_xpos[ee, 1] - xpos[arm_base, 1]
+        rz = site_xpos[ee, 2] - xpos[arm_base, 2]
+        # EE in W = Rᵀ (x_ee − x_W), R row-major in xmat
+        ee_x = xmat[arm_base, 0] * rx + xmat[arm_base, 3] * ry + xmat[arm_base, 6] * rz
+        ee_y = xmat[arm_base, 1] * rx + xmat[arm_base, 4] * ry + xmat[arm_base, 7] * rz
+        # 3. kinematics and dynamics at this state, then the control law
+        _call2(fns[0], mp, dp)
+        _call5i(fns[2], mp, dp, jp.ctypes.data, jr.ctypes.data, ee)
+        for c in range(nv):
+            for r in range(3):
+                jee[r, c] = jp[r, c]
+                jee[3 + r, c] = jr[r, c]
+        if elbow:
+            _call5i(fns[2], mp, dp, jp.ctypes.data, jr.ctypes.data, elbow_site)
+            for c in range(nv):
+                for r in range(3):
+                    je[r, c] = jp[r, c]
+            for r in range(3):
+                elbow_pos[r] = site_xpos[elbow_site, r]
+                for c in range(3):
+                    base[r, c] = xmat[base_body, 3 * r + c]
+                base[r, 3] = xpos[base_body, r]
+        _call3(fns[3], mp, dp, mass.ctypes.data)
+        _call4i(fns[4], mp, dp, jc.ctypes.data, subtree)
+        for c in range(n):
+            col = arm[c]
+            gvec[col] = -subtree_mass * (
+                gravity[0] * jc[0, col] + gravity[1] * jc[1, col] + gravity[2] * jc[2, col]
+            )
+        for r in range(3):
+            for c in range(3):
+                pose[r, c] = site_xmat[ee, 3 * r + c]
+            pose[r, 3] = site_xpos[ee, r]
+        _impedance_tick(
+            jee,
+            je,
+            qvel,
+            lin,
+            arm,
+            mass,
+            gvec,
+            pose,
+            target,
+            k_neg,
+            k_sqrt_zeta,
+            elbow,
+            base,
+            elbow_pos,
+            elbow_target,
+            k_elbow,
+            zeta_elbow,
+            tau_extra,
+            basis,
+            err,
+            xd,
+            damping,
+            tau_imp,
+            tau_null,
+            g,
+            elbow_err,
+            tau,
+        )
+        # 4. torque limits (ImpedanceController._finish), hand, platform
+        saturated = False
+        finite = True
+        for i in range(n):
+            x = tau[i]
+            if not -math.inf < x < math.inf:
+                finite = False
+            elif x < tau_lo[i]:
+                tau[i] = tau_lo[i]
+                saturated = True
+            elif x > tau_hi[i]:
+                tau[i] = tau_hi[i]
+                saturated = True
+        if not finite:
+            code = NOT_DONE
+            break
+        guard[4] = 1.0 if saturated else 0.0
+        for i in range(n):
+            ctrl[actuators[i]] = tau[i] / gear[i]
+        if hand[0] != 0.0:  # Simulation._hand_tick
+            ctrl[hand_act] = min(hand[3], max(-hand[3], hand[2] * (hand[1] - hand_v)))
+        if pparams[0] != 0.0:  # PlatformController.step
+            if pparams[1] != 0.0:  # direct command (v, ω)
+                tb0 = pparams[3] * min(max(pparams[21], -pparams[5]), pparams[5])
+                tb1 = pparams[4] * min(max(pparams[22], -pparams[6]), pparams[6])
+            elif pparams[2] != 0.0:  # whole-body: τ_b = K_WB diag(h1, h2)
+                tb0 = pparams[7] * _h1(ee_x, ee_y, pparams[9], pparams[10])
+                tb1 = pparams[8] * _h2(ee_y, pparams[11], pparams[12])
+            else:
+                tb0 = 0.0
+                tb1 = 0.0
+            pstate[2], pstate[3] = tb0, tb1
+            eta0, eta1 = _admittance_step(
+                pstate[0],
+                pstate[1],
+                tb0,
+                tb1,
+                pparams[13],
+                pparams[14],
+                pparams[3],
+                pparams[4],
+                pparams[5],
+                pparams[6],
+                dt,
+            )
+            pstate[0], pstate[1] = eta0, eta1
+            radius, track = pparams[15], pparams[16]
+            ov, om = radius * (wr + wl) / 2.0, radius * (wr - wl) / track
+            pstate[9], pstate[10] = ov, om
+            pstate[6], pstate[7], pstate[8] = _odometry_step(
+                pstate[6], pstate[7], pstate[8], ov, om, dt
+            )
+            half = 0.5 * eta1 * track
+            u0, pstate[4] = _pi_step(
+                (eta0 - half) / radius - wl,
+                pstate[4],
+                pparams[17],
+                pparams[18],
+                pparams[19],
+                pparams[20],
+                dt,
+            )
+            u1, pstate[5] = _pi_step(
+                (eta0 + half) / radius - wr,
+                pstate[5],
+                pparams[17],
+                pparams[18],
+                pparams[23],
+                pparams[24],
+                dt,
+            )
+            ctrl[wheel_l], ctrl[wheel_r] = u0, u1
+        for i in range(nv):
+            qvel_before[i] = qvel[i]
+        _call2(fns[1], mp, dp)
+        done += 1
+        t_last = t
+        _call4i(fns[5], mp, dp, clock.ctypes.data, 1)
+        t = clock[0]
+        # 5. the guard's cheap tests (ControlLoop._check judges what they flag): MuJoCo's reset
+        # (its clock went back), a non-finite entry, the kinetic energy
+        s = 0.0
+        for i in range(qpos.shape[0]):
+            s += qpos[i] * qpos[i]
+        for i in range(nv):
+            s += qvel[i] * qvel[i] + qacc[i] * qacc[i]
+        e = energy[1]
+        blown = e > guard[0] or not math.isfinite(e)
+        jumped = e > guard[2] and e > guard[1] * max(energy_prev, guard[2])
+        if t <= t_last or blown or jumped or not math.isfinite(s):
+            t = t_last
+            code = CHECK
+            break
+        energy_prev = e
+    guard[3] = energy_prev
+    for i in range(4):
+        for j in range(4):
+            out_pose[i, j] = pose[i, j]
+    istate[0] = t_interp
+    istate[1], istate[2], istate[3] = p
+    istate[4], istate[5], istate[6], istate[7] = q
+    istate[8], istate[9], istate[10] = v
+    istate[11], istate[12], istate[13] = w
+    istate[14], istate[15], istate[16] = p_ref
+    istate[17], istate[18], istate[19], istate[20] = q_ref
+    for i in range(3):
+        for j in range(4):
+            ctl[3 + 4 * i + j] = target[i, j]
+    return done, code, t
+
+
+run_ticks = _compile(_ticks)
+"""The compiled :func:`_ticks` (the plain function when numba is missing: never called)."""
