@@ -180,6 +180,7 @@ def _compile(fn: Any) -> Any:
         platform.admittance_step,
         platform.pi_step,
         platform.odometry_step,
+        _pose_matrix,
     ):
         register_jitable(f)
     config = _NUMBA.config
@@ -197,6 +198,21 @@ _h1, _h2 = platform.h1, platform.h2
 _admittance_step, _pi_step = platform.admittance_step, platform.pi_step
 _odometry_step = platform.odometry_step
 _impedance_tick = _kernel.impedance_tick
+
+
+def _pose_matrix(p: Any, q: Any, out: Any) -> None:
+    """The 4×4 pose of position ``p`` and unit quaternion ``q`` (``FrameInterpolator.pose``)."""
+    qw, qx, qy, qz = q
+    out[0, 0] = 1 - 2 * (qy * qy + qz * qz)
+    out[0, 1] = 2 * (qx * qy - qw * qz)
+    out[0, 2] = 2 * (qx * qz + qw * qy)
+    out[1, 0] = 2 * (qx * qy + qw * qz)
+    out[1, 1] = 1 - 2 * (qx * qx + qz * qz)
+    out[1, 2] = 2 * (qy * qz - qw * qx)
+    out[2, 0] = 2 * (qx * qz - qw * qy)
+    out[2, 1] = 2 * (qy * qz + qw * qx)
+    out[2, 2] = 1 - 2 * (qx * qx + qy * qy)
+    out[0, 3], out[1, 3], out[2, 3] = p
 
 
 def _ticks(  # one compiled loop, its arguments flat for numba
@@ -232,6 +248,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     actuators: Any,
     arm: Any,
     hand: Any,
+    ride: Any,
     pstate: Any,
     pparams: Any,
     guard: Any,
@@ -261,6 +278,8 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         ints[6],
     )
     wheel_l, wheel_r, sensor_l, sensor_r = ints[7], ints[8], ints[9], ints[10]
+    ride_body = ints[11]
+    riding = ctl[15] != 0.0
     elbow = ctl[0] != 0.0
     zeta_elbow, subtree_mass = ctl[1], ctl[2]
     jp = np.zeros((3, nv))
@@ -297,8 +316,17 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     done = 0
     code = OK
     while done < max_ticks and t < t_end - 1e-9:
-        # 1. the interpolator (FrameInterpolator.step at time t)
-        if t - t_interp > 0.0:
+        # 1. the interpolator (FrameInterpolator.step at time t), or, riding with the chair,
+        # the pose x_cmd in the chair frame (Simulation._ride: the interpolator reset to it)
+        if riding:
+            for i in range(3):
+                for j in range(4):
+                    acc = xpos[ride_body, i] if j == 3 else 0.0
+                    for k in range(3):
+                        acc += xmat[ride_body, 3 * i + k] * ride[k, j]
+                    target[i, j] = acc
+            t_interp = t
+        elif t - t_interp > 0.0:
             p, q, v, w, p_ref, q_ref = _advance(
                 p,
                 q,
@@ -313,17 +341,8 @@ def _ticks(  # one compiled loop, its arguments flat for numba
                 w_max,
             )
             t_interp = t
-        qw, qx, qy, qz = q
-        target[0, 0] = 1 - 2 * (qy * qy + qz * qz)
-        target[0, 1] = 2 * (qx * qy - qw * qz)
-        target[0, 2] = 2 * (qx * qz + qw * qy)
-        target[1, 0] = 2 * (qx * qy + qw * qz)
-        target[1, 1] = 1 - 2 * (qx * qx + qz * qz)
-        target[1, 2] = 2 * (qy * qz - qw * qx)
-        target[2, 0] = 2 * (qx * qz - qw * qy)
-        target[2, 1] = 2 * (qy * qz + qw * qx)
-        target[2, 2] = 1 - 2 * (qx * qx + qy * qy)
-        target[0, 3], target[1, 3], target[2, 3] = p
+        if not riding:
+            _pose_matrix(p, q, target)
         # the controller's test of the state (ImpedanceController.compute)
         s = 0.0
         for i in range(qpos.shape[0]):

@@ -46,7 +46,7 @@ from sctkit.errors import SctError
 from sctkit.sim import _fastloop
 from sctkit.sim.model import RobotModelError
 
-__all__ = ["ControlLoop", "HandDrive", "SimulationDiverged", "dof_name", "qpos_name"]
+__all__ = ["ControlLoop", "HandDrive", "Ride", "SimulationDiverged", "dof_name", "qpos_name"]
 
 Array = NDArray[np.float64]
 
@@ -125,6 +125,23 @@ class HandDrive(NamedTuple):
         d.ctrl[self.actuator] = min(self.effort, max(-self.effort, self.gain * (self.velocity - v)))
 
 
+class Ride(NamedTuple):
+    """Riding with the chair: the interpolator reset at every tick to ``pose``, a pose in the
+    frame of body ``body`` (the chair), so the hand moves with the chair instead of lagging
+    behind it in the world (:meth:`sctkit.sim.session.Simulation._ride`)."""
+
+    body: int
+    pose: Array
+
+    def target(self, d: Any) -> Array:
+        """The pose in the world at the data's last forward pass."""
+        frame = np.eye(4)
+        frame[:3, :3] = d.xmat[self.body].reshape(3, 3)
+        frame[:3, 3] = d.xpos[self.body]
+        out: Array = frame @ self.pose
+        return out
+
+
 class _FastTicks:
     """The constant arrays of :func:`sctkit.sim._fastloop.run_ticks` for one loop, and the
     exchange of the platform's and the controller's state with it."""
@@ -138,7 +155,7 @@ class _FastTicks:
 
         site, body = mujoco.mjtObj.mjOBJ_SITE, mujoco.mjtObj.mjOBJ_BODY
         first_link = int(m.jnt_bodyid[_id(m, mujoco.mjtObj.mjOBJ_JOINT, prefix + ARM_JOINTS[0])])
-        self.ints = np.zeros(11, dtype=np.int64)
+        self.ints = np.zeros(12, dtype=np.int64)
         self.ints[:5] = (
             ident(site, ctl.ee_site),
             ident(site, ctl.elbow_site),
@@ -150,7 +167,8 @@ class _FastTicks:
             self.ints[7:9] = loop._wheels
             self.ints[9:11] = loop._wheel_sensors
         self.gravity = np.array(m.opt.gravity, dtype=float)
-        self.ctl = np.zeros(15)
+        self.ctl = np.zeros(16)
+        self.ride = np.eye(4)
         self.ctl[2] = float(m.body_subtreemass[first_link])
         self.zero3 = np.zeros(3)
         self.actuators = np.ascontiguousarray(ctl.actuators, dtype=np.int64)
@@ -364,9 +382,12 @@ class ControlLoop:
         self.ticks += 1
         self._check(t, qvel)
 
-    def advance(self, until: float, hand: HandDrive | None = None) -> None:
+    def advance(
+        self, until: float, hand: HandDrive | None = None, ride: Ride | None = None
+    ) -> None:
         """Ticks until the clock reaches ``until`` (s, within 1e-9): what :meth:`step` would
-        do tick by tick, with ``hand`` (the hand's synergy loop) before each. Where it can, one
+        do tick by tick, with ``hand`` (the hand's synergy loop) before each, and with ``ride``
+        the interpolator reset to the ride's pose before each. Where it can, one
         compiled call runs them all (:mod:`sctkit.sim._fastloop`): with an interpolator, the
         Cartesian controller (no parking), no workspace boundary and no controller fault. The
         compiled ticks stop where the Python tick must decide (a fault, the guard), which then
@@ -376,12 +397,14 @@ class ControlLoop:
         d = self.data
         while float(d.time) < until - 1e-9:
             if self.fast and self._compilable():
-                code = self._fast_ticks(until, hand)
+                code = self._fast_ticks(until, hand, ride)
                 if code == _fastloop.OK:
                     continue
                 if code == _fastloop.CHECK:  # the tick from _t_last was done
                     self._check(self._t_last, self._qvel_before)
                     continue
+            if ride is not None and self.interpolator is not None:
+                self.interpolator.reset(ride.target(d), float(d.time))
             if hand is not None:
                 hand.tick(d)
             self.step()
@@ -397,7 +420,7 @@ class ControlLoop:
             and not ctl.workspace.boundaries
         )
 
-    def _fast_ticks(self, until: float, hand: HandDrive | None) -> int:
+    def _fast_ticks(self, until: float, hand: HandDrive | None, ride: Ride | None) -> int:
         """The compiled ticks up to ``until``; returns :func:`~sctkit.sim._fastloop.run_ticks`'s
         code after taking its state back into the Python objects."""
         m, d, ctl = self.model, self.data, self.controller
@@ -417,6 +440,11 @@ class ControlLoop:
         else:
             fast.hand[:] = (1.0, hand.velocity, hand.gain, hand.effort)
             fast.ints[5], fast.ints[6] = hand.tendon, hand.actuator
+        if ride is None:
+            fast.ctl[15] = 0.0
+        else:
+            fast.ctl[15], fast.ints[11] = 1.0, ride.body
+            fast.ride[:] = ride.pose
         if self.platform is not None:
             fast.load_platform(self.platform)
         fast.guard[3] = self.energy
@@ -455,6 +483,7 @@ class ControlLoop:
             fast.actuators,
             fast.arm,
             fast.hand,
+            fast.ride,
             fast.pstate,
             fast.pparams,
             fast.guard,
@@ -469,7 +498,10 @@ class ControlLoop:
             fast.elbow_err,
             fast.tau,
         )
-        interp.import_state(istate)
+        if ride is None:
+            interp.import_state(istate)
+        elif done:  # reset to the last tick's pose, at its time, as the Python ticks leave it
+            interp.reset(np.vstack((fast.ctl[3:15].reshape(3, 4), (0.0, 0.0, 0.0, 1.0))), istate[0])
         self.ticks += done
         self.energy = float(fast.guard[3])
         if self.platform is not None:

@@ -61,7 +61,7 @@ from sctkit.runtime.se3 import Array
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim.criteria import Criterion, criterion_for
-from sctkit.sim.runner import ControlLoop, HandDrive, SimulationDiverged
+from sctkit.sim.runner import ControlLoop, HandDrive, Ride, SimulationDiverged
 from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, Scene, SceneError, build_scene
 from sctkit.sim.user import Intent, IntentModel, UserModel
 
@@ -879,7 +879,12 @@ class Simulation:
                             f"did not drive to the task within {timeout:g} s "
                             f"({dist:.2f} m and {math.degrees(dock[2] - yaw):.0f} deg to go)"
                         )
-                self._ride(x_cmd, legs)
+                if not legs:  # the last step's tick, as _ride's
+                    self._ride(x_cmd, legs)
+                elif legs[0] == "hand":
+                    self.advance(next_sct)
+                else:
+                    self.advance(next_sct, ride=Ride(self._base, x_cmd))
             # the user lets go; the chair comes to rest before the arm reaches from it
             self.platform.command = None
             settle = self.time + DRIVE_SETTLE
@@ -1145,11 +1150,11 @@ class Simulation:
     def _hand_tick(self) -> None:
         self._hand_drive().tick(self.data)
 
-    def advance(self, until: float) -> None:
+    def advance(self, until: float, ride: Ride | None = None) -> None:
         """Ticks (the hand's loop, the control loop and ``mj_step``) until the clock reaches
-        ``until``: :meth:`tick` repeated, compiled where it can be
-        (:meth:`~sctkit.sim.runner.ControlLoop.advance`)."""
-        self.loop.advance(until, self._hand_drive())
+        ``until``: :meth:`tick` repeated (:meth:`_ride` with ``ride``), compiled where it can
+        be (:meth:`~sctkit.sim.runner.ControlLoop.advance`)."""
+        self.loop.advance(until, self._hand_drive(), ride)
 
     def _penetration(self) -> float:
         """The deepest penetration of a virtual boundary at the last control tick (m)."""

@@ -120,6 +120,31 @@ def test_compiled_ticks_equal_the_python_ticks_with_the_platform_driving(
     )
 
 
+def test_compiled_ticks_equal_the_python_ticks_riding_with_the_driven_chair(
+    lib: RuntimeLibrary,
+) -> None:
+    from sctkit.sim.runner import Ride
+
+    py, fast = _pair(lib)
+    base = py._base
+    x_cmd = se3.inverse(py.base_pose()) @ py.ee_pose() @ se3.make([0.0, 0.0, 0.05])
+    for sim in (py, fast):
+        sim.platform.command = np.array([0.3, 0.4])  # the joystick: forward and turning
+    t0 = py.time
+    for sim in (py, fast):
+        k = 0
+        while sim.time < t0 + 0.4 - 1e-9:
+            k += 1
+            if sim is py:  # the statement: Simulation._ride, tick by tick
+                while sim.time < t0 + k / 30.0 - 1e-9:
+                    sim._ride(x_cmd, ["drive"])
+            else:
+                sim.advance(t0 + k / 30.0, ride=Ride(base, x_cmd))
+    assert np.linalg.norm(py.base_pose()[:2, 3] - fast.base_pose()[:2, 3]) < 1e-6
+    assert abs(py.platform.odometry.theta) > 0.01  # the chair turned
+    _assert_same(py, fast, 1e-7)
+
+
 def test_a_state_with_workspace_boundaries_runs_the_python_ticks(
     lib: RuntimeLibrary, monkeypatch: pytest.MonkeyPatch
 ) -> None:
