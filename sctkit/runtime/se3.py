@@ -177,12 +177,23 @@ def slerp(q0: Array, q1: Array, t: float) -> Array:
     return (math.sin((1 - t) * theta) * q0 + math.sin(t * theta) * q1) / s
 
 
+_EYE3 = np.eye(3)
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+
+
 def is_rigid(t: Array, tol: float = 1e-9) -> bool:
-    """Whether ``t`` is a proper rigid transform (orthonormal rotation, last row 0 0 0 1)."""
+    """Whether ``t`` is a proper rigid transform (orthonormal rotation, last row 0 0 0 1).
+
+    The tests of ``np.allclose(a, b, atol=tol)`` (``|a − b| ≤ tol + 1e-5 |b|``) on ``RᵀR`` and
+    the last row, and ``|det R − 1| < tol``, written out: this runs at 30 Hz on every target,
+    and ``np.allclose`` costs ~20 µs a call."""
+    if not np.isfinite(t).all():
+        return False
     r = t[:3, :3]
-    return bool(
-        np.all(np.isfinite(t))
-        and np.allclose(r.T @ r, np.eye(3), atol=tol)
-        and abs(np.linalg.det(r) - 1) < tol
-        and np.allclose(t[3], (0, 0, 0, 1), atol=tol)
-    )
+    if (np.abs(r.T @ r - _EYE3) > tol + 1e-5 * _EYE3).any():
+        return False
+    (a, b, c), (d, e, f), (g, h, i) = r.tolist()
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if not abs(det - 1.0) < tol:
+        return False
+    return not bool((np.abs(t[3] - _LAST_ROW) > tol + 1e-5 * _LAST_ROW).any())
