@@ -135,7 +135,10 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     controller, without ``mj_step``) side by side, their ratio, and the real-time factor of
     plant + control + SCT step (30 Hz) + task inference (10 Hz) on one core. The controller
     alone is timed on both paths in the same ticks: compiled (``controller_us``, numba) and the
-    numpy statement of the law (``controller_numpy_path_us``)."""
+    numpy statement of the law (``controller_numpy_path_us``). The closed loop runs as the
+    simulation does: the 1 kHz ticks between two 30 Hz steps in one compiled call
+    (:meth:`~sctkit.sim.runner.ControlLoop.advance`), whose whole tick, ``mj_step`` included,
+    is ``compiled_tick_with_mj_step_us``."""
     import mujoco
 
     from sctkit.control.impedance import ImpedanceController
@@ -143,6 +146,7 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     from sctkit.runtime.inference import TaskInference
     from sctkit.runtime.scripted import ScriptedUser
     from sctkit.runtime.world_state import WorldState
+    from sctkit.sim.runner import ControlLoop
     from sctkit.sim.scene import build_scene
     from sctkit.testing import start_scripted
 
@@ -181,26 +185,38 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
         tick_ctl.append(t1 - tc)
         tick_numpy.append(time.perf_counter() - t1)
         mujoco.mj_step(m, d)
+    # the compiled ticks (ControlLoop.advance, as the simulation runs them): the whole tick,
+    # mj_step included, holding the home pose in 30 Hz chunks
+    d = scene.make_data("home")
+    interp.reset(home, 0.0)
+    ctl = ImpedanceController(m)
+    ctl.set_target(home, 0.0)
+    loop = ControlLoop(m, d, ctl, interpolator=interp)
+    loop.advance(0.033)  # the first call loads (or compiles) the loop
+    n0, t0 = loop.ticks, time.perf_counter()
+    for k in range(2, ticks // 33 + 2):
+        loop.advance(k * 0.033)
+    compiled_tick = (time.perf_counter() - t0) / (loop.ticks - n0)
     # closed loop: everything at its rate, for `ticks` simulated milliseconds
     d = scene.make_data("home")
     interp.reset(home, 0.0)
     ctl = ImpedanceController(m)
     ctl.set_target(home, 0.0)
+    loop = ControlLoop(m, d, ctl, interpolator=interp)
     run = start_scripted(lib, "pick", "red_mug", world)
     user = ScriptedUser(run.interpreter)
     inference = TaskInference(lib, world)
+    dt = m.opt.timestep
     t_start = time.perf_counter()
-    for k in range(ticks):
-        t = k * m.opt.timestep
+    k = 0
+    while k < ticks:
         if k % 100 == 0:
             inference.cycle(run.interpreter.x)
         if k % 33 == 0 and not run.finished:
             run.step(*user.command())
-            interp.set_target(home, t)
-        pose, _ = interp.step(t)
-        ctl.set_target(pose, t)
-        d.ctrl[ctl.actuators] = ctl.compute(d.qpos, d.qvel, t) / ctl.gear
-        mujoco.mj_step(m, d)
+            interp.set_target(home, k * dt)
+        k = min(ticks, (k // 33 + 1) * 33, (k // 100 + 1) * 100)
+        loop.advance(k * dt)
     wall = time.perf_counter() - t_start
     rtf = ticks * m.opt.timestep / wall
     step_us = statistics.median(bare) * 1e6
@@ -215,6 +231,8 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
         "controller_us": round(statistics.median(tick_ctl) * 1e6, 2),
         "controller_numpy_path_us": round(statistics.median(tick_numpy) * 1e6, 2),
         "controller_compiled": ctl.jit,
+        "compiled_tick_with_mj_step_us": round(compiled_tick * 1e6, 2),
+        "compiled_loop": loop.fast,
         "ratio": round(ratio, 2),
         "ratio_budget": BUDGETS["control_tick_over_mj_step"],
         "closed_loop_real_time_factor": round(rtf, 2),
