@@ -12,7 +12,8 @@ The loop runs at the rates of ``sct run`` (:mod:`sctkit.sim.session`):
 - **Direct control** (velocity integration, :class:`VelocityIntegrator`, translation mode, no
   boundaries): ``ẋ_d = k_trans u'``, ``x_d ← x_d + ẋ_d T_s``; the orientation stays the
   start's (palm forward). ``x_d`` is the interpolator's new target.
-- **1 kHz**: interpolator → impedance controller → ``mj_step`` (``Simulation._tick``).
+- **1 kHz**: interpolator → impedance controller → ``mj_step`` (``Simulation.advance``:
+  the ticks up to the next SCT step, compiled where they can be).
 
 **A goal** appears when the previous one is done (the first: once the robot has been brought
 to the centre, untimed). It is *reached* when the measured EE stays within ``W/2`` of the
@@ -23,8 +24,8 @@ part of ``MT`` (the person's reaction time is). A goal not reached within ``time
 simulated seconds fails; the robot is then brought to its target automatically (untimed,
 through the interpolator), so the next goal starts where the layout says.
 
-The trial uses ``Simulation._tick`` (the session's 1 kHz step: hand synergy, control loop,
-``mj_step``), the one private member of :class:`~sctkit.sim.session.Simulation` it needs.
+Between two SCT steps the trial runs ``Simulation.advance`` (the session's 1 kHz ticks: hand
+synergy, control loop, ``mj_step``).
 """
 
 from __future__ import annotations
@@ -138,9 +139,6 @@ class FittsTrial:
         x[:3, 3] = np.asarray(p, dtype=float)
         return x
 
-    def _tick(self) -> None:
-        self.sim.tick()
-
     def move_to(self, p: Sequence[float]) -> bool:
         """Bring the EE to ``p`` (base frame) through the interpolator, untimed; direct control
         then integrates from there. Returns whether it settled within :data:`SETTLE_TIMEOUT`."""
@@ -152,8 +150,7 @@ class FittsTrial:
         settled = False
         n = max(1, round(1.0 / (SCT_RATE_HZ * sim.model.opt.timestep)))
         while sim.time < t_end:
-            for _ in range(n):
-                self._tick()
+            sim.advance(sim.time + n * sim.model.opt.timestep)
             now = self._ee()
             speed = float(np.linalg.norm(now - last)) * SCT_RATE_HZ
             last = now
@@ -284,4 +281,4 @@ class FittsTrial:
                         inside=inside,
                     )
                 )
-            self._tick()
+            sim.advance(next_sct)
