@@ -247,8 +247,11 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     gear: Any,
     actuators: Any,
     arm: Any,
+    arm_q: Any,
     hand: Any,
     ride: Any,
+    park: Any,
+    qfrc_bias: Any,
     pstate: Any,
     pparams: Any,
     guard: Any,
@@ -280,6 +283,8 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     wheel_l, wheel_r, sensor_l, sensor_r = ints[7], ints[8], ints[9], ints[10]
     ride_body = ints[11]
     riding = ctl[15] != 0.0
+    parking = ctl[16] != 0.0
+    bias = np.zeros(n)
     elbow = ctl[0] != 0.0
     zeta_elbow, subtree_mass = ctl[1], ctl[2]
     jp = np.zeros((3, nv))
@@ -361,63 +366,78 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         # EE in W = Rᵀ (x_ee − x_W), R row-major in xmat
         ee_x = xmat[arm_base, 0] * rx + xmat[arm_base, 3] * ry + xmat[arm_base, 6] * rz
         ee_y = xmat[arm_base, 1] * rx + xmat[arm_base, 4] * ry + xmat[arm_base, 7] * rz
-        # 3. kinematics and dynamics at this state, then the control law
+        # 3. kinematics and dynamics at this state, then the control law; parking: the
+        # joint-space PD with the bias forces of the last forward pass (_hold_joints)
+        for i in range(n):
+            bias[i] = qfrc_bias[arm[i]]
         _call2(fns[0], mp, dp)
-        _call5i(fns[2], mp, dp, jp.ctypes.data, jr.ctypes.data, ee)
-        for c in range(nv):
-            for r in range(3):
-                jee[r, c] = jp[r, c]
-                jee[3 + r, c] = jr[r, c]
-        if elbow:
-            _call5i(fns[2], mp, dp, jp.ctypes.data, jr.ctypes.data, elbow_site)
+        if parking:
+            sp = min(1.0, (t - park[0]) / park[1])
+            blend = 10 * sp**3 - 15 * sp**4 + 6 * sp**5
+            for i in range(n):
+                q_d = park[2 + i] + blend * (park[2 + n + i] - park[2 + i])
+                j = arm[i]
+                tau[i] = (
+                    park[2 + 2 * n + i] * (q_d - qpos[arm_q[i]])
+                    - park[2 + 3 * n + i] * qvel[j]
+                    + bias[i]
+                )
+        else:
+            _call5i(fns[2], mp, dp, jp.ctypes.data, jr.ctypes.data, ee)
             for c in range(nv):
                 for r in range(3):
-                    je[r, c] = jp[r, c]
+                    jee[r, c] = jp[r, c]
+                    jee[3 + r, c] = jr[r, c]
+            if elbow:
+                _call5i(fns[2], mp, dp, jp.ctypes.data, jr.ctypes.data, elbow_site)
+                for c in range(nv):
+                    for r in range(3):
+                        je[r, c] = jp[r, c]
+                for r in range(3):
+                    elbow_pos[r] = site_xpos[elbow_site, r]
+                    for c in range(3):
+                        base[r, c] = xmat[base_body, 3 * r + c]
+                    base[r, 3] = xpos[base_body, r]
+            _call3(fns[3], mp, dp, mass.ctypes.data)
+            _call4i(fns[4], mp, dp, jc.ctypes.data, subtree)
+            for c in range(n):
+                col = arm[c]
+                gvec[col] = -subtree_mass * (
+                    gravity[0] * jc[0, col] + gravity[1] * jc[1, col] + gravity[2] * jc[2, col]
+                )
             for r in range(3):
-                elbow_pos[r] = site_xpos[elbow_site, r]
                 for c in range(3):
-                    base[r, c] = xmat[base_body, 3 * r + c]
-                base[r, 3] = xpos[base_body, r]
-        _call3(fns[3], mp, dp, mass.ctypes.data)
-        _call4i(fns[4], mp, dp, jc.ctypes.data, subtree)
-        for c in range(n):
-            col = arm[c]
-            gvec[col] = -subtree_mass * (
-                gravity[0] * jc[0, col] + gravity[1] * jc[1, col] + gravity[2] * jc[2, col]
+                    pose[r, c] = site_xmat[ee, 3 * r + c]
+                pose[r, 3] = site_xpos[ee, r]
+            _impedance_tick(
+                jee,
+                je,
+                qvel,
+                lin,
+                arm,
+                mass,
+                gvec,
+                pose,
+                target,
+                k_neg,
+                k_sqrt_zeta,
+                elbow,
+                base,
+                elbow_pos,
+                elbow_target,
+                k_elbow,
+                zeta_elbow,
+                tau_extra,
+                basis,
+                err,
+                xd,
+                damping,
+                tau_imp,
+                tau_null,
+                g,
+                elbow_err,
+                tau,
             )
-        for r in range(3):
-            for c in range(3):
-                pose[r, c] = site_xmat[ee, 3 * r + c]
-            pose[r, 3] = site_xpos[ee, r]
-        _impedance_tick(
-            jee,
-            je,
-            qvel,
-            lin,
-            arm,
-            mass,
-            gvec,
-            pose,
-            target,
-            k_neg,
-            k_sqrt_zeta,
-            elbow,
-            base,
-            elbow_pos,
-            elbow_target,
-            k_elbow,
-            zeta_elbow,
-            tau_extra,
-            basis,
-            err,
-            xd,
-            damping,
-            tau_imp,
-            tau_null,
-            g,
-            elbow_err,
-            tau,
-        )
         # 4. torque limits (ImpedanceController._finish), hand, platform
         saturated = False
         finite = True

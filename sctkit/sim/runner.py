@@ -46,7 +46,15 @@ from sctkit.errors import SctError
 from sctkit.sim import _fastloop
 from sctkit.sim.model import RobotModelError
 
-__all__ = ["ControlLoop", "HandDrive", "Ride", "SimulationDiverged", "dof_name", "qpos_name"]
+__all__ = [
+    "ControlLoop",
+    "HandDrive",
+    "Park",
+    "Ride",
+    "SimulationDiverged",
+    "dof_name",
+    "qpos_name",
+]
 
 Array = NDArray[np.float64]
 
@@ -125,6 +133,23 @@ class HandDrive(NamedTuple):
         d.ctrl[self.actuator] = min(self.effort, max(-self.effort, self.gain * (self.velocity - v)))
 
 
+class Park(NamedTuple):
+    """Parking: the arm's joints from ``start`` to ``goal`` in joint space, minimum-jerk over
+    ``seconds`` from time ``t0`` (``q_d = q₀ + (10 s³ − 15 s⁴ + 6 s⁵)(q_g − q₀)``, ``s`` the
+    elapsed fraction, at most 1), held by :meth:`ControlLoop._hold_joints`."""
+
+    t0: float
+    seconds: float
+    start: Array
+    goal: Array
+
+    def target(self, t: float) -> Array:
+        """``q_d`` at time ``t``."""
+        s = min(1.0, (t - self.t0) / self.seconds)
+        out: Array = self.start + (10 * s**3 - 15 * s**4 + 6 * s**5) * (self.goal - self.start)
+        return out
+
+
 class Ride(NamedTuple):
     """Riding with the chair: the interpolator reset at every tick to ``pose``, a pose in the
     frame of body ``body`` (the chair), so the hand moves with the chair instead of lagging
@@ -167,12 +192,14 @@ class _FastTicks:
             self.ints[7:9] = loop._wheels
             self.ints[9:11] = loop._wheel_sensors
         self.gravity = np.array(m.opt.gravity, dtype=float)
-        self.ctl = np.zeros(16)
+        self.ctl = np.zeros(17)
         self.ride = np.eye(4)
+        self.park = np.zeros(2 + 4 * len(ARM_JOINTS))
         self.ctl[2] = float(m.body_subtreemass[first_link])
         self.zero3 = np.zeros(3)
         self.actuators = np.ascontiguousarray(ctl.actuators, dtype=np.int64)
         self.arm = np.ascontiguousarray(loop.arm_dof_index, dtype=np.int64)
+        self.arm_q = np.ascontiguousarray(loop.arm_qpos_index, dtype=np.int64)
         if not (np.diff(self.arm) > 0).all():
             raise RobotModelError("the arm joints must come in MuJoCo's dof order")
         self.hand = np.zeros(4)
@@ -305,6 +332,9 @@ class ControlLoop:
         self.joint_target: Array | None = None
         """Parking: while set, the arm holds these joint positions (joint-space PD with
         gravity compensation) instead of following the Cartesian impedance controller."""
+        self.park: Park | None = None
+        """Parking along a minimum-jerk joint path: while set, every tick sets
+        :attr:`joint_target` from it."""
         joints = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + n) for n in ARM_JOINTS]
         self.arm_qpos_index = np.array([int(model.jnt_qposadr[j]) for j in joints])
         self.arm_dof_index = np.array([int(model.jnt_dofadr[j]) for j in joints])
@@ -332,6 +362,8 @@ class ControlLoop:
 
         self.fast = _fastloop.AVAILABLE
         """Whether :meth:`advance` runs the compiled ticks where it can."""
+        self.compiled_ticks = 0
+        """How many of the :attr:`ticks` ran compiled."""
         self._fast: _FastTicks | None = None
         self._qvel_before = np.zeros(model.nv)
         self._t_last = 0.0
@@ -364,6 +396,8 @@ class ControlLoop:
         """One control tick and ``mj_step``; raises :class:`SimulationDiverged` on a blow-up."""
         m, d = self.model, self.data
         t = float(d.time)
+        if self.park is not None:
+            self.joint_target = self.park.target(t)
         if self.interpolator is not None:
             pose, _ = self.interpolator.step(t)
             self.controller.set_target(pose, t)
@@ -413,7 +447,7 @@ class ControlLoop:
         ctl = self.controller
         return (
             self.interpolator is not None
-            and self.joint_target is None
+            and (self.joint_target is None or self.park is not None)
             and ctl.jit
             and ctl.status.fault is None
             and ctl.target is not None
@@ -440,6 +474,15 @@ class ControlLoop:
         else:
             fast.hand[:] = (1.0, hand.velocity, hand.gain, hand.effort)
             fast.ints[5], fast.ints[6] = hand.tendon, hand.actuator
+        park = self.park
+        if park is None:
+            fast.ctl[16] = 0.0
+        else:
+            n = len(ARM_JOINTS)
+            fast.ctl[16] = 1.0
+            fast.park[:2] = park.t0, park.seconds
+            fast.park[2 : 2 + n], fast.park[2 + n : 2 + 2 * n] = park.start, park.goal
+            fast.park[2 + 2 * n : 2 + 3 * n], fast.park[2 + 3 * n :] = JOINT_KP, JOINT_KD
         if ride is None:
             fast.ctl[15] = 0.0
         else:
@@ -482,8 +525,11 @@ class ControlLoop:
             ctl.gear,
             fast.actuators,
             fast.arm,
+            fast.arm_q,
             fast.hand,
             fast.ride,
+            fast.park,
+            d.qfrc_bias,
             fast.pstate,
             fast.pparams,
             fast.guard,
@@ -503,10 +549,14 @@ class ControlLoop:
         elif done:  # reset to the last tick's pose, at its time, as the Python ticks leave it
             interp.reset(np.vstack((fast.ctl[3:15].reshape(3, 4), (0.0, 0.0, 0.0, 1.0))), istate[0])
         self.ticks += done
+        self.compiled_ticks += done
         self.energy = float(fast.guard[3])
         if self.platform is not None:
             fast.store_platform(self.platform)
-        if done:
+        if done and park is not None:  # the controller only took the interpolator's target
+            self.joint_target = park.target(float(t_last))
+            ctl.target, ctl.last_update = interp.pose, float(istate[0])
+        elif done:
             fast.store_controller(ctl, float(istate[0]), elbow)
         self._t_last = float(t_last)
         return int(code)

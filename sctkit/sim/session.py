@@ -61,7 +61,7 @@ from sctkit.runtime.se3 import Array
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim.criteria import Criterion, criterion_for
-from sctkit.sim.runner import ControlLoop, HandDrive, Ride, SimulationDiverged
+from sctkit.sim.runner import ControlLoop, HandDrive, Park, Ride, SimulationDiverged
 from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, Scene, SceneError, build_scene
 from sctkit.sim.user import Intent, IntentModel, UserModel
 
@@ -598,15 +598,15 @@ class Simulation:
         t0 = next_sct = self.time
         index = len(self.results)
         self.events.append((t0, index, "park"))
-        while self.time - t0 < seconds + PARK_SETTLE:
-            s = min(1.0, (self.time - t0) / seconds)
-            loop.joint_target = q0 + (10 * s**3 - 15 * s**4 + 6 * s**5) * (self._home_q - q0)
+        loop.park = Park(t0, seconds, q0, self._home_q)
+        end = t0 + seconds + PARK_SETTLE
+        while self.time < end - 1e-9:
             if self.time >= next_sct - 1e-9:  # recorded at the SCT rate, like the rest
                 next_sct += 1.0 / SCT_RATE_HZ
                 ee = self.ee_pose()
                 self._sample(index, "park", np.zeros(3), False, ee, ee, self.base_pose())
-            self.tick()
-        loop.joint_target = None
+            self.advance(min(next_sct, end))
+        loop.park = loop.joint_target = None
         pose = self.ee_pose()
         self.interpolator.reset(pose, self.time)
         self.controller.set_target(pose, self.time)

@@ -58,6 +58,7 @@ def _assert_same(py: Simulation, fast: Simulation, tol: float) -> None:
     dp, df = py.data, fast.data
     assert df.time == dp.time
     assert fast.loop.ticks == py.loop.ticks
+    assert py.loop.compiled_ticks == 0 and fast.loop.compiled_ticks == fast.loop.ticks
     np.testing.assert_allclose(df.qpos, dp.qpos, rtol=0, atol=tol)
     np.testing.assert_allclose(df.qvel, dp.qvel, rtol=0, atol=100 * tol)
     np.testing.assert_allclose(df.ctrl, dp.ctrl, rtol=0, atol=1000 * tol)
@@ -145,6 +146,23 @@ def test_compiled_ticks_equal_the_python_ticks_riding_with_the_driven_chair(
     _assert_same(py, fast, 1e-7)
 
 
+def test_compiled_ticks_equal_the_python_ticks_when_parking(lib: RuntimeLibrary) -> None:
+    py, fast = _pair(lib)
+    for sim in (py, fast):
+        arm = sim.loop.arm_qpos_index
+        sim.data.qpos[arm[[1, 3, 5]]] += (0.15, -0.2, 0.3)  # away from home
+        mujoco.mj_forward(sim.model, sim.data)
+        sim.park(seconds=0.4)
+    assert py.loop.ticks == 900  # 0.4 s and the settling 0.5 s
+    home = py._home_q
+    assert np.abs(py.data.qpos[py.loop.arm_qpos_index] - home).max() < 0.02
+    np.testing.assert_allclose(fast.data.qpos, py.data.qpos, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(fast.data.qvel, py.data.qvel, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(fast.data.ctrl, py.data.ctrl, rtol=0, atol=1e-4)
+    assert len(fast.samples) == len(py.samples)
+    assert py.loop.compiled_ticks == 0 and fast.loop.compiled_ticks == 900
+
+
 def test_a_state_with_workspace_boundaries_runs_the_python_ticks(
     lib: RuntimeLibrary, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -202,7 +220,7 @@ def test_one_compiled_tick_equals_the_numpy_statement_of_the_law() -> None:
         reference.set_target(pose, float(d.time))
         tau = reference.compute(d.qpos.copy(), d.qvel.copy(), float(d.time))
         loop.advance(float(d.time) + m.opt.timestep)
-        assert loop.ticks == 1
+        assert loop.ticks == loop.compiled_ticks == 1
         for key in ("error", "imp", "null", "g", "ee_pose", "ee_vel", "damping"):
             np.testing.assert_allclose(
                 ctl.last[key], reference.last[key], rtol=0, atol=1e-9, err_msg=key
