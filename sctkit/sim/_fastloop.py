@@ -320,7 +320,10 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     t = clock[0]
     done = 0
     code = OK
+    settled = ctl[17]
     while done < max_ticks and t < t_end - 1e-9:
+        if settled > 0.0 and max(abs(pstate[0]), abs(pstate[1])) <= settled:
+            break  # the chair came to rest (ControlLoop.advance's settled)
         # 1. the interpolator (FrameInterpolator.step at time t), or, riding with the chair,
         # the pose x_cmd in the chair frame (Simulation._ride: the interpolator reset to it)
         if riding:

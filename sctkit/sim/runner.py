@@ -168,8 +168,24 @@ class Ride(NamedTuple):
 
 
 class _FastTicks:
-    """The constant arrays of :func:`sctkit.sim._fastloop.run_ticks` for one loop, and the
-    exchange of the platform's and the controller's state with it."""
+    """The arrays of :func:`sctkit.sim._fastloop.run_ticks` for one loop, and the exchange of
+    the platform's and the controller's state with it. Their layouts:
+
+    - ``ints``: sites ``ee``, ``elbow``; bodies: the controller's base, the first arm link
+      (whose subtree's gravity the arm carries), ``arm_base`` (W); the grasp tendon and the
+      hand's actuator; the wheel actuators (l, r) and the wheel velocity sensors' addresses
+      (l, r); the body a ride is in.
+    - ``ctl``: elbow task on, its damping ratio, the arm subtree's mass; out: the last target
+      (3×4, row-major); riding, parking; ``settled``.
+    - ``hand``: on, the velocity, gain and effort of :class:`HandDrive`.
+    - ``park``: ``t0``, seconds, start (7), goal (7), ``JOINT_KP``, ``JOINT_KD``.
+    - ``pstate``: ``η_d`` (2), ``τ_b`` (2), the PI's integrals (2), odometry x, y, θ, v, ω.
+    - ``pparams``: on, command on, enabled; ``D_adm`` (2), limits (2), ``K_WB`` (2),
+      ``x_min, r_x, y_min, y_max``, ``M_adm`` (2), wheel radius, track, ``k_p, k_i``, the left
+      wheel's torque range, the command (2), the right wheel's torque range.
+    - ``guard``: ``max_energy``, ``energy_jump``, ``energy_floor``; in/out the last energy;
+      out: whether the last torque saturated.
+    """
 
     def __init__(self, loop: ControlLoop) -> None:
         m, ctl = loop.model, loop.controller
@@ -192,7 +208,7 @@ class _FastTicks:
             self.ints[7:9] = loop._wheels
             self.ints[9:11] = loop._wheel_sensors
         self.gravity = np.array(m.opt.gravity, dtype=float)
-        self.ctl = np.zeros(17)
+        self.ctl = np.zeros(18)
         self.ride = np.eye(4)
         self.park = np.zeros(2 + 4 * len(ARM_JOINTS))
         self.ctl[2] = float(m.body_subtreemass[first_link])
@@ -417,11 +433,18 @@ class ControlLoop:
         self._check(t, qvel)
 
     def advance(
-        self, until: float, hand: HandDrive | None = None, ride: Ride | None = None
+        self,
+        until: float,
+        hand: HandDrive | None = None,
+        ride: Ride | None = None,
+        *,
+        settled: float = 0.0,
     ) -> None:
         """Ticks until the clock reaches ``until`` (s, within 1e-9): what :meth:`step` would
         do tick by tick, with ``hand`` (the hand's synergy loop) before each, and with ``ride``
-        the interpolator reset to the ride's pose before each. Where it can, one
+        the interpolator reset to the ride's pose before each. With ``settled`` > 0 it stops
+        early, before a tick, once the platform's desired twist is within it (``|η_d| ≤
+        settled``, the chair come to rest). Where it can, one
         compiled call runs them all (:mod:`sctkit.sim._fastloop`): with an interpolator, the
         Cartesian controller (no parking), no workspace boundary and no controller fault. The
         compiled ticks stop where the Python tick must decide (a fault, the guard), which then
@@ -429,9 +452,14 @@ class ControlLoop:
         if not math.isfinite(until):
             raise ValueError(f"advance: the end time must be finite, got {until!r}")
         d = self.data
+        pc = self.platform
+        if settled > 0.0 and pc is None:
+            raise ValueError("advance: settled needs the platform")
         while float(d.time) < until - 1e-9:
+            if settled > 0.0 and pc is not None and float(np.abs(pc.eta).max()) <= settled:
+                return
             if self.fast and self._compilable():
-                code = self._fast_ticks(until, hand, ride)
+                code = self._fast_ticks(until, hand, ride, settled)
                 if code == _fastloop.OK:
                     continue
                 if code == _fastloop.CHECK:  # the tick from _t_last was done
@@ -454,7 +482,9 @@ class ControlLoop:
             and not ctl.workspace.boundaries
         )
 
-    def _fast_ticks(self, until: float, hand: HandDrive | None, ride: Ride | None) -> int:
+    def _fast_ticks(
+        self, until: float, hand: HandDrive | None, ride: Ride | None, settled: float = 0.0
+    ) -> int:
         """The compiled ticks up to ``until``; returns :func:`~sctkit.sim._fastloop.run_ticks`'s
         code after taking its state back into the Python objects."""
         m, d, ctl = self.model, self.data, self.controller
@@ -491,6 +521,7 @@ class ControlLoop:
         if self.platform is not None:
             fast.load_platform(self.platform)
         fast.guard[3] = self.energy
+        fast.ctl[17] = settled
         mj = _fastloop.MJ
         assert mj is not None
         done, code, t_last = _fastloop.run_ticks(

@@ -888,8 +888,7 @@ class Simulation:
             # the user lets go; the chair comes to rest before the arm reaches from it
             self.platform.command = None
             settle = self.time + DRIVE_SETTLE
-            while self.time < settle and np.abs(self.platform.eta).max() > 1e-3:
-                self._ride(x_cmd, ["settle"])
+            self.advance(settle, ride=Ride(self._base, x_cmd), settled=1e-3)
         finally:
             self.platform.command = None
         return True, ""
@@ -1150,11 +1149,11 @@ class Simulation:
     def _hand_tick(self) -> None:
         self._hand_drive().tick(self.data)
 
-    def advance(self, until: float, ride: Ride | None = None) -> None:
+    def advance(self, until: float, ride: Ride | None = None, *, settled: float = 0.0) -> None:
         """Ticks (the hand's loop, the control loop and ``mj_step``) until the clock reaches
         ``until``: :meth:`tick` repeated (:meth:`_ride` with ``ride``), compiled where it can
-        be (:meth:`~sctkit.sim.runner.ControlLoop.advance`)."""
-        self.loop.advance(until, self._hand_drive(), ride)
+        be (:meth:`~sctkit.sim.runner.ControlLoop.advance`, also for ``settled``)."""
+        self.loop.advance(until, self._hand_drive(), ride, settled=settled)
 
     def _penetration(self) -> float:
         """The deepest penetration of a virtual boundary at the last control tick (m)."""
