@@ -13,6 +13,7 @@ parameters:
   # the leaf swings into the opening's far side: at 60deg its edge is on the centre line, at
   # 90deg it is flush with the hinge post; pushed past square it clears the 0.71 m wheelchair
   pass_angle: 95deg
+  touch_force: 3N
 target: object.handle
 dock: object.dock
 pddl:
@@ -34,11 +35,19 @@ states:
     active_constraints:
       - {type: cone, frame: object.handle, axis: -x, half_angle: 20deg, orient: true}
     transitions:
+      # on the first touch: the fingertips meet the leaf (or the bar) 4-10 cm before the palm
+      # reaches the handle frame, where the commanded pose goes on to, and 800 N/m over that
+      # pushed the door open (the latch holds 8 N at the handle) and the handle away before
+      # the grasp. Only with the hand open: after a grasp closed on nothing the commanded
+      # pose is still at the handle, and the closed hand reported 'empty' again at once
       - to: grasp_handle
         when:
-          any:
-            - {sensor: {name: tof, below: 2.5cm}}
-            - {distance: {from: ee, to: object.handle, below: 5mm}}
+          all:
+            - {hand: open}
+            - any:
+                - {force: {above: $touch_force}}
+                - {sensor: {name: tof, below: 2.5cm}}
+                - {distance: {from: ee, to: object.handle, below: 5mm}}
   grasp_handle:
     robot:
       stiffness: {translation: 1000N/m, rotation: 80Nm/rad}
