@@ -13,6 +13,10 @@ attributes:
   mass: 20.0
   color: white
   handle_radius: 0.832   # m, hinge axis to the handle grasp: hypot(0.05, 0.83)
+  # a vertical pull bar: the hand (palm upright) closes around it; a horizontal bar lies in
+  # the fingers' closing plane and only the thumb met its end, so grasps missed or the hand
+  # pressed on until the door swung open before it held it
+  handle_axis: z
 frames:
   # Hinge pin on the user-side face (x = 0.02) at handle height, so the handle's arc lies in its
   # xy plane. The door opens away (-x), clockwise seen from above, so the hinge z points down

@@ -24,7 +24,7 @@ in SI units, :func:`sctkit.compile.artefacts.object_json`):
   part on a slide (prismatic) or hinge (revolute) joint at ``joint.frame``, along/about its
   ``joint.axis``, limited to ``joint.range``, with ``joint.damping`` and ``joint.friction``
   (dry friction: a latch or a seal), and the handle (a capsule bar along the handle frame's
-  y, the axis the closed fingers wrap around, on two standoffs) on the moving part at the
+  y, or its z with ``attributes.handle_axis: z``, on two standoffs) on the moving part at the
   ``handle`` frame. Which part moves follows from the face the handle is in front of (the *front*):
 
   - prismatic: the whole box slides; the carcass is a housing of 2 cm plates on the other five
@@ -506,20 +506,26 @@ def _frame(p: _Placed, name: str) -> Array:
 def _handle_geoms(
     p: _Placed, T_obj_handle: Array, front: tuple[int, float], box: _Prim
 ) -> list[tuple[str, _Prim]]:
-    """The handle bar along the handle frame's y, and standoffs to the front face (object frame)."""
+    """The handle bar along the handle frame's y (``handle_axis``: ``z``, along its z), and
+    standoffs to the front face (object frame).
+
+    The fingers close in the palm's x-y plane (``robot/edan.xml``): they wrap around a bar
+    along z. A bar along y lies in their plane, longer than the gap between thumb and fingers:
+    the thumb meets its end and the two fingers pass above and below it at the palm's height,
+    so two fingers touch it only with the hand a centimetre or more above or below it.
+    """
     attrs = p.obj.get("attributes") or {}
     length = float(attrs.get("handle_length", HANDLE_LENGTH))
     r = float(attrs.get("handle_diameter", HANDLE_DIAMETER)) / 2
-    bar = _Prim(
-        "capsule",
-        (r, length / 2),
-        T_obj_handle @ se3.make([0, 0, 0], [math.sqrt(0.5), -math.sqrt(0.5), 0, 0]),
-    )
+    along_z = attrs.get("handle_axis", "y") == "z"
+    turn = se3.make([0, 0, 0], [math.sqrt(0.5), -math.sqrt(0.5), 0, 0])  # capsule z onto y
+    bar = _Prim("capsule", (r, length / 2), T_obj_handle if along_z else T_obj_handle @ turn)
+    axis = np.array([0.0, 0.0, 1.0]) if along_z else np.array([0.0, 1.0, 0.0])
     out = [("handle", bar)]
     a, s = front
     face = float(box.T[a, 3] + s * box.size[a])
     for k, end in enumerate((-1.0, 1.0)):
-        tip = (T_obj_handle @ np.array([0, end * (length / 2 - r), 0, 1]))[:3]
+        tip = (T_obj_handle @ np.append(end * (length / 2 - r) * axis, 1.0))[:3]
         gap = s * (tip[a] - face)
         if gap <= r:
             continue

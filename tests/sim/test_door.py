@@ -150,6 +150,43 @@ def test_the_hand_may_touch_the_leaf_and_the_frame_until_it_let_go_and_moved_off
     assert criterion.collision.endswith(" touched room_door/carcass_1 at 3.0 s (state 'approach')")
 
 
+def _fingers_on_handle(sim: Simulation, run: TaskRun, back: float, degrees: float) -> set[str]:
+    """The finger bodies touching the door's handle bar with the palm (the arm in its home
+    posture, the chair teleported) ``back`` metres before the handle frame, aligned with it,
+    and the fingers closed by ``degrees``."""
+    m, d = sim.model, sim.data
+    # the handle frame in the world (the world state keeps the chair where it started)
+    handle = sim.world.T_world_base @ run.ctx.resolve(run.fsm["target"], np.eye(4))
+    t_base_ee = se3.inverse(sim.base_pose()) @ sim.ee_pose()
+    want = handle @ se3.make([-back, 0.0, 0.0]) @ se3.inverse(t_base_ee)
+    base = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "base"))
+    adr = int(m.jnt_qposadr[m.body_jntadr[base]])
+    d.qpos[adr : adr + 3] = want[:3, 3]
+    d.qpos[adr + 3 : adr + 7] = se3.matrix_to_quat(want[:3, :3])
+    for name in ("thumb", "finger_1", "finger_2"):
+        j = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name))
+        d.qpos[m.jnt_qposadr[j]] = math.radians(degrees)
+    mujoco.mj_forward(m, d)
+    bar = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "room_door/handle"))
+    out = set()
+    for c in d.contact[: d.ncon]:
+        for g, other in ((int(c.geom1), int(c.geom2)), (int(c.geom2), int(c.geom1))):
+            if other == bar:
+                out.add(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g])))
+    return out
+
+
+def test_the_closing_hand_wraps_the_door_handle_with_thumb_and_fingers() -> None:
+    """Where the fingertips meet the leaf (the palm 4-5 cm before the handle frame) the closing
+    fingers wrap the vertical bar: thumb and a finger on it, a grasp (two fingers). A bar
+    along the palm's y (the other handles) met only the thumb there."""
+    sim, run = _door_world()
+    for back in (0.04, 0.05):
+        touching = _fingers_on_handle(sim, run, back, 60.0)
+        assert "thumb_link" in touching, (back, touching)
+        assert touching & {"finger_1_link", "finger_2_link"}, (back, touching)
+
+
 @pytest.mark.slow
 @pytest.mark.skip(
     reason="issue 5, open: the door opens to 103° and the chair drives through, but the arm's "
