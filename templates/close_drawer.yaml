@@ -2,9 +2,10 @@
 # SCT close_drawer: push an open drawer shut with the flat hand.
 template: close_drawer
 doc: >-
-  The user brings the open hand to the handle of the open drawer inside a cone until the palm
-  touches it (a force event, §2.6.3), then pushes the drawer in on a line along its slide;
-  once it is shut the hand backs away. No grasp: the palm pushes.
+  The user brings the open hand to the handle of the open drawer inside a cone, turned a
+  quarter turn from the grasp (thumb above the bar, fingers below it), until the fingertips
+  touch the front (a force event, §2.6.3), then pushes the drawer in on a line along its slide;
+  once it is shut the hand backs away. No grasp: the open hand pushes.
 applies_to: _drawer
 arguments: {hand: _hand}
 parameters:
@@ -29,6 +30,8 @@ states:
       - {type: linear, frame: base, axes: {x: tx, y: ty, z: tz}, gain: {translation: 8cm/s}}
     active_constraints:
       - {type: cone, frame: object.handle, axis: -x, half_angle: 20deg, orient: true}
+      # thumb above the bar, fingers below it: nothing of the open hand behind the bar's ends
+      - {type: orientation, frame: object.push, lock: [rx], tolerance: 5deg}
     transitions:
       - to: push
         when:

@@ -16,6 +16,11 @@ frames:
   # slide sits where the EE holds the closed handle, so the pull is a line through it
   slide: {xyz: [0.285, 0, 0.12], doc: Fixed pull line through the closed handle grasp; x out.}
   handle: {xyz: [0.285, 0, 0.12], rpy: [0, 0, 180deg]}
+  # the open hand pushing: the handle grasp's pose turned a quarter turn about the approach
+  # axis, thumb up, so the thumb and the fingers lie above and below the bar (their tips are
+  # 7.1 cm off the palm's centre line, the bar's ends 6.6 cm: facing the grasp pose, they meet
+  # the ends and slip behind them). Only its orientation is used: it stays at the closed pose.
+  push: {xyz: [0.285, 0, 0.12], rpy: [90deg, 0, 180deg], doc: EE orientation of the open-hand push.}
 geometry: {box: {size: [0.45, 0.50, 0.18]}}
 joint: {type: prismatic, frame: slide, axis: x, range: [0, 0.40], damping: 15.0}
 tasks: [open_drawer, close_drawer]

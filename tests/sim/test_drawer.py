@@ -1,0 +1,111 @@
+"""``close_drawer``: the open hand the approach turns to the handle passes the bar untouched.
+
+The fingers of the open hand reach 7.1 cm to either side of the palm's centre line, in the
+EE's x-y plane, and the handle bar ends 6.6 cm from its centre along its own axis. Facing the
+bar as for the grasp (EE y along the bar), the thumb's tip meets one end of it and the fingers'
+the other: pushing, a tip slipped past an end, behind the bar, and the retreat pulled the drawer
+open again (closed to 1.3-6 cm on four of ten drawer-only seeds). Here the EE is put on the
+approach cone's axis with the orientation the approach state's constraints give it, from the
+reach's 10 cm out until the fingertips meet the front, and no finger may touch the bar or its
+standoffs on the way (geometry only: no controller, no user).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from sctkit.runtime import se3
+from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.task import TaskRun
+from sctkit.runtime.world_state import WorldState
+from sctkit.sim.session import FINGER_BODIES, Simulation
+
+BINDINGS = {"object": "kitchen_drawer", "hand": "edan_hand"}
+BAR_PARTS = ("handle", "handle_post_0", "handle_post_1")
+
+
+def _capsule(m: mujoco.MjModel, d: mujoco.MjData, g: int, t_from_world: np.ndarray) -> tuple:
+    """A capsule geom's axis ends and radius, in the frame ``t_from_world`` maps into."""
+    half = float(m.geom_size[g][1])
+    axis = d.geom_xmat[g].reshape(3, 3)[:, 2]
+    ends = [d.geom_xpos[g] - half * axis, d.geom_xpos[g] + half * axis]
+    return [(t_from_world @ np.append(p, 1.0))[:3] for p in ends], float(m.geom_size[g][0])
+
+
+def _segment_distance(a: tuple, b: tuple, n: int = 60) -> float:
+    """The distance between two segments (sampled along ``a``, exact to ``b``)."""
+    (a0, a1), (b0, b1) = a, b
+    ab = b1 - b0
+    best = np.inf
+    for s in np.linspace(0.0, 1.0, n):
+        p = a0 + s * (a1 - a0)
+        t = min(1.0, max(0.0, float((p - b0) @ ab) / float(ab @ ab)))
+        best = min(best, float(np.linalg.norm(p - (b0 + t * ab))))
+    return best
+
+
+@pytest.fixture(scope="module")
+def setup() -> tuple:
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, world)  # the home keyframe: the hand open, the drawer closed
+    run = TaskRun(lib, world, "close_drawer", BINDINGS)
+    return sim, run, world
+
+
+def test_the_open_hand_approaching_the_handle_does_not_touch_the_bar(setup: tuple) -> None:
+    sim, run, world = setup
+    m, d = sim.model, sim.data
+    mujoco.mj_forward(m, d)
+    # the open fingers in the EE frame (they are rigid while the hand stays open)
+    t_ee_world = se3.inverse(sim.ee_pose())
+    fingers = [
+        _capsule(m, d, g, t_ee_world)
+        for g in range(m.ngeom)
+        if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g])) in FINGER_BODIES
+    ]
+    assert len(fingers) == 3
+    geom = {
+        name: int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"kitchen_drawer/{name}"))
+        for name in (*BAR_PARTS, "leaf")
+    }
+    bar = [_capsule(m, d, geom[name], np.eye(4)) for name in BAR_PARTS]
+
+    it = run.interpreter
+    assert it.state == "approach"
+    t_world_base = world.T_world_base
+    handle = t_world_base @ run.ctx.resolve(run.fsm["target"], it.x)  # object.handle
+    into = handle[:3, 0]  # EE x at the handle: into the drawer
+    # the front face of the (closed) drawer, along the approach axis from the handle frame
+    leaf = geom["leaf"]
+    corners = [
+        d.geom_xpos[leaf] + d.geom_xmat[leaf].reshape(3, 3) @ (m.geom_size[leaf] * np.array(s))
+        for s in np.ndindex(2, 2, 2)
+        for s in [np.array(s) * 2 - 1]
+    ]
+    face = min(float((c - handle[:3, 3]) @ into) for c in corners)
+    assert 0.03 < face < 0.10
+
+    checked = 0
+    for back in np.arange(0.10, 0.0, -0.002):
+        # where the reach leaves the hand (turned to the handle), projected as the state does
+        x = handle.copy()
+        x[:3, 3] -= back * into
+        x_base = se3.inverse(t_world_base) @ x
+        for c in it.states["approach"].constraints:
+            x_base = c.apply(x_base, it.ctx)
+        ee = t_world_base @ x_base
+        tips = [(ee @ np.append(p, 1.0))[:3] for f in fingers for p in f[0]]
+        if max(float((p - handle[:3, 3]) @ into) for p in tips) + fingers[0][1] > face:
+            break  # the fingertips at the front: the hand pushes the drawer from here on
+        checked += 1
+        for ends, r in fingers:
+            world_ends = tuple((ee @ np.append(p, 1.0))[:3] for p in ends)
+            for part, (bar_ends, r_bar) in zip(BAR_PARTS, bar, strict=True):
+                gap = _segment_distance(world_ends, tuple(bar_ends)) - r - r_bar
+                assert gap > 0.01, (
+                    f"{back * 100:.1f} cm out: an open finger {gap * 100:.1f} cm from the {part}"
+                )
+    assert checked > 10
