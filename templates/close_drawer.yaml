@@ -45,6 +45,10 @@ states:
       damping: 0.7
       elbow: outward
       hand: open
+      # the fingertips on the front, the closed drawer lies at the arm's full stretch from a
+      # dock for opening it: the chair follows the hand forward beyond 85 cm (§2.3.2), and
+      # does not turn
+      whole_body: {enabled: true, r_x: 0.85, y_min: -0.90, y_max: 0.90}
     input_mappings:
       - {type: linear, frame: local, axes: {x: tx}, gain: {translation: 5cm/s}}
     active_constraints:
@@ -57,6 +61,7 @@ states:
       damping: 0.7
       elbow: outward
       hand: open
+      whole_body: {enabled: false}
     effects: [not open object]
     input_mappings:
       - {type: linear, frame: local, axes: {x: tx}, gain: {translation: 5cm/s}}
