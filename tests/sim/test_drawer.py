@@ -7,7 +7,10 @@ the other: pushing, a tip slipped past an end, behind the bar, and the retreat p
 open again (closed to 1.3-6 cm on four of ten drawer-only seeds). Here the EE is put on the
 approach cone's axis with the orientation the approach state's constraints give it, from the
 reach's 10 cm out until the fingertips meet the front, and no finger may touch the bar or its
-standoffs on the way (geometry only: no controller, no user).
+standoffs on the way (geometry only: no controller, no user). The slow test opens and closes
+the drawer from the kitchen start on two seeds that failed: 4 (the thumb hooked the bar, the
+retreat pulled the drawer out to 6.0 cm) and 1 (the push stalled 1.9 cm short at the arm's
+full stretch, before the chair followed the hand).
 """
 
 from __future__ import annotations
@@ -20,7 +23,9 @@ from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
+from sctkit.sim.run import TaskSpec, run_tasks
 from sctkit.sim.session import FINGER_BODIES, Simulation
+from sctkit.sim.user import USER_MODELS
 
 BINDINGS = {"object": "kitchen_drawer", "hand": "edan_hand"}
 BAR_PARTS = ("handle", "handle_post_0", "handle_post_1")
@@ -109,3 +114,16 @@ def test_the_open_hand_approaching_the_handle_does_not_touch_the_bar(setup: tupl
                     f"{back * 100:.1f} cm out: an open finger {gap * 100:.1f} cm from the {part}"
                 )
     assert checked > 10
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 4])
+def test_the_drawer_opened_and_closed_stays_shut(seed: int) -> None:
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    specs = [TaskSpec("open_drawer", "kitchen_drawer"), TaskSpec("close_drawer", "kitchen_drawer")]
+    sim, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=seed)
+    assert [r.success for r in results] == [True, True], [r.reason for r in results]
+    assert results[1].reason.startswith("closed to ")
+    assert abs(sim.scene.joint_position(sim.data, "kitchen_drawer")) < 0.01
+    assert not world.holds("open", "kitchen_drawer")
