@@ -2,9 +2,10 @@
 # SCT close_drawer: push an open drawer shut with the flat hand.
 template: close_drawer
 doc: >-
-  The user brings the open hand to the handle of the open drawer inside a cone until the palm
-  touches it (a force event, §2.6.3), then pushes the drawer in on a line along its slide;
-  once it is shut the hand backs away. No grasp: the palm pushes.
+  The user brings the open hand to the handle of the open drawer inside a cone, turned a
+  quarter turn from the grasp (thumb above the bar, fingers below it), until the fingertips
+  touch the front (a force event, §2.6.3), then pushes the drawer in on a line along its slide;
+  once it is shut the hand backs away. No grasp: the open hand pushes.
 applies_to: _drawer
 arguments: {hand: _hand}
 parameters:
@@ -29,6 +30,8 @@ states:
       - {type: linear, frame: base, axes: {x: tx, y: ty, z: tz}, gain: {translation: 8cm/s}}
     active_constraints:
       - {type: cone, frame: object.handle, axis: -x, half_angle: 20deg, orient: true}
+      # thumb above the bar, fingers below it: nothing of the open hand behind the bar's ends
+      - {type: orientation, frame: object.push, lock: [rx], tolerance: 5deg}
     transitions:
       - to: push
         when:
@@ -42,6 +45,10 @@ states:
       damping: 0.7
       elbow: outward
       hand: open
+      # the fingertips on the front, the closed drawer lies at the arm's full stretch from a
+      # dock for opening it: the chair follows the hand forward beyond 85 cm (§2.3.2), and
+      # does not turn
+      whole_body: {enabled: true, r_x: 0.85, y_min: -0.90, y_max: 0.90}
     input_mappings:
       - {type: linear, frame: local, axes: {x: tx}, gain: {translation: 5cm/s}}
     active_constraints:
@@ -54,6 +61,7 @@ states:
       damping: 0.7
       elbow: outward
       hand: open
+      whole_body: {enabled: false}
     effects: [not open object]
     input_mappings:
       - {type: linear, frame: local, axes: {x: tx}, gain: {translation: 5cm/s}}
