@@ -522,21 +522,36 @@ class ImpedanceController:
                 clamped[i], saturated = lo, True
             elif x > hi:
                 clamped[i], saturated = hi, True
-        self._last_gravity = g
         out = np.array(clamped) if saturated else tau
         self.status.saturated = saturated
+        self._record(err, tau_imp, tau_null, tau_ve, g, out, pose, xd, damping)
+        return out
+
+    def _record(
+        self,
+        err: Array,
+        tau_imp: Array,
+        tau_null: Array,
+        tau_ve: Array,
+        g: Array,
+        tau: Array,
+        pose: Array,
+        xd: Array,
+        damping: Array,
+    ) -> None:
+        """Keep a tick's terms in :attr:`last` (and ``g`` for a fault's gravity torques)."""
+        self._last_gravity = g
         self.last = {
             "error": err,
             "imp": tau_imp,
             "null": tau_null,
             "ve": tau_ve,
             "g": g,
-            "tau": out,
+            "tau": tau,
             "ee_pose": pose,
             "ee_vel": xd,
             "damping": damping,
         }
-        return out
 
     def _gains(self) -> tuple[Array, Array]:
         """``−K_x`` and ``ζ K₁``, remade if :attr:`stiffness` or :attr:`damping_ratio` changed."""

@@ -179,6 +179,22 @@ def _check_time(t: float) -> float:
     return t
 
 
+def _pose_matrix(p: Vec3, q: Quat, out: Array) -> None:
+    """The top 3×4 of the pose at ``p`` with unit quaternion ``q`` into ``out``
+    (``se3.quat_to_matrix``'s expressions)."""
+    qw, qx, qy, qz = q
+    out[0, 0] = 1 - 2 * (qy * qy + qz * qz)
+    out[0, 1] = 2 * (qx * qy - qw * qz)
+    out[0, 2] = 2 * (qx * qz + qw * qy)
+    out[1, 0] = 2 * (qx * qy + qw * qz)
+    out[1, 1] = 1 - 2 * (qx * qx + qz * qz)
+    out[1, 2] = 2 * (qy * qz - qw * qx)
+    out[2, 0] = 2 * (qx * qz - qw * qy)
+    out[2, 1] = 2 * (qy * qz + qw * qx)
+    out[2, 2] = 1 - 2 * (qx * qx + qy * qy)
+    out[0, 3], out[1, 3], out[2, 3] = p
+
+
 def _reference(
     p_a: Vec3, q_a: Quat, dp: Vec3, phi: Vec3, t_a: float, t_q: float, t: float
 ) -> tuple[Vec3, Quat]:
@@ -325,17 +341,10 @@ class FrameInterpolator:
     @property
     def pose(self) -> Array:
         """The output pose of the last tick."""
-        # se3.quat_to_matrix's expressions, and the translation, in one array construction
-        w, x, y, z = self._q
-        px, py, pz = self._p
-        return np.array(
-            [
-                [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), px],
-                [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), py],
-                [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), pz],
-                [0.0, 0.0, 0.0, 1.0],
-            ]
-        )
+        out = np.empty((4, 4))
+        out[3] = (0.0, 0.0, 0.0, 1.0)
+        _pose_matrix(self._p, self._q, out)
+        return out
 
     @property
     def twist(self) -> Array:

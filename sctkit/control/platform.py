@@ -120,6 +120,17 @@ def pi_step(
     return min(max(r, lo), hi), integral
 
 
+def wheel_speeds(v: float, omega: float, radius: float, track: float) -> tuple[float, float]:
+    """``(φ̇_l, φ̇_r) = ((v − ω b/2)/r, (v + ω b/2)/r)``."""
+    half = 0.5 * omega * track
+    return (v - half) / radius, (v + half) / radius
+
+
+def chair_twist(wl: float, wr: float, radius: float, track: float) -> tuple[float, float]:
+    """``(v, ω) = (r (φ̇_r + φ̇_l)/2, r (φ̇_r − φ̇_l)/b)``."""
+    return radius * (wr + wl) / 2.0, radius * (wr - wl) / track
+
+
 def odometry_step(
     x: float, y: float, theta: float, v: float, omega: float, dt: float
 ) -> tuple[float, float, float]:
@@ -137,12 +148,11 @@ class DiffDrive:
 
     def wheel_velocities(self, v: float, omega: float) -> Array:
         """``(φ̇_l, φ̇_r)`` (rad/s) for the chair twist ``(v, ω)``."""
-        half = 0.5 * omega * self.track
-        return np.array([(v - half) / self.radius, (v + half) / self.radius])
+        return np.array(wheel_speeds(v, omega, self.radius, self.track))
 
     def twist(self, wl: float, wr: float) -> tuple[float, float]:
         """``(v, ω)`` of the chair from the wheel velocities (odometry model)."""
-        return self.radius * (wr + wl) / 2.0, self.radius * (wr - wl) / self.track
+        return chair_twist(wl, wr, self.radius, self.track)
 
     @classmethod
     def from_model(

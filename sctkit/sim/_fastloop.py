@@ -49,6 +49,7 @@ import mujoco
 import numpy as np
 
 from sctkit.control import _kernel, interpolator, platform
+from sctkit.sim import _tick
 
 __all__ = ["AVAILABLE", "Mujoco", "run_ticks"]
 
@@ -56,7 +57,10 @@ OK, NOT_DONE, CHECK = 0, 1, 2
 """Codes of :func:`run_ticks`: all ticks done; the last tick not done (non-finite state or
 torque: Python runs it); the last tick done but the guard must look at it."""
 
-_SOURCES = (*(Path(m.__file__ or "") for m in (_kernel, interpolator, platform)), Path(__file__))
+_SOURCES = (
+    *(Path(m.__file__ or "") for m in (_kernel, interpolator, platform, _tick)),
+    Path(__file__),
+)
 
 
 def _library() -> Any:
@@ -180,7 +184,12 @@ def _compile(fn: Any) -> Any:
         platform.admittance_step,
         platform.pi_step,
         platform.odometry_step,
-        _pose_matrix,
+        platform.wheel_speeds,
+        platform.chair_twist,
+        interpolator._pose_matrix,
+        _tick.synergy_command,
+        _tick.minimum_jerk,
+        _tick.energy_tripped,
     ):
         register_jitable(f)
     config = _NUMBA.config
@@ -197,22 +206,11 @@ _reference = interpolator._reference
 _h1, _h2 = platform.h1, platform.h2
 _admittance_step, _pi_step = platform.admittance_step, platform.pi_step
 _odometry_step = platform.odometry_step
+_wheel_speeds, _chair_twist = platform.wheel_speeds, platform.chair_twist
+_pose_matrix = interpolator._pose_matrix
+_synergy_command, _minimum_jerk = _tick.synergy_command, _tick.minimum_jerk
+_energy_tripped = _tick.energy_tripped
 _impedance_tick = _kernel.impedance_tick
-
-
-def _pose_matrix(p: Any, q: Any, out: Any) -> None:
-    """The 4×4 pose of position ``p`` and unit quaternion ``q`` (``FrameInterpolator.pose``)."""
-    qw, qx, qy, qz = q
-    out[0, 0] = 1 - 2 * (qy * qy + qz * qz)
-    out[0, 1] = 2 * (qx * qy - qw * qz)
-    out[0, 2] = 2 * (qx * qz + qw * qy)
-    out[1, 0] = 2 * (qx * qy + qw * qz)
-    out[1, 1] = 1 - 2 * (qx * qx + qz * qz)
-    out[1, 2] = 2 * (qy * qz - qw * qx)
-    out[2, 0] = 2 * (qx * qz - qw * qy)
-    out[2, 1] = 2 * (qy * qz + qw * qx)
-    out[2, 2] = 1 - 2 * (qx * qx + qy * qy)
-    out[0, 3], out[1, 3], out[2, 3] = p
 
 
 def _ticks(  # one compiled loop, its arguments flat for numba
@@ -231,7 +229,6 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     ten_velocity: Any,
     energy: Any,
     t_end: float,
-    max_ticks: int,
     dt: float,
     gravity: Any,
     istate: Any,
@@ -266,7 +263,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     elbow_err: Any,
     tau: Any,
 ) -> tuple[int, int, float]:
-    """Up to ``max_ticks`` ticks until MuJoCo's clock reaches ``t_end``; returns ``(ticks done,
+    """The ticks until MuJoCo's clock reaches ``t_end``; returns ``(ticks done,
     code, the start time of the last tick)``. The layouts of the state and parameter vectors
     are :class:`sctkit.sim.runner._FastTicks`'s."""
     nv = qvel.shape[0]
@@ -295,7 +292,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     jc = np.zeros((3, nv))
     gvec = np.zeros(nv)
     lin = np.zeros(0, dtype=np.int64)
-    pose = np.eye(4)
+    pose = out_pose
     target = np.eye(4)
     base = np.eye(4)
     elbow_pos = np.zeros(3)
@@ -321,7 +318,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     done = 0
     code = OK
     settled = ctl[17]
-    while done < max_ticks and t < t_end - 1e-9:
+    while t < t_end - 1e-9:
         if settled > 0.0 and max(abs(pstate[0]), abs(pstate[1])) <= settled:
             break  # the chair came to rest (ControlLoop.advance's settled)
         # 1. the interpolator (FrameInterpolator.step at time t), or, riding with the chair,
@@ -375,8 +372,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
             bias[i] = qfrc_bias[arm[i]]
         _call2(fns[0], mp, dp)
         if parking:
-            sp = min(1.0, (t - park[0]) / park[1])
-            blend = 10 * sp**3 - 15 * sp**4 + 6 * sp**5
+            blend = _minimum_jerk(t, park[0], park[1])
             for i in range(n):
                 q_d = park[2 + i] + blend * (park[2 + n + i] - park[2 + i])
                 j = arm[i]
@@ -461,7 +457,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         for i in range(n):
             ctrl[actuators[i]] = tau[i] / gear[i]
         if hand[0] != 0.0:  # Simulation._hand_tick
-            ctrl[hand_act] = min(hand[3], max(-hand[3], hand[2] * (hand[1] - hand_v)))
+            ctrl[hand_act] = _synergy_command(hand[1], hand_v, hand[2], hand[3])
         if pparams[0] != 0.0:  # PlatformController.step
             if pparams[1] != 0.0:  # direct command (v, ω)
                 tb0 = pparams[3] * min(max(pparams[21], -pparams[5]), pparams[5])
@@ -488,14 +484,14 @@ def _ticks(  # one compiled loop, its arguments flat for numba
             )
             pstate[0], pstate[1] = eta0, eta1
             radius, track = pparams[15], pparams[16]
-            ov, om = radius * (wr + wl) / 2.0, radius * (wr - wl) / track
+            ov, om = _chair_twist(wl, wr, radius, track)
             pstate[9], pstate[10] = ov, om
             pstate[6], pstate[7], pstate[8] = _odometry_step(
                 pstate[6], pstate[7], pstate[8], ov, om, dt
             )
-            half = 0.5 * eta1 * track
+            wl_d, wr_d = _wheel_speeds(eta0, eta1, radius, track)
             u0, pstate[4] = _pi_step(
-                (eta0 - half) / radius - wl,
+                wl_d - wl,
                 pstate[4],
                 pparams[17],
                 pparams[18],
@@ -504,7 +500,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
                 dt,
             )
             u1, pstate[5] = _pi_step(
-                (eta0 + half) / radius - wr,
+                wr_d - wr,
                 pstate[5],
                 pparams[17],
                 pparams[18],
@@ -528,17 +524,13 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         for i in range(nv):
             s += qvel[i] * qvel[i] + qacc[i] * qacc[i]
         e = energy[1]
-        blown = e > guard[0] or not math.isfinite(e)
-        jumped = e > guard[2] and e > guard[1] * max(energy_prev, guard[2])
+        blown, jumped = _energy_tripped(e, energy_prev, guard[0], guard[1], guard[2])
         if t <= t_last or blown or jumped or not math.isfinite(s):
             t = t_last
             code = CHECK
             break
         energy_prev = e
     guard[3] = energy_prev
-    for i in range(4):
-        for j in range(4):
-            out_pose[i, j] = pose[i, j]
     istate[0] = t_interp
     istate[1], istate[2], istate[3] = p
     istate[4], istate[5], istate[6], istate[7] = q

@@ -44,6 +44,7 @@ from sctkit.control.platform import PlatformController
 from sctkit.control.workspace import WorkspaceBoundaries
 from sctkit.errors import SctError
 from sctkit.sim import _fastloop
+from sctkit.sim._tick import energy_tripped, minimum_jerk, synergy_command
 from sctkit.sim.model import RobotModelError
 
 __all__ = [
@@ -130,7 +131,7 @@ class HandDrive(NamedTuple):
 
     def tick(self, d: Any) -> None:
         v = float(d.ten_velocity[self.tendon])
-        d.ctrl[self.actuator] = min(self.effort, max(-self.effort, self.gain * (self.velocity - v)))
+        d.ctrl[self.actuator] = synergy_command(self.velocity, v, self.gain, self.effort)
 
 
 class Park(NamedTuple):
@@ -145,8 +146,7 @@ class Park(NamedTuple):
 
     def target(self, t: float) -> Array:
         """``q_d`` at time ``t``."""
-        s = min(1.0, (t - self.t0) / self.seconds)
-        out: Array = self.start + (10 * s**3 - 15 * s**4 + 6 * s**5) * (self.goal - self.start)
+        out: Array = self.start + minimum_jerk(t, self.t0, self.seconds) * (self.goal - self.start)
         return out
 
 
@@ -210,7 +210,11 @@ class _FastTicks:
         self.gravity = np.array(m.opt.gravity, dtype=float)
         self.ctl = np.zeros(18)
         self.ride = np.eye(4)
-        self.park = np.zeros(2 + 4 * len(ARM_JOINTS))
+        n = len(ARM_JOINTS)
+        self.park = np.zeros(2 + 4 * n)
+        self.park[2 + 2 * n : 2 + 3 * n], self.park[2 + 3 * n :] = JOINT_KP, JOINT_KD
+        self.parked: Park | None = None
+        """The :class:`Park` whose path ``park`` holds."""
         self.ctl[2] = float(m.body_subtreemass[first_link])
         self.zero3 = np.zeros(3)
         self.actuators = np.ascontiguousarray(ctl.actuators, dtype=np.int64)
@@ -222,7 +226,6 @@ class _FastTicks:
         self.pstate = np.zeros(11)
         self.pparams = np.zeros(25)
         self.guard = np.array([loop.max_energy, loop.energy_jump, loop.energy_floor, 0.0, 0.0])
-        n = len(ARM_JOINTS)
         self.pose = np.eye(4)
         self.err, self.xd, self.damping = np.zeros(6), np.zeros(6), np.zeros((6, 6))
         self.tau_imp, self.tau_null, self.g = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -279,21 +282,20 @@ class _FastTicks:
         target[:3] = self.ctl[3:15].reshape(3, 4)
         ctl.target, ctl.last_update = target, t
         ctl.status.saturated = bool(self.guard[4])
-        g = self.g.copy()
-        ctl._last_gravity = g
         if elbow:
             ctl.null_space.last_error = self.elbow_err.copy()
-        ctl.last = {
-            "error": self.err.copy(),
-            "imp": self.tau_imp.copy(),
-            "null": self.tau_null.copy(),
-            "ve": np.zeros(len(g)),
-            "g": g,
-            "tau": self.tau.copy(),
-            "ee_pose": self.pose.copy(),
-            "ee_vel": self.xd.copy(),
-            "damping": self.damping.copy(),
-        }
+        g = self.g.copy()
+        ctl._record(
+            self.err.copy(),
+            self.tau_imp.copy(),
+            self.tau_null.copy(),
+            np.zeros(len(g)),
+            g,
+            self.tau.copy(),
+            self.pose.copy(),
+            self.xd.copy(),
+            self.damping.copy(),
+        )
 
 
 class ControlLoop:
@@ -505,14 +507,12 @@ class ControlLoop:
             fast.hand[:] = (1.0, hand.velocity, hand.gain, hand.effort)
             fast.ints[5], fast.ints[6] = hand.tendon, hand.actuator
         park = self.park
-        if park is None:
-            fast.ctl[16] = 0.0
-        else:
+        fast.ctl[16] = float(park is not None)
+        if park is not None and park is not fast.parked:  # once per park, not per chunk
             n = len(ARM_JOINTS)
-            fast.ctl[16] = 1.0
             fast.park[:2] = park.t0, park.seconds
             fast.park[2 : 2 + n], fast.park[2 + n : 2 + 2 * n] = park.start, park.goal
-            fast.park[2 + 2 * n : 2 + 3 * n], fast.park[2 + 3 * n :] = JOINT_KP, JOINT_KD
+            fast.parked = park
         if ride is None:
             fast.ctl[15] = 0.0
         else:
@@ -540,7 +540,6 @@ class ControlLoop:
             d.ten_velocity,
             d.energy,
             float(until),
-            1 << 30,
             self.dt,
             fast.gravity,
             istate,
@@ -656,9 +655,8 @@ class ControlLoop:
         d = self.data
         energy = float(d.energy[1])
         previous, self.energy = self.energy, energy
-        blown = energy > self.max_energy or not math.isfinite(energy)
-        jumped = energy > self.energy_floor and energy > self.energy_jump * max(
-            previous, self.energy_floor
+        blown, jumped = energy_tripped(
+            energy, previous, self.max_energy, self.energy_jump, self.energy_floor
         )
         if blown or jumped:
             name, phrase = self._fastest(qvel_before)

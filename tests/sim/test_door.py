@@ -188,10 +188,12 @@ def test_the_closing_hand_wraps_the_door_handle_with_thumb_and_fingers() -> None
 
 
 @pytest.mark.slow
-@pytest.mark.skip(
+@pytest.mark.xfail(
+    strict=True,  # runs, so a fix shows up as XPASS (then drop the mark)
+    raises=AssertionError,
     reason="issue 5, open: the hand grasps at once and the door opens to 108°, the template "
     "finishes, but the arm (link2) touches the hinge post in line_up (the chair turns while "
-    "the arm pushes)"
+    "the arm pushes)",
 )
 def test_the_chair_docks_on_the_centre_line_opens_the_door_and_drives_through() -> None:
     """From where the kitchen scenario leaves the chair after opening the fridge (facing the
