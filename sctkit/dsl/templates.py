@@ -569,7 +569,7 @@ class _Instance:
     def state(self, name: str) -> dict[str, Any]:
         path: Path_ = ("states", name)
         data = get_path(self.doc.data, path) or {}
-        return {
+        out: dict[str, Any] = {
             "doc": data.get("doc", ""),
             "robot": self.robot((*path, "robot")),
             "input_mappings": [
@@ -586,6 +586,11 @@ class _Instance:
             ],
             "effects": [_lit_json(e) for e in data.get("effects") or []],
         }
+        if "max_lead" in data:
+            lead = self.read.positive((*path, "max_lead"), "length")
+            if lead is not None:
+                out["max_lead"] = lead
+        return out
 
     def compile(self) -> dict[str, Any]:
         data = self.doc.data

@@ -33,6 +33,9 @@ class Readings:
     """The user's trigger signal."""
     joints: Mapping[str, float] = field(default_factory=dict)
     """Joint positions of articulated bound objects, by binding (m or rad)."""
+    ee: Array | None = None
+    """The measured EE pose in the base frame (4x4), or None if not measured (a state's
+    ``max_lead`` then does nothing)."""
 
     def problems(self) -> list[str]:
         """Non-finite readings (a step holds its pose when there are any)."""
@@ -49,6 +52,8 @@ class Readings:
             for k, v in self.joints.items()
             if not math.isfinite(v)
         ]
+        if self.ee is not None and not np.all(np.isfinite(self.ee)):
+            out.append("the measured EE pose is not finite")
         return out
 
 

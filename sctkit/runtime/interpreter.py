@@ -3,7 +3,9 @@
 Each :meth:`SctInterpreter.step` (30 Hz) takes the user command ``u`` and the readings and:
 
 1. applies the current state's input mappings in order to the previous ``X_sct``
-   (Algorithm 1), then its active constraints in order (Algorithm 2);
+   (Algorithm 1); with a ``max_lead`` and a measured EE pose, pulls the position back to
+   within that distance of the measured one (:func:`leash`); then applies the active
+   constraints in order (Algorithm 2);
 2. evaluates the state's transitions in order; the first whose event fires is taken (at most
    one per step);
 3. on entering a state, applies its PDDL effects to the world state (through ``effects``),
@@ -46,6 +48,8 @@ class CompiledState:
     transitions: tuple[tuple[str, Event], ...]
     effects: tuple[Mapping[str, Any], ...]
     robot: Mapping[str, Any]
+    max_lead: float | None = None
+    """m: how far X_sct's position may lead the measured EE (None: unbounded)."""
 
 
 class Step(NamedTuple):
@@ -72,7 +76,25 @@ def compile_state(name: str, spec: Mapping[str, Any]) -> CompiledState:
         transitions=tuple((t["to"], compile_event(t["when"])) for t in spec.get("transitions", [])),
         effects=tuple(spec.get("effects", [])),
         robot=spec.get("robot", {}),
+        max_lead=spec.get("max_lead"),
     )
+
+
+def leash(x: Array, measured: Array, max_lead: float) -> Array:
+    """``x`` with its position pulled back onto the sphere of radius ``max_lead`` about the
+    measured EE position when it lies outside it: ``p ← q + (p − q) min(1, L/‖p − q‖)``.
+
+    The commanded pose then never leads the robot by more than ``L``, so the impedance force
+    the user's input can build up against something that does not give is at most ``K L``.
+    Orientation is left alone (the constraints after it hold orientation where they must).
+    """
+    p, q = x[:3, 3], measured[:3, 3]
+    d = float(np.linalg.norm(p - q))
+    if d <= max_lead:
+        return x
+    out = x.copy()
+    out[:3, 3] = q + (p - q) * (max_lead / d)
+    return out
 
 
 class SctInterpreter:
@@ -194,6 +216,8 @@ class SctInterpreter:
                 x = self.x
                 for m in state.mappings:
                     x = m.apply(uu, x, self.ctx, self.dt)
+                if state.max_lead is not None and readings.ee is not None:
+                    x = leash(x, readings.ee, state.max_lead)
                 for c in state.constraints:
                     x = c.apply(x, self.ctx)
             except (ValueError, ArithmeticError, LookupError) as exc:  # a degenerate pose

@@ -1030,6 +1030,7 @@ class Simulation:
         run = TaskRun(self.lib, self.world, template, bindings)
         t_base, t_base_world, ee = self._sync_world(run)
         run.start(t_base_world @ ee)
+        t_base0 = t_base
         it = run.interpreter
         criterion: Criterion = criterion_for(template, self, run)
         spot_base = None
@@ -1066,13 +1067,13 @@ class Simulation:
                     t_base, t_base_world, ee = self._sync_world(run)
                     readings = self.readings(run, ee)
                     x_meas = t_base_world @ ee
-                    intent.observe(x_meas, readings.joints)
+                    intent.observe(x_meas, readings.joints, t_base_world @ t_base0)
                     try:
                         u, trigger = user.command(intent.intent(now - t0), now - t0)
                     except ReplayEnded:
                         reason = f"the replay ended in state '{it.state}'"
                         break
-                    step = run.step(u, replace(readings, trigger=trigger))
+                    step = run.step(u, replace(readings, trigger=trigger, ee=x_meas))
                     if step.entered is not None:
                         self._apply_robot(it.robot_parameters)
                         self.events.append((now, index, step.entered))

@@ -292,6 +292,10 @@ class IntentModel:
         self.slow_down, self.min_speed = slow_down, min_speed
         self.to_end = _steps_to_end(interpreter.fsm)
         self._start_p = np.array(interpreter.x[:3, 3], dtype=float)
+        self._frames = self.joints
+        """The joint frames in the base frame as it is now (see :meth:`observe`)."""
+        self._ref_p = self._start_p
+        """Where the EE started, the zero of a revolute joint's angle, in the base frame now."""
         self.measured_x: Array | None = None
         """The measured EE pose (base frame) of :meth:`observe`: goals judge progress by it."""
         self.joint_offsets: dict[str, float] = {}
@@ -303,7 +307,7 @@ class IntentModel:
 
     # -- costs ----------------------------------------------------------------------------
     def _joint_value(self, binding: str, x: Array) -> float | None:
-        spec = self.joints.get(binding)
+        spec = self._frames.get(binding)
         if spec is None:
             return None
         kind, origin, axis = spec
@@ -311,7 +315,7 @@ class IntentModel:
         if kind == "prismatic":
             return float(r @ axis)
         r = r - (r @ axis) * axis
-        ref = self._start_p - origin
+        ref = self._ref_p - origin
         ref = ref - (ref @ axis) * axis
         return math.atan2(float(axis @ np.cross(ref, r)), float(ref @ r))
 
@@ -371,10 +375,31 @@ class IntentModel:
     def _joint_offset(self, binding: str) -> float:
         return self.joint_offsets.get(binding, 0.0)
 
-    def observe(self, measured_x: Array, joints: Mapping[str, float]) -> None:
+    def observe(
+        self,
+        measured_x: Array,
+        joints: Mapping[str, float],
+        base_motion: Array | None = None,
+    ) -> None:
         """What the person sees this step: the measured EE pose (base frame) and the joint
-        positions of the bound articulated objects."""
+        positions of the bound articulated objects.
+
+        Args:
+            base_motion: ``T_{b b0}``, the start's base frame in the base frame now, when the
+                wheelchair has moved since the task started: the joints are fixed in the
+                world, so their frames move the other way in the base frame. Without it, a
+                chair driven after the hand (a door pushed open) put the hinge where the
+                chair had stood, and the person judged the door's angle about the wrong axis
+                (and turned back at 85 degrees).
+        """
         self.measured_x = measured_x
+        if base_motion is not None:
+            rot, shift = base_motion[:3, :3], base_motion[:3, 3]
+            self._frames = {
+                b: (kind, rot @ origin + shift, rot @ axis)
+                for b, (kind, origin, axis) in self.joints.items()
+            }
+            self._ref_p = rot @ self._start_p + shift
         for binding, q in joints.items():
             implied = self._joint_value(binding, self.it.x)
             if implied is not None:

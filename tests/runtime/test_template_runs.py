@@ -119,3 +119,47 @@ def test_the_hand_turns_with_the_door(template: str) -> None:
     p1 = (rel @ after)[:3, 3]
     swept = abs(np.arctan2(p1[1], p1[0]) - np.arctan2(p0[1], p0[0]))
     assert swept == pytest.approx(angle, abs=1e-9)
+
+
+def _push_open(lead: bool) -> tuple[TaskRun, np.ndarray, np.ndarray, float]:
+    """open_door stepped in push_open with input x held at 1 for 2 s while the door does not
+    give: the measured EE stays at the handle (with a reading) or is not measured."""
+    _, run, _ = _setup("open_door", "room_door")
+    it = run.interpreter
+    assert it.states["push_open"].max_lead == pytest.approx(0.10)
+    hinge = run.ctx.resolve({"object": "object", "frame": "hinge"}, it.x)
+    handle = run.ctx.resolve({"object": "object", "frame": "handle"}, it.x)
+    it.x = handle.copy()
+    it.state = "push_open"
+    readings = Readings(ee=handle) if lead else None
+    xs = [run.step([1.0, 0.0, 0.0], readings).x for _ in range(60)]
+    radius = float(np.hypot(*(se3.inverse(hinge) @ handle)[:2, 3]))
+    return run, np.array(xs), handle, radius
+
+
+def test_max_lead_keeps_the_command_within_reach_of_the_stalled_hand_and_on_the_arc() -> None:
+    """push_open's ``max_lead: 10cm``: against a door that does not give, X_sct stops 10 cm
+    (up to the arc's curvature) ahead of the measured hand and stays on the handle's arc,
+    where without the measured pose it swings on by 0.3 rad/s x 2 s."""
+    run, xs, handle, radius = _push_open(lead=True)
+    hinge = run.ctx.resolve({"object": "object", "frame": "hinge"}, run.interpreter.x)
+    lead = np.linalg.norm(xs[:, :3, 3] - handle[:3, 3], axis=1)
+    # the leash pulls back to 10 cm, the arc's projection after it moves the point by at most
+    # that much again on a circle of radius R (chord vs. secant): L R / (R - L)
+    assert lead.max() <= 0.10 * radius / (radius - 0.10) + 1e-9
+    assert lead[-1] > 0.09  # it does push, up to the bound
+    rel = se3.inverse(hinge) @ xs
+    np.testing.assert_allclose(np.hypot(rel[:, 0, 3], rel[:, 1, 3]), radius, atol=2e-3)
+    _, free, handle, _ = _push_open(lead=False)
+    assert np.linalg.norm(free[-1, :3, 3] - handle[:3, 3]) > 0.3
+
+
+def test_the_leash_only_shortens_the_position() -> None:
+    from sctkit.runtime.interpreter import leash
+
+    x = se3.make([0.3, 0.4, 0.0], [1.0, 0.0, 0.0, 0.0])
+    q = np.eye(4)
+    out = leash(x, q, 0.1)
+    np.testing.assert_allclose(out[:3, 3], [0.06, 0.08, 0.0], atol=1e-15)
+    np.testing.assert_array_equal(out[:3, :3], x[:3, :3])
+    assert leash(x, q, 0.6) is x

@@ -219,3 +219,40 @@ def test_the_chair_docks_on_the_centre_line_opens_the_door_and_drives_through() 
     assert local[0, 3] < -0.3  # the chair's centre past the door plane
     assert abs(local[1, 3]) < 0.1  # ... on the opening's centre line
     assert world.holds("passed", "room_door") and world.holds("open", "room_door")
+
+
+def test_the_person_judges_the_door_angle_about_the_hinge_where_it_is_now() -> None:
+    """The simulated person's angle of the door, from a hand pose on the handle's arc, after
+    the chair has driven 0.6 m forward and turned 10 degrees: about the hinge where it is in
+    the base frame now (``observe(..., base_motion)``), not where it was at the start."""
+    from sctkit.sim.user import IntentModel
+
+    sim, run = _door_world()
+    t_world_b0 = sim.base_pose()
+    b0_world = se3.inverse(t_world_b0)
+    hinge_w = TaskRun(sim.lib, sim.world, "open_door", BINDINGS).ctx.resolve(
+        {"object": "object", "frame": "hinge"}, np.eye(4)
+    )
+    hinge_w = t_world_b0 @ hinge_w  # the hinge in the world
+    handle_w = t_world_b0 @ run.ctx.resolve({"object": "object", "frame": "handle"}, np.eye(4))
+    run.start(b0_world @ handle_w)
+    frames = sim._joint_frames(run, b0_world)
+    intent = IntentModel(run.interpreter, "open_door", joints=frames)
+    turned = se3.make(hinge_w[:3, 3]) @ _rot_z(hinge_w[:3, 2], 0.7) @ se3.make(-hinge_w[:3, 3])
+    x_w = turned @ handle_w  # the handle 0.7 rad open, in the world
+    t_world_b = t_world_b0 @ _pose(0.6, 0.05, 10.0)
+    b_world = se3.inverse(t_world_b)
+    intent.observe(b_world @ x_w, {})  # without base motion: the start's frames
+    stale = intent._joint_value("object", b_world @ x_w)
+    intent.observe(b_world @ x_w, {}, b_world @ t_world_b0)
+    now = intent._joint_value("object", b_world @ x_w)
+    assert now == pytest.approx(0.7, abs=1e-9)
+    assert abs(stale - 0.7) > 0.1
+
+
+def _rot_z(axis: np.ndarray, angle: float) -> np.ndarray:
+    """The rotation by ``angle`` about the unit ``axis`` (Rodrigues), as a 4x4."""
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    t = np.eye(4)
+    t[:3, :3] = np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
+    return t
