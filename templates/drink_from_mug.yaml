@@ -9,7 +9,9 @@ doc: >-
 applies_to: _mug
 arguments: {hand: _hand}
 parameters:
-  sip_distance: 8cm      # rim-to-mouth distance from which tilting is offered
+  # rim-to-mouth distance from which tilting is offered, and within which the sip keeps the rim:
+  # at 8cm (the edge of the mouth region) the compliant sip let the held mug sag 1-1.6cm out of it
+  sip_distance: 5cm
   leave_distance: 20cm
   tilt_gain: 10deg/s
 target: mouth
