@@ -25,7 +25,8 @@ close to the threshold. The cost of an event:
 States left only by the trigger, and ``place``'s carry (left by the contact force), need to know
 what the person is after; :data:`GOALS` holds it: a measure of the pose to raise to a value
 (the object 8 cm up before confirming a pick; the bottle tilted 95° over the mug, for 2 s of
-pouring), after which the person holds still, waits ``hold`` seconds and presses the trigger.
+pouring; the mug's top tipped 40° towards the mouth), after which the person holds still, waits
+``hold`` seconds and presses the trigger.
 
 **The hand** (:class:`UserModel`): the intent reaches the input device late and imperfect:
 a reaction delay, a first-order low-pass of the given bandwidth, white noise, a tremor (a
@@ -180,6 +181,27 @@ def _object_tilt(x: Array, ctx: FrameContext) -> float:
     return math.acos(max(-1.0, min(1.0, float(z[2]))))
 
 
+def _tilt_to_mouth(edge: str) -> Callable[[Array, FrameContext], float]:
+    """The angle (rad) a held vessel leans towards the mouth: of its z axis from the base's, in
+    the vertical plane through the horizontal direction from its drinking ``edge`` to the mouth;
+    negative when it leans away from the face.
+
+    A person drinking tips the top of the cup towards their lips. :func:`_object_tilt` has no
+    sign, and its gradient at the upright mug (the 0.3-1 deg left over from the bring) tilted
+    the mug whichever way it already leant: away from the face on 8 of 10 kitchen seeds."""
+
+    def measure(x: Array, ctx: FrameContext) -> float:
+        z = ctx.object_pose("object", x)[:3, 2]
+        p = ctx.resolve({"object": "object", "frame": edge}, x)[:3, 3]
+        d = ctx.resolve({"robot": "mouth"}, x)[:2, 3] - p[:2]
+        n = float(np.hypot(d[0], d[1]))
+        if n < 1e-9:  # the edge right below or above the mouth: no side to lean to
+            return _object_tilt(x, ctx)
+        return math.atan2(float(z[:2] @ d) / n, float(z[2]))
+
+    return measure
+
+
 POUR_BESIDE = 0.12
 """Horizontal distance (m) of the bottle's tip from the opening's axis when tilting starts, on
 the side the bottle comes from: the bottle and the fingers around it clear the rim."""
@@ -245,8 +267,12 @@ GOALS: Mapping[tuple[str, str], Goal] = {
     ("pour", "tilt"): Goal(
         _object_tilt, math.radians(95), hold=2.0, relative=False, steer=_pour_steer
     ),
-    ("drink_from_mug", "sip"): Goal(_object_tilt, math.radians(40), hold=1.5, relative=False),
-    ("drink_from_bottle", "sip"): Goal(_object_tilt, math.radians(40), hold=1.5, relative=False),
+    ("drink_from_mug", "sip"): Goal(
+        _tilt_to_mouth("opening"), math.radians(40), hold=1.5, relative=False
+    ),
+    ("drink_from_bottle", "sip"): Goal(
+        _tilt_to_mouth("tip"), math.radians(40), hold=1.5, relative=False
+    ),
 }
 """(template, state) -> what the person is after there, for states ended by the trigger."""
 
