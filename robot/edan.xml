@@ -22,7 +22,8 @@
   How the chair moves: the chair body has a free joint and stands on the floor on four wheels
   that touch it through frictional contacts. The two rear wheels are driven (motors on their
   hinges, ctrl = wheel torque in N m); the two front casters swivel freely about a vertical
-  axis with 4 cm of trail and roll on their own hinges. Planar motion, slip included, is
+  axis with 4 cm of trail and roll on their own hinges; two anti-tip rollers behind the rear
+  wheels touch the floor only when the chair rears up. Planar motion, slip included, is
   whatever the wheel-floor friction makes of the wheel torques: a differential drive about the
   rear axle (x = -0.20 m in C, track 0.58 m, wheel radius 0.17 m), whose odometry comes from
   the two wheel velocities (sensors wheel_l_vel, wheel_r_vel). The floor plane below is part of
@@ -206,6 +207,15 @@
       </body>
 
       <!-- ==================== Wheels: two driven, two casters ==================== -->
+      <!-- Anti-tippers, as on rear-wheel-drive power chairs: two rollers 0.30 m behind the
+           axle, 3 cm above the floor, frictionless (they roll), so the chair can rear up by
+           6 degrees and no more. Without them, the arm caught on an open fridge door while the
+           chair turned, and the wheels at their torque limit reared the chair up and over
+           onto its back (measured). -->
+      <geom name="anti_tip_left" type="sphere" pos="-0.50 0.20 0.06" size="0.03" condim="1"
+            rgba="0.08 0.08 0.08 1"/>
+      <geom name="anti_tip_right" type="sphere" pos="-0.50 -0.20 0.06" size="0.03" condim="1"
+            rgba="0.08 0.08 0.08 1"/>
       <!-- Driven rear wheels: radius 0.17 m, on the axle x = -0.20 m, track 0.58 m. Positive
            rotation about +y rolls the chair forward. -->
       <body name="wheel_left" pos="-0.20 0.29 0.17">
