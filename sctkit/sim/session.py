@@ -123,6 +123,18 @@ while the chair turns in place: the fingers reach 8.5 cm past the palm, and a ch
 its casters drifts 0.2-0.3 m from its axle (measured)."""
 DRIVE_SETTLE = 2.0
 """At most this long (s) the chair is given to come to rest after driving."""
+TURN_TOLERANCE = math.radians(2.0)
+"""A turn of the chair (to face the next stop, or to a dock's heading) is done when the
+chair is within this of the heading. On the way to a passage's dock (a door's, ``on_line``)
+the person turns with care: it is done once the chair stands there..."""
+REST_RATE = math.radians(3.0)
+"""...turning slower than this (rad/s): the person lets go inside the tolerance and waits for
+the chair to stop, then corrects if it coasted out. Ending the turn on the first step inside
+it, at 0.3 rad/s, left the chair coasting on for 10 degrees off a door's heading (measured)."""
+TURN_LEAD = 0.5
+"""The person judges a turn by where the chair will be this long (s) from now at its present
+rate of turn (its coasting, and their own reaction): without it, correcting a coast at the
+least input they give overshot again, back and forth by 4 degrees (measured)."""
 DRIVE_HAND = np.array([0.70, -0.30, 1.05])
 """Where the user brings the hand (in C) before driving: in and up, above a table's things."""
 MOVING_FRAME = "handle"
@@ -788,6 +800,7 @@ class Simulation:
         goal = axle_point(*dock)
         legs = ["hand", "face", "drive", "heading"]
         yaw_u: float | None = None  # the chair's yaw, unwrapped: a turn may be the long way
+        rate = 0.0  # its rate of turn (rad/s), from the last step
         turn_goal: float | None = None
         dt_sct = 1.0 / SCT_RATE_HZ
         t0 = next_sct = self.time
@@ -801,9 +814,12 @@ class Simulation:
                     next_sct += dt_sct
                     t_base, t_base_world, ee = self._sync_world(run)
                     yaw = _yaw(t_base)
-                    yaw_u = (
-                        yaw if yaw_u is None else yaw_u + math.remainder(yaw - yaw_u, 2 * math.pi)
-                    )
+                    if yaw_u is None:
+                        yaw_u = yaw
+                    else:
+                        turned = math.remainder(yaw - yaw_u, 2 * math.pi)
+                        yaw_u += turned
+                        rate = turned / dt_sct
                     gap = goal - axle_point(float(t_base[0, 3]), float(t_base[1, 3]), yaw)
                     dist = float(np.linalg.norm(gap))
                     leg = legs[0]
@@ -833,10 +849,20 @@ class Simulation:
                             err = turn_goal - yaw_u
                         along = float(gap @ [math.cos(yaw), math.sin(yaw)])
                         arrived = dist < 0.05 or along < 0.0
-                        if arrived if leg == "drive" else abs(err) < math.radians(2.0):
+                        careful = on_line and leg != "drive"  # a passage's dock
+                        if careful and abs(err - TURN_LEAD * rate) < TURN_TOLERANCE:
+                            if abs(err) < TURN_TOLERANCE and abs(rate) < REST_RATE:
+                                legs.pop(0)  # at rest inside the tolerance
+                                turn_goal = None
+                            # else: hands off, the chair comes to rest (ideal stays 0)
+                        elif (
+                            arrived if leg == "drive" else not careful and abs(err) < TURN_TOLERANCE
+                        ):
                             legs.pop(0)
                             turn_goal = None
                         else:
+                            if careful:
+                                err -= TURN_LEAD * rate
                             turn = min(1.0, max(model.min_speed, abs(err) / 0.4))
                             if on_line:
                                 turn = min(turn, LINE_UP_TURN)

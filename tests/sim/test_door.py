@@ -188,13 +188,6 @@ def test_the_closing_hand_wraps_the_door_handle_with_thumb_and_fingers() -> None
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,  # runs, so a fix shows up as XPASS (then drop the mark)
-    raises=AssertionError,
-    reason="issue 5, open: the hand grasps at once and the door opens to 108°, the template "
-    "finishes, but the arm (link2) touches the hinge post in line_up (the chair turns while "
-    "the arm pushes)",
-)
 def test_the_chair_docks_on_the_centre_line_opens_the_door_and_drives_through() -> None:
     """From where the kitchen scenario leaves the chair after opening the fridge (facing the
     fridge, its door open): the chair drives to the door's dock, the user pushes the door open
@@ -256,3 +249,35 @@ def _rot_z(axis: np.ndarray, angle: float) -> np.ndarray:
     t = np.eye(4)
     t[:3, :3] = np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
     return t
+
+
+@pytest.mark.parametrize("seed", [3, 11])
+def test_the_person_docks_on_the_door_line_and_the_chair_comes_to_rest_on_its_heading(
+    seed: int,
+) -> None:
+    """The user drives the chair onto the door's dock, 1 m before the leaf, from beside it and
+    turned away (the lead-in stop 0.4 m behind it, then the dock). The last turn ends with the
+    chair at rest within 2 degrees of the dock's heading, not coasting on past it (10 degrees
+    when the person let go at the first step inside the tolerance), and within 10 cm of the
+    dock (the chair has 9.5 cm to spare either side in the frame; the lateral error is the
+    part of docking left to improve: 6-9 cm on these seeds)."""
+    from sctkit.sim.session import TURN_TOLERANCE, _yaw
+    from sctkit.sim.user import SimulatedUser
+
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen", T_world_base=_pose(-1.40, 0.20, 120.0))
+    sim = Simulation(lib, world)
+    run = TaskRun(lib, world, "open_door", BINDINGS)
+    x = se3.inverse(sim.base_pose()) @ sim.ee_pose()
+    dock = sim.base_pose() @ run.ctx.resolve(run.fsm["dock"], x)
+    stops = sim.stand(dock)
+    assert len(stops) == 2  # off the line: the lead-in stop first
+    user = SimulatedUser(USER_MODELS["default"], 3, 1.0 / 30, seed=seed)
+    for stop in stops:
+        ok, why = sim._drive(run, stop, user=user, timeout=60.0, on_line=True)
+        assert ok, why
+    local = se3.inverse(dock) @ sim.base_pose()
+    heading = abs(math.degrees(_yaw(local)))
+    assert heading < math.degrees(TURN_TOLERANCE) + 0.5, heading
+    assert abs(local[1, 3]) < 0.10, local[:3, 3]
+    assert abs(local[0, 3]) < 0.10, local[:3, 3]
