@@ -316,7 +316,9 @@ def test_ctrl_c_leaves_a_valid_truncated_recording(tmp_path: Path) -> None:
         str(tmp_path),
     ]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(8)
+    # past the imports, the scene build and the loop's compile-cache load, with room for a
+    # loaded machine (8 s was too short with two simulations beside it: no rows yet)
+    time.sleep(15)
     assert proc.poll() is None, "the run ended before Ctrl-C"
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
