@@ -125,12 +125,23 @@ DRIVE_SETTLE = 2.0
 """At most this long (s) the chair is given to come to rest after driving."""
 TURN_TOLERANCE = math.radians(2.0)
 """A turn of the chair (to face the next stop, or to a dock's heading) is done when the
-chair is within this of the heading. On the way to a passage's dock (a door's, ``on_line``)
-the person turns with care: it is done once the chair stands there..."""
+chair is within this of the heading. At a passage's dock (a door's: the last turn, onto its
+heading) the person turns with care: it is done once the chair stands there..."""
 REST_RATE = math.radians(3.0)
 """...turning slower than this (rad/s): the person lets go inside the tolerance and waits for
 the chair to stop, then corrects if it coasted out. Ending the turn on the first step inside
 it, at 0.3 rad/s, left the chair coasting on for 10 degrees off a door's heading (measured)."""
+LINE_LOOKAHEAD = 0.5
+"""The last leg to a passage's dock follows the dock's line at half speed, aiming this far
+(m) down it from the chair. Steering at the dock point from 10 cm off the line crossed it at
+20 degrees and docked 16 cm off on the other side (measured); following the line at full
+speed, the person's reaction lagged the chair and it overshot by 7 cm."""
+DRIVE_STALL, DRIVE_PROGRESS = 3.0, 0.03
+"""Seconds without the chair getting 3 cm closer (m), driving to a stop, after which the
+person takes it as close as it gets (the least drive input moves it 7.5 cm/s; against an
+obstacle it crept 6 mm/s). The way from the open fridge to the door's lead-in stop ran
+the hand into the fridge's leaf: the chair pushed on until the drive timed out (measured),
+or, before the anti-tippers, reared over onto its back."""
 TURN_LEAD = 0.5
 """The person judges a turn by where the chair will be this long (s) from now at its present
 rate of turn (its coasting, and their own reaction): without it, correcting a coast at the
@@ -604,6 +615,7 @@ class Simulation:
         drinking, the elbow stretched after a place), and a posture that one task left is a
         poor start for the next."""
         loop = self.loop
+        self.platform.enabled, self.platform.gains = False, self._platform_defaults
         q0 = self.data.qpos[loop.arm_qpos_index].copy()
         if float(np.abs(self._home_q - q0).max()) < math.radians(2.0):
             return
@@ -658,6 +670,10 @@ class Simulation:
             None,
         )
         target_ref = task.fsm.get("target", {}) if task is not None else {}
+        # the chair rests while the user drives it and reaches: a task that ended in a
+        # whole-body state (open_fridge's swing) left the platform following the hand, and
+        # the reach for the door's handle then turned the chair 45 degrees off the dock
+        self.platform.enabled, self.platform.gains = False, self._platform_defaults
         if task is None or task.autostart is None or target_ref.get("object") != "object":
             # started by hand from the task list: a task offered only by hand, or one whose
             # target is not on its object (place's surface.top, drink's mouth) and so gives
@@ -780,12 +796,15 @@ class Simulation:
         user: Source,
         timeout: float,
         on_line: bool = False,
+        careful: bool = False,
     ) -> tuple[bool, str]:
         """The user drives the chair to ``dock`` (direct wheelchair control through the
         platform's admittance): the hand in and up first (:data:`DRIVE_HAND`, direct control
         of the arm), then turn toward the dock, drive there, turn to its heading. The arm holds
         its pose in the chair frame meanwhile. ``on_line``: steer onto the dock's line on the
-        way (:data:`LINE_UP_TURN`)."""
+        way (:data:`LINE_UP_TURN`). ``careful`` (a passage's dock): the drive follows the
+        dock's line (:data:`LINE_LOOKAHEAD`) until abreast of the dock, and the last turn ends
+        with the chair at rest on the heading (:data:`TURN_TOLERANCE`)."""
         model = _model_of(user)
         t_base, t_base_world, ee = self._sync_world(run)
         x_cmd = t_base_world @ ee
@@ -802,6 +821,7 @@ class Simulation:
         yaw_u: float | None = None  # the chair's yaw, unwrapped: a turn may be the long way
         rate = 0.0  # its rate of turn (rad/s), from the last step
         turn_goal: float | None = None
+        closest, closer_at = math.inf, self.time  # the drive leg's progress
         dt_sct = 1.0 / SCT_RATE_HZ
         t0 = next_sct = self.time
         index = len(self.results)
@@ -832,11 +852,18 @@ class Simulation:
                         else:
                             ideal = d / n * min(1.0, max(model.min_speed, n / model.slow_down))
                     else:
+                        aim, ahead = gap, 0.0
+                        if careful:
+                            # onto the dock's line: aim at the point LINE_LOOKAHEAD down the
+                            # line from the chair (pure pursuit), not at the dock itself
+                            hd = np.array([math.cos(dock[2]), math.sin(dock[2])])
+                            ahead = float(gap @ hd)
+                            aim = gap - hd * (ahead - LINE_LOOKAHEAD)
                         if leg == "drive":
-                            err = math.remainder(math.atan2(gap[1], gap[0]) - yaw, 2 * math.pi)
+                            err = math.remainder(math.atan2(aim[1], aim[0]) - yaw, 2 * math.pi)
                         else:
                             if turn_goal is None:  # this turn's way: where the hand has room
-                                want = dock[2] if leg == "heading" else math.atan2(gap[1], gap[0])
+                                want = dock[2] if leg == "heading" else math.atan2(aim[1], aim[0])
                                 if leg == "face" and dist <= 0.05:
                                     want = yaw
                                 short = math.remainder(want - yaw, 2 * math.pi)
@@ -849,19 +876,26 @@ class Simulation:
                             err = turn_goal - yaw_u
                         along = float(gap @ [math.cos(yaw), math.sin(yaw)])
                         arrived = dist < 0.05 or along < 0.0
-                        careful = on_line and leg != "drive"  # a passage's dock
-                        if careful and abs(err - TURN_LEAD * rate) < TURN_TOLERANCE:
+                        if leg == "drive" and careful:  # on the line: till abreast of the dock
+                            along = ahead  # (less the 3 cm the chair coasts on after)
+                            arrived = ahead < 0.03
+                        if leg == "drive":
+                            if dist < closest - DRIVE_PROGRESS:
+                                closest, closer_at = dist, now
+                            # stuck (the arm or a caster against an open door): as close as
+                            # it gets; the next leg (or the task) goes on from here
+                            arrived = arrived or now - closer_at > DRIVE_STALL
+                        care = careful and leg != "drive"
+                        if care and abs(err - TURN_LEAD * rate) < TURN_TOLERANCE:
                             if abs(err) < TURN_TOLERANCE and abs(rate) < REST_RATE:
                                 legs.pop(0)  # at rest inside the tolerance
                                 turn_goal = None
                             # else: hands off, the chair comes to rest (ideal stays 0)
-                        elif (
-                            arrived if leg == "drive" else not careful and abs(err) < TURN_TOLERANCE
-                        ):
+                        elif arrived if leg == "drive" else not care and abs(err) < TURN_TOLERANCE:
                             legs.pop(0)
                             turn_goal = None
                         else:
-                            if careful:
+                            if care:
                                 err -= TURN_LEAD * rate
                             turn = min(1.0, max(model.min_speed, abs(err) / 0.4))
                             if on_line:
@@ -869,7 +903,10 @@ class Simulation:
                             ideal[1] = math.copysign(turn, err)
                             if leg == "drive":
                                 ideal[0] = min(1.0, max(model.min_speed, along / 0.3))
-                                ideal[1] *= min(1.0, dist / 0.2)
+                                if careful:  # slowly: the chair turns slowly while driving
+                                    ideal[0] = model.min_speed
+                                else:
+                                    ideal[1] *= min(1.0, dist / 0.2)
                     try:
                         u, _ = user.command(Intent(ideal[:n_inputs]), now - t0)
                     except ReplayEnded:
@@ -932,8 +969,11 @@ class Simulation:
         else:
             dock = self.dock(self.base_pose() @ target)
             stops = [] if dock is None else [dock]
-        for stop in stops:
-            driven, why = self._drive(run, stop, user=user, timeout=timeout, on_line=on_line)
+        for k, stop in enumerate(stops):
+            last = on_line and k == len(stops) - 1  # a passage's dock itself
+            driven, why = self._drive(
+                run, stop, user=user, timeout=timeout, on_line=on_line, careful=last
+            )
             if not driven:
                 return False, why
         if stops:

@@ -273,8 +273,8 @@ def test_the_person_docks_on_the_door_line_and_the_chair_comes_to_rest_on_its_he
     stops = sim.stand(dock)
     assert len(stops) == 2  # off the line: the lead-in stop first
     user = SimulatedUser(USER_MODELS["default"], 3, 1.0 / 30, seed=seed)
-    for stop in stops:
-        ok, why = sim._drive(run, stop, user=user, timeout=60.0, on_line=True)
+    for k, stop in enumerate(stops):
+        ok, why = sim._drive(run, stop, user=user, timeout=60.0, on_line=True, careful=k == 1)
         assert ok, why
     local = se3.inverse(dock) @ sim.base_pose()
     heading = abs(math.degrees(_yaw(local)))

@@ -378,3 +378,26 @@ def test_a_wrong_direction_episode_ends_when_a_new_phase_restarts_the_callers_cl
             longest = max(longest, run)
     assert longest <= 2 * round(0.4 * 30)  # at most two back to back
     assert user.wrong_episodes >= 20  # and episodes did happen
+
+
+def test_the_chair_rests_while_the_user_parks_and_reaches_after_a_whole_body_task() -> None:
+    """A task that ended in a whole-body state leaves the platform following the hand; the
+    park and the reach for the next task put it back at rest (it turned the chair 45 degrees
+    off the door's dock while the hand reached for the handle)."""
+    from sctkit.runtime.inference import TaskInference
+    from sctkit.sim.session import Simulation
+
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, world)
+    user = SimulatedUser(USER_MODELS["ideal"], 3, 1.0 / 30, seed=0)
+    for step in ("park", "reach"):
+        sim.platform.enabled = True
+        sim.platform.set_boundaries(x_min=0.2, r_x=0.3, y_min=-0.1, y_max=0.1)
+        if step == "park":
+            sim.park()
+        else:  # place is started from the task list: the reach returns at once
+            bindings = {"object": "red_mug", "surface": "table", "hand": "edan_hand"}
+            sim.reach("place", bindings, user=user, inference=TaskInference(lib, world))
+        assert not sim.platform.enabled, step
+        assert sim.platform.gains == sim._platform_defaults, step
