@@ -78,8 +78,9 @@ def _frame(g: Array) -> tuple[tuple[Vec3, Vec3, Vec3], Vec3]:
 
 
 def _origin(f: Array) -> Vec3:
-    """The origin of a pose, as floats."""
-    return f[0, 3], f[1, 3], f[2, 3]
+    """The origin of a pose, as floats (``item``: Python floats, not numpy scalars, whose
+    arithmetic costs several times more for the same result)."""
+    return f.item(0, 3), f.item(1, 3), f.item(2, 3)
 
 
 def _dot(u: Vec3, v: Vec3) -> float:

@@ -107,7 +107,7 @@ def turn_toward(f: Array, k: int, sign: float, target: Array) -> Array:
     vectors; Rodrigues through :func:`se3.rotation_between` when they are nearly opposite).
     """
     (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = f.tolist()
-    dx, dy, dz = target[0, 3] - px, target[1, 3] - py, target[2, 3] - pz
+    dx, dy, dz = target.item(0, 3) - px, target.item(1, 3) - py, target.item(2, 3) - pz
     n = math.sqrt(dx * dx + dy * dy + dz * dz)
     if n < MIN_DISTANCE:
         return f

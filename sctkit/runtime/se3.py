@@ -30,50 +30,54 @@ def identity() -> Array:
 
 def quat_to_matrix(q: Sequence[float] | Array) -> Array:
     """Rotation matrix of the unit quaternion ``q = (w, x, y, z)``."""
-    w, x, y, z = q
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    # on Python floats: numpy scalars cost ~5x more per operation, for the same IEEE result
+    w, x, y, z = q.tolist() if isinstance(q, np.ndarray) else q
+    return np.array(_rotation_rows(w, x, y, z))
+
+
+def _rotation_rows(w: float, x: float, y: float, z: float) -> list[list[float]]:
+    """The rows of :func:`quat_to_matrix`, as floats."""
+    return [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ]
 
 
 def matrix_to_quat(r: Array) -> Array:
     """Unit quaternion ``(w, x, y, z)``, ``w >= 0``, of a rotation matrix (Shepperd's method)."""
-    m = r
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    m = np.asarray(r)[:3, :3].tolist()  # indexed as m[i][j] below: floats, not numpy scalars
+    tr = m[0][0] + m[1][1] + m[2][2]
     if tr > 0:
         s = 2.0 * math.sqrt(tr + 1.0)
         q = np.array(
-            [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+            [0.25 * s, (m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s]
         )
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+    elif m[0][0] > m[1][1] and m[0][0] > m[2][2]:
+        s = 2.0 * math.sqrt(1.0 + m[0][0] - m[1][1] - m[2][2])
         q = np.array(
-            [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+            [(m[2][1] - m[1][2]) / s, 0.25 * s, (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s]
         )
-    elif m[1, 1] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+    elif m[1][1] > m[2][2]:
+        s = 2.0 * math.sqrt(1.0 + m[1][1] - m[0][0] - m[2][2])
         q = np.array(
-            [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+            [(m[0][2] - m[2][0]) / s, (m[0][1] + m[1][0]) / s, 0.25 * s, (m[1][2] + m[2][1]) / s]
         )
     else:
-        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        s = 2.0 * math.sqrt(1.0 + m[2][2] - m[0][0] - m[1][1])
         q = np.array(
-            [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+            [(m[1][0] - m[0][1]) / s, (m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, 0.25 * s]
         )
-    q /= np.linalg.norm(q)
+    q /= math.sqrt(q.dot(q))  # np.linalg.norm's own sum, without its dispatch
     return -q if q[0] < 0 else q
 
 
 def make(xyz: Sequence[float] | Array, quat: Sequence[float] | Array = (1, 0, 0, 0)) -> Array:
     """The transform with translation ``xyz`` and rotation ``quat`` (w, x, y, z)."""
-    t = np.eye(4)
-    t[:3, :3] = quat_to_matrix(quat)
-    t[:3, 3] = xyz
-    return t
+    w, x, y, z = quat.tolist() if isinstance(quat, np.ndarray) else quat
+    (r0, r1, r2) = _rotation_rows(w, x, y, z)
+    px, py, pz = xyz.tolist() if isinstance(xyz, np.ndarray) else xyz
+    return np.array([[*r0, px], [*r1, py], [*r2, pz], [0.0, 0.0, 0.0, 1.0]], dtype=float)
 
 
 def from_json(pose: dict[str, Sequence[float]]) -> Array:
@@ -185,9 +189,37 @@ def is_rigid(t: Array, tol: float = 1e-9) -> bool:
     """Whether ``t`` is a proper rigid transform (orthonormal rotation, last row 0 0 0 1).
 
     The tests of ``np.allclose(a, b, atol=tol)`` (``|a − b| ≤ tol + 1e-5 |b|``) on ``RᵀR`` and
-    the last row, and ``|det R − 1| < tol``, written out: this runs at 30 Hz on every target,
-    and ``np.allclose`` costs ~20 µs a call."""
-    if not np.isfinite(t).all():
+    the last row, and ``|det R − 1| < tol``, written out on floats: this runs at 30 Hz on every
+    target and world pose, and ``np.allclose`` costs ~20 µs a call, numpy's small products ~5.
+    :func:`_is_rigid_numpy` is the same test on numpy (the tests hold the two equal)."""
+    if not isinstance(t, np.ndarray) or t.shape != (4, 4) or t.dtype != np.float64:
+        return _is_rigid_numpy(t, tol)
+    (a, b, c, x), (d, e, f, y), (g, h, i, z), (l0, l1, l2, l3) = t.tolist()
+    # a finite sum has finite terms; only a non-finite one (or an overflow) looks at each
+    if not math.isfinite(a + b + c + x + d + e + f + y + g + h + i + z + l0 + l1 + l2 + l3):
+        if not all(math.isfinite(v) for v in (a, b, c, x, d, e, f, y, g, h, i, z, l0, l1, l2, l3)):
+            return False
+    diagonal = tol + 1e-5
+    # RᵀR: the products of the columns (a, d, g), (b, e, h), (c, f, i)
+    if not (
+        abs(a * a + d * d + g * g - 1.0) <= diagonal
+        and abs(b * b + e * e + h * h - 1.0) <= diagonal
+        and abs(c * c + f * f + i * i - 1.0) <= diagonal
+        and abs(a * b + d * e + g * h) <= tol
+        and abs(a * c + d * f + g * i) <= tol
+        and abs(b * c + e * f + h * i) <= tol
+    ):
+        return False
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if not abs(det - 1.0) < tol:
+        return False
+    return abs(l0) <= tol and abs(l1) <= tol and abs(l2) <= tol and abs(l3 - 1.0) <= diagonal
+
+
+def _is_rigid_numpy(t: Array, tol: float = 1e-9) -> bool:
+    """:func:`is_rigid` on numpy arrays (any shape: a wrong one is not rigid)."""
+    t = np.asarray(t, dtype=float)
+    if t.shape != (4, 4) or not np.isfinite(t).all():
         return False
     r = t[:3, :3]
     if (np.abs(r.T @ r - _EYE3) > tol + 1e-5 * _EYE3).any():

@@ -162,7 +162,7 @@ class Scene:
     def object_pose(self, data: Any, instance: str) -> Array:
         """``T_world_obj`` of an instance from ``data`` (after ``mj_forward``/``mj_step``)."""
         b = self.objects[instance].body_id
-        return se3.make(np.array(data.xpos[b]), np.array(data.xquat[b]))
+        return se3.make(data.xpos[b], data.xquat[b])  # make copies the values
 
     def joint_position(self, data: Any, instance: str) -> float:
         """The articulation's position (m or rad) of an articulated instance."""

@@ -365,15 +365,14 @@ class Simulation:
     def base_pose(self) -> Array:
         """``T_world_base`` from the simulation (the odometry of the spec)."""
         d = self.data
-        return se3.make(np.array(d.xpos[self._base]), np.array(d.xquat[self._base]))
+        return se3.make(d.xpos[self._base], d.xquat[self._base])  # make copies the values
 
     def ee_pose(self) -> Array:
         """The measured EE pose in the world frame."""
         d = self.data
-        t = np.eye(4)
-        t[:3, :3] = d.site_xmat[self._ee].reshape(3, 3)
-        t[:3, 3] = d.site_xpos[self._ee]
-        return t
+        a, b, c, e, f, g, h, i, j = d.site_xmat[self._ee].tolist()
+        x, y, z = d.site_xpos[self._ee].tolist()
+        return np.array([[a, b, c, x], [e, f, g, y], [h, i, j, z], [0.0, 0.0, 0.0, 1.0]])
 
     def closure(self) -> float:
         lo, hi = self._closure_range
@@ -388,9 +387,11 @@ class Simulation:
         held_bodies = self._graspable[self.held][0] if self.held else set()
         mine = self._hand_bodies | held_bodies
         wrench = np.zeros(6)
-        for i in range(d.ncon):
-            c = d.contact[i]
-            b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
+        n = d.ncon
+        if not n:
+            return touching, force
+        contacts = d.contact  # its fields as arrays: one struct per contact costs ~4 µs
+        for i, (b1, b2) in enumerate(m.geom_bodyid[contacts.geom[:n]].tolist()):
             for fb, ob in ((b1, b2), (b2, b1)):
                 if fb in self._fingers and ob in self._owner:
                     touching.setdefault(self._owner[ob], set()).add(fb)
@@ -401,7 +402,7 @@ class Simulation:
             if other in self._robot_bodies:
                 continue
             mujoco.mj_contactForce(m, d, i, wrench)
-            frame = np.asarray(c.frame).reshape(3, 3)
+            frame = contacts.frame[i].reshape(3, 3)
             f_world = frame.T @ wrench[:3]  # force on geom2 from geom1... see below
             # MuJoCo's contact force acts on geom2 along +normal (from geom1 to geom2): the
             # force on "mine" is +f when mine is geom2, -f when mine is geom1.
@@ -527,7 +528,7 @@ class Simulation:
         t_base_world = se3.inverse(t_base)
         ctx = run.ctx
         ee = self.ee_pose()
-        ee_base = t_base_world @ ee
+        ee_base: Array | None = None  # the EE in the base frame, for a held object only
         for binding, inst in run.bindings.items():
             so = self.scene.objects.get(inst)
             if so is None:
@@ -548,6 +549,8 @@ class Simulation:
             pose = t_base_world @ self.scene.object_pose(self.data, inst)
             if binding in ctx.held:
                 if self.held == inst:  # the grasp as it is, not as the commanded pose implied
+                    if ee_base is None:
+                        ee_base = t_base_world @ ee
                     ctx.held[binding] = se3.inverse(ee_base) @ pose
                 continue
             ctx.objects[binding] = pose

@@ -201,3 +201,25 @@ def test_axes() -> None:
     assert set(se3.AXES) == {"x", "y", "z", "-x", "-y", "-z"}
     np.testing.assert_array_equal(se3.AXES["-y"], [0, -1, 0])
     np.testing.assert_array_equal(se3.AXES["z"], [0, 0, 1])
+
+
+@SETTINGS
+@given(poses(2.0), st.floats(-1e-4, 1e-4), st.integers(0, 15), st.sampled_from([1e-9, 1e-6]))
+def test_is_rigid_matches_the_numpy_statement(t: np.ndarray, nudge: float, k: int, tol: float) -> None:
+    """The float test of ``is_rigid`` says what the numpy one says, on rigid poses and on poses
+    with one entry nudged (around the tolerances)."""
+    assert se3.is_rigid(t, tol) == se3._is_rigid_numpy(t, tol)
+    bent = t.copy()
+    bent.flat[k] += nudge
+    assert se3.is_rigid(bent, tol) == se3._is_rigid_numpy(bent, tol)
+    for bad in (math.nan, math.inf, 1e308):
+        broken = t.copy()
+        broken.flat[k] = bad
+        with np.errstate(over="ignore", invalid="ignore"):  # the numpy test's RᵀR overflows
+            assert se3.is_rigid(broken, tol) == se3._is_rigid_numpy(broken, tol)
+
+
+def test_is_rigid_other_inputs() -> None:
+    assert not se3.is_rigid(np.eye(3))
+    assert se3.is_rigid(np.eye(4, dtype=int))
+    assert se3.is_rigid(np.eye(4).tolist())
