@@ -196,9 +196,9 @@ def is_rigid(t: Array, tol: float = 1e-9) -> bool:
         return _is_rigid_numpy(t, tol)
     (a, b, c, x), (d, e, f, y), (g, h, i, z), (l0, l1, l2, l3) = t.tolist()
     # a finite sum has finite terms; only a non-finite one (or an overflow) looks at each
-    if not math.isfinite(a + b + c + x + d + e + f + y + g + h + i + z + l0 + l1 + l2 + l3):
-        if not all(math.isfinite(v) for v in (a, b, c, x, d, e, f, y, g, h, i, z, l0, l1, l2, l3)):
-            return False
+    values = (a, b, c, x, d, e, f, y, g, h, i, z, l0, l1, l2, l3)
+    if not math.isfinite(sum(values)) and not all(math.isfinite(v) for v in values):
+        return False
     diagonal = tol + 1e-5
     # RᵀR: the products of the columns (a, d, g), (b, e, h), (c, f, i)
     if not (

@@ -226,6 +226,22 @@ class _FastTicks:
         self.pstate = np.zeros(11)
         self.pparams = np.zeros(25)
         self.guard = np.array([loop.max_energy, loop.energy_jump, loop.energy_floor, 0.0, 0.0])
+        d = self.data = loop.data
+        mj = _fastloop.MJ
+        assert mj is not None
+        # the libmujoco functions, the model and data and the data's arrays (views of buffers
+        # MuJoCo allocates once per MjData: each attribute access is a pybind call)
+        self.mujoco = (mj.addresses, m._address, d._address, d.qpos, d.qvel, d.qacc, d.ctrl)
+        self.mujoco += (d.site_xpos, d.site_xmat, d.xpos, d.xmat, d.sensordata, d.ten_velocity)
+        self.mujoco += (d.energy,)
+        self.qfrc_bias = d.qfrc_bias
+        self.renew()
+
+    def renew(self) -> None:
+        """New arrays for the ticks' outputs (the EE pose, the controller's terms): the last
+        ones went to the controller's ``last`` as they are (no copies, :meth:`store_controller`),
+        so the next ticks must not write into them."""
+        n = len(ARM_JOINTS)
         self.pose = np.eye(4)
         self.err, self.xd, self.damping = np.zeros(6), np.zeros(6), np.zeros((6, 6))
         self.tau_imp, self.tau_null, self.g = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -277,25 +293,26 @@ class _FastTicks:
 
     def store_controller(self, ctl: ImpedanceController, t: float, elbow: bool) -> None:
         """The controller as the last compiled tick left it (as ``ImpedanceController._finish``
-        does)."""
+        does). The output arrays themselves go to the controller, and new ones are made for the
+        next ticks (:meth:`renew`)."""
         target = np.eye(4)
         target[:3] = self.ctl[3:15].reshape(3, 4)
         ctl.target, ctl.last_update = target, t
         ctl.status.saturated = bool(self.guard[4])
         if elbow:
-            ctl.null_space.last_error = self.elbow_err.copy()
-        g = self.g.copy()
+            ctl.null_space.last_error = self.elbow_err
         ctl._record(
-            self.err.copy(),
-            self.tau_imp.copy(),
-            self.tau_null.copy(),
-            np.zeros(len(g)),
-            g,
-            self.tau.copy(),
-            self.pose.copy(),
-            self.xd.copy(),
-            self.damping.copy(),
+            self.err,
+            self.tau_imp,
+            self.tau_null,
+            np.zeros(len(self.g)),
+            self.g,
+            self.tau,
+            self.pose,
+            self.xd,
+            self.damping,
         )
+        self.renew()
 
 
 class ControlLoop:
@@ -489,9 +506,9 @@ class ControlLoop:
     ) -> int:
         """The compiled ticks up to ``until``; returns :func:`~sctkit.sim._fastloop.run_ticks`'s
         code after taking its state back into the Python objects."""
-        m, d, ctl = self.model, self.data, self.controller
+        d, ctl = self.data, self.controller
         fast = self._fast
-        if fast is None:
+        if fast is None or fast.data is not d:
             fast = self._fast = _FastTicks(self)
         interp = self.interpolator
         assert interp is not None
@@ -522,23 +539,8 @@ class ControlLoop:
             fast.load_platform(self.platform)
         fast.guard[3] = self.energy
         fast.ctl[17] = settled
-        mj = _fastloop.MJ
-        assert mj is not None
         done, code, t_last = _fastloop.run_ticks(
-            mj.addresses,
-            m._address,
-            d._address,
-            d.qpos,
-            d.qvel,
-            d.qacc,
-            d.ctrl,
-            d.site_xpos,
-            d.site_xmat,
-            d.xpos,
-            d.xmat,
-            d.sensordata,
-            d.ten_velocity,
-            d.energy,
+            *fast.mujoco,
             float(until),
             self.dt,
             fast.gravity,
@@ -559,7 +561,7 @@ class ControlLoop:
             fast.hand,
             fast.ride,
             fast.park,
-            d.qfrc_bias,
+            fast.qfrc_bias,
             fast.pstate,
             fast.pparams,
             fast.guard,

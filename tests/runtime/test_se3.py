@@ -205,7 +205,9 @@ def test_axes() -> None:
 
 @SETTINGS
 @given(poses(2.0), st.floats(-1e-4, 1e-4), st.integers(0, 15), st.sampled_from([1e-9, 1e-6]))
-def test_is_rigid_matches_the_numpy_statement(t: np.ndarray, nudge: float, k: int, tol: float) -> None:
+def test_is_rigid_matches_the_numpy_statement(
+    t: np.ndarray, nudge: float, k: int, tol: float
+) -> None:
     """The float test of ``is_rigid`` says what the numpy one says, on rigid poses and on poses
     with one entry nudged (around the tolerances)."""
     assert se3.is_rigid(t, tol) == se3._is_rigid_numpy(t, tol)

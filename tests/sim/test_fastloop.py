@@ -97,6 +97,29 @@ def test_compiled_ticks_equal_the_python_ticks_in_a_reach_with_the_elbow_task(
     _assert_same(py, fast, 1e-7)
 
 
+def test_the_controllers_last_terms_are_not_overwritten_by_the_next_compiled_ticks(
+    lib: RuntimeLibrary,
+) -> None:
+    """The compiled ticks hand their output arrays to the controller's ``last`` without copies
+    (``_FastTicks.store_controller``): the next call must write into new ones."""
+    sim = Simulation(lib, WorldState.from_world(lib, "kitchen"))
+    sim.controller.null_space.set_named_target("outward")
+    sim.interpolator.set_target(sim.ee_pose() @ se3.make([0.05, 0.0, -0.03]), sim.time)
+    sim.advance(1 / 30)
+    last = sim.controller.last
+    kept = {key: np.array(value) for key, value in last.items()}
+    elbow = sim.controller.null_space.last_error
+    elbow_then = np.array(elbow)
+    sim.advance(2 / 30)
+    np.testing.assert_array_equal(elbow, elbow_then)
+    assert sim.loop.compiled_ticks == sim.loop.ticks > 33
+    assert sim.controller.last is not last
+    for key, value in kept.items():
+        np.testing.assert_array_equal(last[key], value, err_msg=key)  # untouched
+        assert sim.controller.last[key] is not last[key]
+    assert not np.array_equal(sim.controller.last["tau"], kept["tau"])  # the arm moved on
+
+
 def test_compiled_ticks_equal_the_python_ticks_with_the_platform_driving(
     lib: RuntimeLibrary,
 ) -> None:
