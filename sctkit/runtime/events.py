@@ -89,7 +89,7 @@ def compile_event(spec: Mapping[str, Any]) -> Event:
 
         def dist(e: EventInput) -> bool:
             pa, pb = e.ctx.resolve(a, e.x)[:3, 3], e.ctx.resolve(b, e.x)[:3, 3]
-            return crosses(float(np.linalg.norm(pa - pb)))
+            return crosses(se3.norm(pa - pb))
 
         return dist
     if kind == "force":
@@ -100,7 +100,7 @@ def compile_event(spec: Mapping[str, Any]) -> Event:
             f = e.readings.force
             if f is None:
                 return False
-            return crosses(float(np.dot(f, axis)) if axis is not None else float(np.linalg.norm(f)))
+            return crosses(float(np.dot(f, axis)) if axis is not None else se3.norm(f))
 
         return force
     if kind == "sensor":

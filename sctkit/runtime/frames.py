@@ -163,7 +163,7 @@ def residual_between(f: Array, f_new: Array) -> float:
     """
     if f_new is f:
         return 0.0
-    dp = float(np.linalg.norm(f_new[:3, 3] - f[:3, 3]))
+    dp = se3.norm(f_new[:3, 3] - f[:3, 3])
     angle = se3.rotation_angle(f[:3, :3].T.dot(f_new[:3, :3]))
     return max(dp, ORIENTATION_WEIGHT * angle)
 

@@ -215,6 +215,19 @@ class LinearMapping(InputMapping):
             gain_rotation=float(d["gain"]["rotation"]),
         )
 
+    def apply(self, u: Array, x: Array, ctx: FrameContext, dt: float) -> Array:
+        """:meth:`InputMapping.apply`; a pure translation along the base axes adds
+        ``v[:3]`` to ``X``'s position directly (the same sums, without the 4×4 ``δT``)."""
+        if not (self._translates_only and self.frame == "base"):
+            return super().apply(u, x, ctx, dt)
+        du = apply_dead_zone(u, self.dead_zone) if self.dead_zone else u
+        v = (self._scaled.dot(du) * dt).tolist()
+        if not any(v):
+            return x
+        out = x.copy()
+        out[:3, 3] += v[:3]
+        return out
+
     def displacement(self, u: Array, x: Array, ctx: FrameContext, dt: float) -> Array:
         """``δT = euler_to_matrix(v)``, ``v = diag(g) A dz(u) Δt`` (§2.6.1).
 

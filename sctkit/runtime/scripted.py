@@ -69,7 +69,7 @@ class ScriptedUser:
         b = self.it.ctx.resolve(spec["to"], x)
         if spec.get("measure", "position") == "angle":
             return se3.rotation_angle(a[:3, :3].T @ b[:3, :3])
-        return float(np.linalg.norm(a[:3, 3] - b[:3, 3]))
+        return se3.norm(a[:3, 3] - b[:3, 3])
 
     def _move(self, state: CompiledState, spec: Mapping[str, Any]) -> Array:
         sign = 1.0 if "below" in spec else -1.0

@@ -23,6 +23,17 @@ AXES: dict[str, Array] = {
 """Unit vectors of the signed axis names the DSL uses (``x`` ... ``-z``)."""
 
 
+def norm(v: Array | Sequence[float]) -> float:
+    """``np.linalg.norm(v)`` (the 2-norm of a vector, Frobenius of a matrix) without its
+    dispatch: the same sum (``x.dot(x)`` of the flattened array) and a correctly rounded square
+    root, so the same float; ~0.7 µs instead of ~3 on the 30 Hz side's 3-vectors."""
+    x = np.asarray(v)
+    if x.dtype != np.float64:
+        return float(np.linalg.norm(x))
+    x = x.ravel(order="K")
+    return math.sqrt(x.dot(x))
+
+
 def identity() -> Array:
     """The identity transform."""
     return np.eye(4)
@@ -162,7 +173,7 @@ def rotation_angle(r: Array) -> float:
 def distance(a: Array, b: Array) -> tuple[float, float]:
     """Translational (m) and rotational (rad) distance between two poses."""
     return (
-        float(np.linalg.norm(a[:3, 3] - b[:3, 3])),
+        norm(a[:3, 3] - b[:3, 3]),
         rotation_angle(a[:3, :3].T @ b[:3, :3]),
     )
 

@@ -808,12 +808,12 @@ class Simulation:
                         yaw if yaw_u is None else yaw_u + math.remainder(yaw - yaw_u, 2 * math.pi)
                     )
                     gap = goal - axle_point(float(t_base[0, 3]), float(t_base[1, 3]), yaw)
-                    dist = float(np.linalg.norm(gap))
+                    dist = se3.norm(gap)
                     leg = legs[0]
                     ideal = np.zeros(3)
                     if leg == "hand":
                         d = DRIVE_HAND - x_cmd[:3, 3]
-                        n = float(np.linalg.norm(d))
+                        n = se3.norm(d)
                         if n < 0.02:
                             legs.pop(0)
                         else:
@@ -946,15 +946,15 @@ class Simulation:
                 next_sct += dt_sct
                 t_base, _, ee = self._sync_world(run)
                 gap = waypoints[0] - x_cmd[:3, 3]
-                dist = float(np.linalg.norm(gap))
+                dist = se3.norm(gap)
                 if dist < 0.02 and len(waypoints) > 1:
                     waypoints.pop(0)
                     gap = waypoints[0] - x_cmd[:3, 3]
-                    dist = float(np.linalg.norm(gap))
+                    dist = se3.norm(gap)
                 # at the aim and still not started: the hand is turned away from the target;
                 # the person switches to rotation (the head switch of §2.1.2) and turns it
                 turn = se3.matrix_to_quat(target[:3, :3] @ x_cmd[:3, :3].T)  # w >= 0
-                angle = 2.0 * math.atan2(float(np.linalg.norm(turn[1:])), float(turn[0]))
+                angle = 2.0 * math.atan2(se3.norm(turn[1:]), float(turn[0]))
                 at_aim = len(waypoints) == 1 and dist < 0.01
                 if at_aim and angle <= 0.02 and r is not None:
                     # at the aim, turned, and still not started automatically: the person
@@ -968,7 +968,7 @@ class Simulation:
                     aimed_since = None
                 mode = "rotation" if at_aim and angle > 0.02 else "translation"
                 if mode == "rotation":
-                    ideal = turn[1:] / max(float(np.linalg.norm(turn[1:])), 1e-12)
+                    ideal = turn[1:] / max(se3.norm(turn[1:]), 1e-12)
                     ideal = ideal * min(1.0, max(model.min_speed, angle / 0.3))
                 elif dist > 2e-3:
                     speed = min(1.0, max(model.min_speed, dist / model.slow_down))
@@ -1083,9 +1083,9 @@ class Simulation:
                     target = t_base @ step.x
                     self.interpolator.set_target(target, now)
                     p = ee[:3, 3]
-                    path += float(np.linalg.norm(p - last_p))
+                    path += se3.norm(p - last_p)
                     last_p = p.copy()
-                    effort += float(np.linalg.norm(u)) * dt_sct
+                    effort += se3.norm(u) * dt_sct
                     res = 0.0
                     for c in it.states[it.state].constraints:
                         with contextlib.suppress(ValueError, ArithmeticError, LookupError):

@@ -326,7 +326,7 @@ class IntentModel:
                 a, b = ctx.resolve(v["from"], x), ctx.resolve(v["to"], x)
                 if angle:
                     return se3.rotation_angle(a[:3, :3].T @ b[:3, :3])
-                return float(np.linalg.norm(a[:3, 3] - b[:3, 3]))
+                return se3.norm(a[:3, 3] - b[:3, 3])
 
             if "below" in v:
                 if (
@@ -363,7 +363,7 @@ class IntentModel:
             f = ctx.resolve(ref, x)
             r = x[:3, 3] - f[:3, 3]
             along = float(r @ f[:3, 0])
-            lateral = float(np.linalg.norm(r - along * f[:3, 0]))
+            lateral = se3.norm(r - along * f[:3, 0])
             return 3.0 * lateral + abs(along)
 
         return cost
@@ -402,7 +402,7 @@ class IntentModel:
             e = np.zeros(n)
             e[i] = 1.0
             grad[i] = cost(self.it.predict(e, state)) - cost(self.it.predict(-e, state))
-        norm = float(np.linalg.norm(grad))
+        norm = se3.norm(grad)
         if norm < 1e-9:
             return np.zeros(n)
         speed = min(1.0, max(self.min_speed, remaining / self.slow_down))

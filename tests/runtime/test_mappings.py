@@ -426,3 +426,23 @@ def test_mapping_from_json_errors() -> None:
         TiltMapping(frame="local", inputs=(0, 1), axis="y", gain_rotation=0.1)
     with pytest.raises(CompiledError, match="axis"):
         TiltMapping(frame="local", inputs=(0, 1), axis="w", gain_rotation=0.1, direction=(1, 0))
+
+
+@SETTINGS
+@given(
+    poses(),
+    inputs,
+    contexts(),
+    st.sampled_from([None, EE, TIP, DYNAMIC]),
+    st.sampled_from([0.0, 0.2]),
+)
+def test_a_base_translation_takes_the_short_way_to_the_same_pose(
+    x: np.ndarray, u: np.ndarray, ctx: FrameContext, feature: Any, dead_zone: float
+) -> None:
+    """``LinearMapping.apply`` adds a base translation to ``X`` directly: bit for bit what the
+    general Algorithm 1 (``InputMapping.apply`` through the 4×4 ``δT``) gives."""
+    m = linear("base", feature, dead_zone=dead_zone)
+    short, general = m.apply(u, x, ctx, DT), InputMapping.apply(m, u, x, ctx, DT)
+    np.testing.assert_array_equal(short, general)
+    assert (short is x) == (general is x)
+    assert m.apply(np.zeros(3), x, ctx, DT) is x

@@ -225,3 +225,20 @@ def test_is_rigid_other_inputs() -> None:
     assert not se3.is_rigid(np.eye(3))
     assert se3.is_rigid(np.eye(4, dtype=int))
     assert se3.is_rigid(np.eye(4).tolist())
+
+
+def test_norm_is_numpys_to_the_bit() -> None:
+    """``se3.norm`` replaces ``np.linalg.norm`` on the 30 Hz side: it must give the same float
+    (whole runs stay bit-identical), on vectors, strided views and matrices."""
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 3, 4, 6, 7, 16):
+        for _ in range(300):
+            v = rng.normal(size=n) * 10.0 ** rng.integers(-8, 4)
+            assert se3.norm(v) == float(np.linalg.norm(v))
+    for _ in range(300):
+        t = rng.normal(size=(4, 4))
+        assert se3.norm(t[:3, 3]) == float(np.linalg.norm(t[:3, 3]))  # a strided column
+        assert se3.norm(t[:3, 3] - t[:3, 0]) == float(np.linalg.norm(t[:3, 3] - t[:3, 0]))
+        assert se3.norm(t) == float(np.linalg.norm(t))
+    assert se3.norm([3, 4]) == 5.0
+    assert se3.norm([0.5, 0.5, 0.5, 0.5]) == 1.0
