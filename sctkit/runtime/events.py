@@ -37,7 +37,7 @@ class Readings:
     def problems(self) -> list[str]:
         """Non-finite readings (a step holds its pose when there are any)."""
         out = []
-        if self.force is not None and not np.all(np.isfinite(self.force)):
+        if self.force is not None and not se3.all_finite(self.force):
             out.append("force reading is not finite")
         out += [
             f"sensor '{k}' reading is not finite"

@@ -183,7 +183,7 @@ class SctInterpreter:
             problems.append(
                 f"input must have {self.n_inputs} values, got {'none' if uu is None else uu.size}"
             )
-        elif not np.all(np.isfinite(uu)):
+        elif not se3.all_finite(uu):
             problems.append("input is not finite")
         problems += readings.problems()
         if self.finished:
@@ -199,7 +199,7 @@ class SctInterpreter:
             except (ValueError, ArithmeticError, LookupError) as exc:  # a degenerate pose
                 problems.append(f"step failed: {exc}")
             else:
-                if np.all(np.isfinite(x)):
+                if se3.all_finite(x):
                     # re-orthonormalise: thousands of composed rotations drift off SO(3)
                     x = x.copy()
                     x[:3, :3] = se3.quat_to_matrix(se3.matrix_to_quat(x[:3, :3]))

@@ -34,6 +34,18 @@ def norm(v: Array | Sequence[float]) -> float:
     return math.sqrt(x.dot(x))
 
 
+_EYE4 = np.eye(4)
+_EYE4.setflags(write=False)
+
+
+def all_finite(a: Array | Sequence[float]) -> bool:
+    """``np.all(np.isfinite(a))`` of a small float array: a finite sum has finite terms, so
+    only a non-finite sum (or an overflow) looks at each entry. One numpy call instead of two
+    (each costs more than the sum of 16 floats on the 30 Hz side)."""
+    values = np.asarray(a, dtype=float).ravel().tolist()
+    return math.isfinite(sum(values)) or all(math.isfinite(v) for v in values)
+
+
 def identity() -> Array:
     """The identity transform."""
     return np.eye(4)
@@ -98,7 +110,7 @@ def from_json(pose: dict[str, Sequence[float]]) -> Array:
 
 def inverse(t: Array) -> Array:
     """``t⁻¹`` of a rigid transform (no general matrix inverse)."""
-    out = np.eye(4)
+    out = _EYE4.copy()  # np.eye is a Python function: a copy is several times cheaper
     r = t[:3, :3]
     out[:3, :3] = r.T
     out[:3, 3] = -r.T @ t[:3, 3]
@@ -125,7 +137,7 @@ def euler_to_matrix(v: Sequence[float] | Array) -> Array:
     Translation ``(tx, ty, tz)``; rotation ``Rz(rz) Ry(ry) Rx(rx)``, adequate for the small
     rotations of one step (for small angles the order does not matter to first order).
     """
-    t = np.eye(4)
+    t = _EYE4.copy()
     t[:3, :3] = rpy_matrix(v[3], v[4], v[5])
     t[:3, 3] = v[0], v[1], v[2]
     return t

@@ -242,7 +242,8 @@ class _FastTicks:
         ones went to the controller's ``last`` as they are (no copies, :meth:`store_controller`),
         so the next ticks must not write into them."""
         n = len(ARM_JOINTS)
-        self.pose = np.eye(4)
+        self.pose = np.empty((4, 4))  # the ticks write its top 3x4
+        self.pose[3] = (0.0, 0.0, 0.0, 1.0)
         self.err, self.xd, self.damping = np.zeros(6), np.zeros(6), np.zeros((6, 6))
         self.tau_imp, self.tau_null, self.g = np.zeros(n), np.zeros(n), np.zeros(n)
         self.elbow_err, self.tau = np.zeros(3), np.zeros(n)
@@ -295,8 +296,9 @@ class _FastTicks:
         """The controller as the last compiled tick left it (as ``ImpedanceController._finish``
         does). The output arrays themselves go to the controller, and new ones are made for the
         next ticks (:meth:`renew`)."""
-        target = np.eye(4)
+        target = np.empty((4, 4))
         target[:3] = self.ctl[3:15].reshape(3, 4)
+        target[3] = (0.0, 0.0, 0.0, 1.0)
         ctl.target, ctl.last_update = target, t
         ctl.status.saturated = bool(self.guard[4])
         if elbow:

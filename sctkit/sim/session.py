@@ -523,7 +523,13 @@ class Simulation:
         """
         world = self.world
         t_base = self.base_pose()
-        if np.abs(t_base - world.T_world_base).max() > 1e-6:
+        # on floats: the chair moved by more than 1e-6 in any entry (three numpy calls cost more)
+        now, known = t_base.tolist(), world.T_world_base.tolist()
+        if any(
+            abs(a - b) > 1e-6
+            for ra, rb in zip(now, known, strict=True)
+            for a, b in zip(ra, rb, strict=True)
+        ):
             world.move_base(t_base)
         t_base_world = se3.inverse(t_base)
         ctx = run.ctx

@@ -242,3 +242,19 @@ def test_norm_is_numpys_to_the_bit() -> None:
         assert se3.norm(t) == float(np.linalg.norm(t))
     assert se3.norm([3, 4]) == 5.0
     assert se3.norm([0.5, 0.5, 0.5, 0.5]) == 1.0
+
+
+def test_all_finite_is_numpys_test() -> None:
+    rng = np.random.default_rng(3)
+    for shape in ((3,), (4, 4), (7,)):
+        for _ in range(200):
+            a = rng.normal(size=shape)
+            assert se3.all_finite(a)
+            for bad in (math.nan, math.inf, -math.inf, 1e308):
+                b = a.copy()
+                b.flat[rng.integers(b.size)] = bad
+                c = b.copy()
+                c.flat[rng.integers(c.size)] = 1e308  # two huge entries overflow the sum
+                for arr in (b, c):
+                    assert se3.all_finite(arr) == bool(np.all(np.isfinite(arr)))
+    assert se3.all_finite([1.0, 2.0]) and not se3.all_finite([1.0, math.nan])
