@@ -116,9 +116,7 @@ def _to_base(origin: Vec3, cols: tuple[Vec3, Vec3, Vec3], p: Vec3) -> Vec3:
 def _moved(f: Array, p: Vec3) -> Array:
     """``f`` with its origin at ``p`` (a new array)."""
     out = f.copy()
-    out[0, 3] = p[0]
-    out[1, 3] = p[1]
-    out[2, 3] = p[2]
+    out[:3, 3] = p
     return out
 
 

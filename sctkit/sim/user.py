@@ -539,7 +539,8 @@ class SimulatedUser:
             u += self.rng.normal(0.0, m.noise, self.n)
         if m.tremor > 0:
             u += m.tremor * np.sin(2 * math.pi * m.tremor_frequency * time + self._phase)
-        np.clip(u, -1.0, 1.0, out=u)
+        # np.clip's result by its two ufuncs (np.clip itself is several Python calls deep)
+        np.minimum(np.maximum(u, -1.0, out=u), 1.0, out=u)
         trigger = False
         if delayed.trigger:
             if self._trigger_wanted_at is None:
