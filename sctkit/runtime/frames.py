@@ -13,7 +13,8 @@ read-only.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -185,6 +186,24 @@ class FrameContext:
     """Binding -> frame name -> the frame's pose in that object's origin frame."""
     held: dict[str, Array] = field(default_factory=dict)
     """Binding -> ``T_ee_obj`` of an object held by the hand (it moves with ``X``)."""
+    _memo: dict[int, tuple[Array, Array, Array]] | None = field(
+        default=None, init=False, repr=False, compare=False
+    )
+
+    @contextmanager
+    def steady(self) -> Iterator[FrameContext]:
+        """Within, :meth:`resolve` keeps the frames of objects not held (``T_base_obj`` times
+        the frame's offset: they do not depend on ``X``) and hands out the same array for the
+        same pose and offset again: for the many one-step predictions of one SCT step (a
+        person's gradient, a scripted user's candidates), between which nothing moves. A pose
+        or offset replaced in the meantime is not matched (by identity); one changed in place
+        would be: do not write into the context's poses within."""
+        saved = self._memo
+        self._memo = {}
+        try:
+            yield self
+        finally:
+            self._memo = saved
 
     def object_pose(self, binding: str, x: Array) -> Array:
         """``T_base_obj`` of a bound object: ``X @ held[b]`` if held, else ``objects[b]``.
@@ -245,7 +264,17 @@ class FrameContext:
                         f"{', '.join(known) or '(none)'}"
                     )
                 offset = se3.from_json(compiled)
-            framed: Array = pose.dot(offset)
+            memo = self._memo
+            if memo is None or binding in self.held:  # a held object's frame moves with X
+                framed: Array = pose.dot(offset)
+                return framed
+            key = id(ref)  # the entry keeps pose and offset alive: their ids are not reused
+            hit = memo.get(key)
+            if hit is not None and hit[0] is pose and hit[1] is offset:
+                return hit[2]
+            framed = pose.dot(offset)
+            framed.flags.writeable = False  # handed out again: nobody may write into it
+            memo[key] = (pose, offset, framed)
             return framed
         if ref.get("dynamic"):
             return self._dynamic(ref, x)

@@ -74,10 +74,11 @@ class ScriptedUser:
     def _move(self, state: CompiledState, spec: Mapping[str, Any]) -> Array:
         sign = 1.0 if "below" in spec else -1.0
         best, best_u = None, self.candidates[0]
-        for u in self.candidates:
-            value = sign * self._measure(spec, self._predict(state, u))
-            if best is None or value < best - 1e-12:
-                best, best_u = value, u
+        with self.it.ctx.steady():  # nothing moves between the candidates' predictions
+            for u in self.candidates:
+                value = sign * self._measure(spec, self._predict(state, u))
+                if best is None or value < best - 1e-12:
+                    best, best_u = value, u
         return best_u
 
     def _fire(self, event: Mapping[str, Any], state: CompiledState, out: dict[str, Any]) -> None:

@@ -398,10 +398,11 @@ class IntentModel:
     ) -> Array:
         n = self.it.n_inputs
         grad = np.zeros(n)
-        for i in range(n):
-            e = np.zeros(n)
-            e[i] = 1.0
-            grad[i] = cost(self.it.predict(e, state)) - cost(self.it.predict(-e, state))
+        with self.it.ctx.steady():  # nothing moves between the 2n predictions
+            for i in range(n):
+                e = np.zeros(n)
+                e[i] = 1.0
+                grad[i] = cost(self.it.predict(e, state)) - cost(self.it.predict(-e, state))
         norm = se3.norm(grad)
         if norm < 1e-9:
             return np.zeros(n)
