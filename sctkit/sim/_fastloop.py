@@ -12,7 +12,8 @@ same tick in a compiled loop, for all the ticks up to the next 30 Hz step:
 2. the values the Python tick reads *before* ``mj_step`` are read (the wheel velocity sensors,
    the grasp tendon's velocity, the EE and the manipulator base W: MuJoCo's last forward pass);
 3. ``mj_step1`` (kinematics, ``M``, sensors at the current state), then the controller's terms
-   straight from MuJoCo: the EE and elbow Jacobians (``mj_jacSite``), ``M`` (``mj_fullM``), the
+   straight from MuJoCo: the EE and elbow Jacobians (``mj_jacSite``), the arm's block of ``M``
+   (read from MuJoCo's sparse ``M`` at the addresses of ``M_rowadr``/``M_colind``), the
    gravity torques ``τ_g = −m_s J_cᵀ g`` of the arm's subtree (mass ``m_s``, centre-of-mass
    Jacobian ``J_c``, ``mj_jacSubtreeCom``: the generalized gravity of every arm joint, whose
    downstream bodies are exactly that subtree's below it); the algebra is
@@ -80,7 +81,6 @@ class Mujoco:
         "mj_step1",
         "mj_step2",
         "mj_jacSite",
-        "mj_fullM",
         "mj_jacSubtreeCom",
         "mj_getState",
     )
@@ -139,10 +139,6 @@ if _NUMBA is not None:
     @intrinsic  # type: ignore[untyped-decorator]
     def _call2(typingctx: Any, addr: Any, m: Any, d: Any) -> Any:
         return types.void(addr, m, d), _codegen(False)
-
-    @intrinsic  # type: ignore[untyped-decorator]
-    def _call3(typingctx: Any, addr: Any, m: Any, d: Any, a: Any) -> Any:
-        return types.void(addr, m, d, a), _codegen(False)
 
     @intrinsic  # type: ignore[untyped-decorator]
     def _call4i(typingctx: Any, addr: Any, m: Any, d: Any, a: Any, i: Any) -> Any:
@@ -228,6 +224,8 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     sensordata: Any,
     ten_velocity: Any,
     energy: Any,
+    mass_sparse: Any,
+    mass_index: Any,
     t_end: float,
     dt: float,
     gravity: Any,
@@ -313,7 +311,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     t_interp = istate[0]
     energy_prev = guard[3]
     clock = np.zeros(1)
-    _call4i(fns[5], mp, dp, clock.ctypes.data, 1)  # mj_getState(mjSTATE_TIME): d.time
+    _call4i(fns[4], mp, dp, clock.ctypes.data, 1)  # mj_getState(mjSTATE_TIME): d.time
     t = clock[0]
     done = 0
     code = OK
@@ -397,8 +395,12 @@ def _ticks(  # one compiled loop, its arguments flat for numba
                     for c in range(3):
                         base[r, c] = xmat[base_body, 3 * r + c]
                     base[r, 3] = xpos[base_body, r]
-            _call3(fns[3], mp, dp, mass.ctypes.data)
-            _call4i(fns[4], mp, dp, jc.ctypes.data, subtree)
+            # the arm's block of M straight from MuJoCo's sparse M (what mj_fullM would
+            # scatter into all nv x nv, of which the law reads only this block)
+            for i in range(n):
+                for j in range(n):
+                    mass[arm[i], arm[j]] = mass_sparse[mass_index[i, j]]
+            _call4i(fns[3], mp, dp, jc.ctypes.data, subtree)
             for c in range(n):
                 col = arm[c]
                 gvec[col] = -subtree_mass * (
@@ -514,7 +516,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         _call2(fns[1], mp, dp)
         done += 1
         t_last = t
-        _call4i(fns[5], mp, dp, clock.ctypes.data, 1)
+        _call4i(fns[4], mp, dp, clock.ctypes.data, 1)
         t = clock[0]
         # 5. the guard's cheap tests (ControlLoop._check judges what they flag): MuJoCo's reset
         # (its clock went back), a non-finite entry, the kinetic energy

@@ -167,6 +167,23 @@ class Ride(NamedTuple):
         return out
 
 
+def _mass_index(m: Any, dofs: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Where ``M[a, b]`` of each pair of ``dofs`` is in MuJoCo's sparse ``M`` (``d.M``: the
+    lower triangle by rows, ``M_rowadr``, ``M_rownnz``, ``M_colind``)."""
+    n = len(dofs)
+    out = np.zeros((n, n), dtype=np.int64)
+    for i, a in enumerate(dofs.tolist()):
+        for j, b in enumerate(dofs.tolist()):
+            row, col = max(a, b), min(a, b)
+            start = int(m.M_rowadr[row])
+            cols = np.asarray(m.M_colind[start : start + int(m.M_rownnz[row])])
+            where = np.flatnonzero(cols == col)
+            if where.size != 1:
+                raise RobotModelError(f"M[{row}, {col}] of two arm dofs is not in the sparse M")
+            out[i, j] = start + int(where[0])
+    return out
+
+
 class _FastTicks:
     """The arrays of :func:`sctkit.sim._fastloop.run_ticks` for one loop, and the exchange of
     the platform's and the controller's state with it. Their layouts:
@@ -233,7 +250,7 @@ class _FastTicks:
         # MuJoCo allocates once per MjData: each attribute access is a pybind call)
         self.mujoco = (mj.addresses, m._address, d._address, d.qpos, d.qvel, d.qacc, d.ctrl)
         self.mujoco += (d.site_xpos, d.site_xmat, d.xpos, d.xmat, d.sensordata, d.ten_velocity)
-        self.mujoco += (d.energy,)
+        self.mujoco += (d.energy, d.M, _mass_index(m, self.arm))
         self.qfrc_bias = d.qfrc_bias
         self.renew()
 

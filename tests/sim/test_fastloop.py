@@ -276,3 +276,19 @@ def test_advance_refuses_an_end_time_that_is_not_finite() -> None:
     _, _, loop = _robot_loop()
     with pytest.raises(ValueError, match="finite"):
         loop.advance(float("inf"))
+
+
+def test_the_arms_block_of_m_read_from_the_sparse_m_is_mj_fullms(lib: RuntimeLibrary) -> None:
+    """The compiled ticks read the arm's 7x7 block of M from MuJoCo's sparse M (``d.M``) at the
+    addresses of ``_mass_index`` instead of scattering all of it with ``mj_fullM``."""
+    from sctkit.sim.runner import _mass_index
+
+    sim = Simulation(lib, WorldState.from_world(lib, "kitchen"))
+    sim.advance(0.2)
+    m, d = sim.model, sim.data
+    mujoco.mj_forward(m, d)
+    full = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, full)
+    arm = np.asarray(sim.loop.arm_dof_index, dtype=np.int64)
+    index = _mass_index(m, arm)
+    np.testing.assert_array_equal(np.asarray(d.M)[index], full[np.ix_(arm, arm)])
