@@ -38,7 +38,6 @@ stuck), when the replay rows run out, or when the simulation diverges.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import time as _time
 from collections.abc import Callable, Mapping, Sequence
@@ -575,6 +574,7 @@ class Simulation:
     ) -> float:
         """Record one SCT step; returns the boundary penetration of this instant."""
         penetration = self._penetration()
+        tau = self.controller.last.get("tau")
         self.samples.append(
             Sample(
                 t=self.time,
@@ -584,7 +584,7 @@ class Simulation:
                 trigger=trigger,
                 x_sct=x_sct,
                 ee=ee,
-                tau=self.controller.last.get("tau", np.zeros(7)).copy(),
+                tau=np.zeros(7) if tau is None else tau.copy(),
                 base=np.array([t_base[0, 3], t_base[1, 3], _yaw(t_base)]),
                 residual=residual,
                 penetration=penetration,
@@ -1094,8 +1094,10 @@ class Simulation:
                     effort += se3.norm(u) * dt_sct
                     res = 0.0
                     for c in it.states[it.state].constraints:
-                        with contextlib.suppress(ValueError, ArithmeticError, LookupError):
+                        try:  # noqa: SIM105 - a suppress() per constraint costs more than this
                             res = max(res, float(c.residual(x_meas, it.ctx)))
+                        except (ValueError, ArithmeticError, LookupError):
+                            pass
                     max_res = max(max_res, res)
                     pen = self._sample(index, it.state, u, trigger, target, ee, t_base, res)
                     max_pen = max(max_pen, pen)
