@@ -236,7 +236,7 @@ def is_rigid(t: Array, tol: float = 1e-9) -> bool:
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     if not abs(det - 1.0) < tol:
         return False
-    return abs(l0) <= tol and abs(l1) <= tol and abs(l2) <= tol and abs(l3 - 1.0) <= diagonal
+    return bool(abs(l0) <= tol and abs(l1) <= tol and abs(l2) <= tol and abs(l3 - 1.0) <= diagonal)
 
 
 def _is_rigid_numpy(t: Array, tol: float = 1e-9) -> bool:

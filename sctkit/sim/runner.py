@@ -248,7 +248,8 @@ class _FastTicks:
         assert mj is not None
         # the libmujoco functions, the model and data and the data's arrays (views of buffers
         # MuJoCo allocates once per MjData: each attribute access is a pybind call)
-        self.mujoco = (mj.addresses, m._address, d._address, d.qpos, d.qvel, d.qacc, d.ctrl)
+        self.mujoco: tuple[Any, ...] = (mj.addresses, m._address, d._address, d.qpos, d.qvel)
+        self.mujoco += (d.qacc, d.ctrl)
         self.mujoco += (d.site_xpos, d.site_xmat, d.xpos, d.xmat, d.sensordata, d.ten_velocity)
         self.mujoco += (d.energy, d.M, _mass_index(m, self.arm))
         self.qfrc_bias = d.qfrc_bias
