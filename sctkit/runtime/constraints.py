@@ -78,8 +78,9 @@ def _frame(g: Array) -> tuple[tuple[Vec3, Vec3, Vec3], Vec3]:
 
 
 def _origin(f: Array) -> Vec3:
-    """The origin of a pose, as floats."""
-    return f[0, 3], f[1, 3], f[2, 3]
+    """The origin of a pose, as floats (``item``: Python floats, not numpy scalars, whose
+    arithmetic costs several times more for the same result)."""
+    return f.item(0, 3), f.item(1, 3), f.item(2, 3)
 
 
 def _dot(u: Vec3, v: Vec3) -> float:
@@ -115,9 +116,7 @@ def _to_base(origin: Vec3, cols: tuple[Vec3, Vec3, Vec3], p: Vec3) -> Vec3:
 def _moved(f: Array, p: Vec3) -> Array:
     """``f`` with its origin at ``p`` (a new array)."""
     out = f.copy()
-    out[0, 3] = p[0]
-    out[1, 3] = p[1]
-    out[2, 3] = p[2]
+    out[:3, 3] = p
     return out
 
 

@@ -40,7 +40,7 @@ class Readings:
     def problems(self) -> list[str]:
         """Non-finite readings (a step holds its pose when there are any)."""
         out = []
-        if self.force is not None and not np.all(np.isfinite(self.force)):
+        if self.force is not None and not se3.all_finite(self.force):
             out.append("force reading is not finite")
         out += [
             f"sensor '{k}' reading is not finite"
@@ -94,7 +94,7 @@ def compile_event(spec: Mapping[str, Any]) -> Event:
 
         def dist(e: EventInput) -> bool:
             pa, pb = e.ctx.resolve(a, e.x)[:3, 3], e.ctx.resolve(b, e.x)[:3, 3]
-            return crosses(float(np.linalg.norm(pa - pb)))
+            return crosses(se3.norm(pa - pb))
 
         return dist
     if kind == "force":
@@ -105,7 +105,7 @@ def compile_event(spec: Mapping[str, Any]) -> Event:
             f = e.readings.force
             if f is None:
                 return False
-            return crosses(float(np.dot(f, axis)) if axis is not None else float(np.linalg.norm(f)))
+            return crosses(float(np.dot(f, axis)) if axis is not None else se3.norm(f))
 
         return force
     if kind == "sensor":

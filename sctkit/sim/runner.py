@@ -167,6 +167,23 @@ class Ride(NamedTuple):
         return out
 
 
+def _mass_index(m: Any, dofs: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Where ``M[a, b]`` of each pair of ``dofs`` is in MuJoCo's sparse ``M`` (``d.M``: the
+    lower triangle by rows, ``M_rowadr``, ``M_rownnz``, ``M_colind``)."""
+    n = len(dofs)
+    out = np.zeros((n, n), dtype=np.int64)
+    for i, a in enumerate(dofs.tolist()):
+        for j, b in enumerate(dofs.tolist()):
+            row, col = max(a, b), min(a, b)
+            start = int(m.M_rowadr[row])
+            cols = np.asarray(m.M_colind[start : start + int(m.M_rownnz[row])])
+            where = np.flatnonzero(cols == col)
+            if where.size != 1:
+                raise RobotModelError(f"M[{row}, {col}] of two arm dofs is not in the sparse M")
+            out[i, j] = start + int(where[0])
+    return out
+
+
 class _FastTicks:
     """The arrays of :func:`sctkit.sim._fastloop.run_ticks` for one loop, and the exchange of
     the platform's and the controller's state with it. Their layouts:
@@ -226,7 +243,25 @@ class _FastTicks:
         self.pstate = np.zeros(11)
         self.pparams = np.zeros(25)
         self.guard = np.array([loop.max_energy, loop.energy_jump, loop.energy_floor, 0.0, 0.0])
-        self.pose = np.eye(4)
+        d = self.data = loop.data
+        mj = _fastloop.MJ
+        assert mj is not None
+        # the libmujoco functions, the model and data and the data's arrays (views of buffers
+        # MuJoCo allocates once per MjData: each attribute access is a pybind call)
+        self.mujoco: tuple[Any, ...] = (mj.addresses, m._address, d._address, d.qpos, d.qvel)
+        self.mujoco += (d.qacc, d.ctrl)
+        self.mujoco += (d.site_xpos, d.site_xmat, d.xpos, d.xmat, d.sensordata, d.ten_velocity)
+        self.mujoco += (d.energy, d.M, _mass_index(m, self.arm))
+        self.qfrc_bias = d.qfrc_bias
+        self.renew()
+
+    def renew(self) -> None:
+        """New arrays for the ticks' outputs (the EE pose, the controller's terms): the last
+        ones went to the controller's ``last`` as they are (no copies, :meth:`store_controller`),
+        so the next ticks must not write into them."""
+        n = len(ARM_JOINTS)
+        self.pose = np.empty((4, 4))  # the ticks write its top 3x4
+        self.pose[3] = (0.0, 0.0, 0.0, 1.0)
         self.err, self.xd, self.damping = np.zeros(6), np.zeros(6), np.zeros((6, 6))
         self.tau_imp, self.tau_null, self.g = np.zeros(n), np.zeros(n), np.zeros(n)
         self.elbow_err, self.tau = np.zeros(3), np.zeros(n)
@@ -277,25 +312,27 @@ class _FastTicks:
 
     def store_controller(self, ctl: ImpedanceController, t: float, elbow: bool) -> None:
         """The controller as the last compiled tick left it (as ``ImpedanceController._finish``
-        does)."""
-        target = np.eye(4)
+        does). The output arrays themselves go to the controller, and new ones are made for the
+        next ticks (:meth:`renew`)."""
+        target = np.empty((4, 4))
         target[:3] = self.ctl[3:15].reshape(3, 4)
+        target[3] = (0.0, 0.0, 0.0, 1.0)
         ctl.target, ctl.last_update = target, t
         ctl.status.saturated = bool(self.guard[4])
         if elbow:
-            ctl.null_space.last_error = self.elbow_err.copy()
-        g = self.g.copy()
+            ctl.null_space.last_error = self.elbow_err
         ctl._record(
-            self.err.copy(),
-            self.tau_imp.copy(),
-            self.tau_null.copy(),
-            np.zeros(len(g)),
-            g,
-            self.tau.copy(),
-            self.pose.copy(),
-            self.xd.copy(),
-            self.damping.copy(),
+            self.err,
+            self.tau_imp,
+            self.tau_null,
+            np.zeros(len(self.g)),
+            self.g,
+            self.tau,
+            self.pose,
+            self.xd,
+            self.damping,
         )
+        self.renew()
 
 
 class ControlLoop:
@@ -489,9 +526,9 @@ class ControlLoop:
     ) -> int:
         """The compiled ticks up to ``until``; returns :func:`~sctkit.sim._fastloop.run_ticks`'s
         code after taking its state back into the Python objects."""
-        m, d, ctl = self.model, self.data, self.controller
+        d, ctl = self.data, self.controller
         fast = self._fast
-        if fast is None:
+        if fast is None or fast.data is not d:
             fast = self._fast = _FastTicks(self)
         interp = self.interpolator
         assert interp is not None
@@ -522,23 +559,8 @@ class ControlLoop:
             fast.load_platform(self.platform)
         fast.guard[3] = self.energy
         fast.ctl[17] = settled
-        mj = _fastloop.MJ
-        assert mj is not None
         done, code, t_last = _fastloop.run_ticks(
-            mj.addresses,
-            m._address,
-            d._address,
-            d.qpos,
-            d.qvel,
-            d.qacc,
-            d.ctrl,
-            d.site_xpos,
-            d.site_xmat,
-            d.xpos,
-            d.xmat,
-            d.sensordata,
-            d.ten_velocity,
-            d.energy,
+            *fast.mujoco,
             float(until),
             self.dt,
             fast.gravity,
@@ -559,7 +581,7 @@ class ControlLoop:
             fast.hand,
             fast.ride,
             fast.park,
-            d.qfrc_bias,
+            fast.qfrc_bias,
             fast.pstate,
             fast.pparams,
             fast.guard,

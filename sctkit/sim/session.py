@@ -38,7 +38,6 @@ stuck), when the replay rows run out, or when the simulation diverges.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import time as _time
 from collections.abc import Callable, Mapping, Sequence
@@ -388,15 +387,14 @@ class Simulation:
     def base_pose(self) -> Array:
         """``T_world_base`` from the simulation (the odometry of the spec)."""
         d = self.data
-        return se3.make(np.array(d.xpos[self._base]), np.array(d.xquat[self._base]))
+        return se3.make(d.xpos[self._base], d.xquat[self._base])  # make copies the values
 
     def ee_pose(self) -> Array:
         """The measured EE pose in the world frame."""
         d = self.data
-        t = np.eye(4)
-        t[:3, :3] = d.site_xmat[self._ee].reshape(3, 3)
-        t[:3, 3] = d.site_xpos[self._ee]
-        return t
+        a, b, c, e, f, g, h, i, j = d.site_xmat[self._ee].tolist()
+        x, y, z = d.site_xpos[self._ee].tolist()
+        return np.array([[a, b, c, x], [e, f, g, y], [h, i, j, z], [0.0, 0.0, 0.0, 1.0]])
 
     def closure(self) -> float:
         lo, hi = self._closure_range
@@ -411,9 +409,11 @@ class Simulation:
         held_bodies = self._graspable[self.held][0] if self.held else set()
         mine = self._hand_bodies | held_bodies
         wrench = np.zeros(6)
-        for i in range(d.ncon):
-            c = d.contact[i]
-            b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
+        n = d.ncon
+        if not n:
+            return touching, force
+        contacts = d.contact  # its fields as arrays: one struct per contact costs ~4 µs
+        for i, (b1, b2) in enumerate(m.geom_bodyid[contacts.geom[:n]].tolist()):
             for fb, ob in ((b1, b2), (b2, b1)):
                 if fb in self._fingers and ob in self._owner:
                     touching.setdefault(self._owner[ob], set()).add(fb)
@@ -424,7 +424,7 @@ class Simulation:
             if other in self._robot_bodies:
                 continue
             mujoco.mj_contactForce(m, d, i, wrench)
-            frame = np.asarray(c.frame).reshape(3, 3)
+            frame = contacts.frame[i].reshape(3, 3)
             f_world = frame.T @ wrench[:3]  # force on geom2 from geom1... see below
             # MuJoCo's contact force acts on geom2 along +normal (from geom1 to geom2): the
             # force on "mine" is +f when mine is geom2, -f when mine is geom1.
@@ -545,12 +545,18 @@ class Simulation:
         """
         world = self.world
         t_base = self.base_pose()
-        if np.abs(t_base - world.T_world_base).max() > 1e-6:
+        # on floats: the chair moved by more than 1e-6 in any entry (three numpy calls cost more)
+        now, known = t_base.tolist(), world.T_world_base.tolist()
+        if any(
+            abs(a - b) > 1e-6
+            for ra, rb in zip(now, known, strict=True)
+            for a, b in zip(ra, rb, strict=True)
+        ):
             world.move_base(t_base)
         t_base_world = se3.inverse(t_base)
         ctx = run.ctx
         ee = self.ee_pose()
-        ee_base = t_base_world @ ee
+        ee_base: Array | None = None  # the EE in the base frame, for a held object only
         for binding, inst in run.bindings.items():
             so = self.scene.objects.get(inst)
             if so is None:
@@ -571,6 +577,8 @@ class Simulation:
             pose = t_base_world @ self.scene.object_pose(self.data, inst)
             if binding in ctx.held:
                 if self.held == inst:  # the grasp as it is, not as the commanded pose implied
+                    if ee_base is None:
+                        ee_base = t_base_world @ ee
                     ctx.held[binding] = se3.inverse(ee_base) @ pose
                 continue
             ctx.objects[binding] = pose
@@ -589,6 +597,7 @@ class Simulation:
     ) -> float:
         """Record one SCT step; returns the boundary penetration of this instant."""
         penetration = self._penetration()
+        tau = self.controller.last.get("tau")
         self.samples.append(
             Sample(
                 t=self.time,
@@ -598,7 +607,7 @@ class Simulation:
                 trigger=trigger,
                 x_sct=x_sct,
                 ee=ee,
-                tau=self.controller.last.get("tau", np.zeros(7)).copy(),
+                tau=np.zeros(7) if tau is None else tau.copy(),
                 base=np.array([t_base[0, 3], t_base[1, 3], _yaw(t_base)]),
                 residual=residual,
                 penetration=penetration,
@@ -841,12 +850,12 @@ class Simulation:
                         yaw_u += turned
                         rate = turned / dt_sct
                     gap = goal - axle_point(float(t_base[0, 3]), float(t_base[1, 3]), yaw)
-                    dist = float(np.linalg.norm(gap))
+                    dist = se3.norm(gap)
                     leg = legs[0]
                     ideal = np.zeros(3)
                     if leg == "hand":
                         d = DRIVE_HAND - x_cmd[:3, 3]
-                        n = float(np.linalg.norm(d))
+                        n = se3.norm(d)
                         if n < 0.02:
                             legs.pop(0)
                         else:
@@ -1009,15 +1018,15 @@ class Simulation:
                 next_sct += dt_sct
                 t_base, _, ee = self._sync_world(run)
                 gap = waypoints[0] - x_cmd[:3, 3]
-                dist = float(np.linalg.norm(gap))
+                dist = se3.norm(gap)
                 if dist < 0.02 and len(waypoints) > 1:
                     waypoints.pop(0)
                     gap = waypoints[0] - x_cmd[:3, 3]
-                    dist = float(np.linalg.norm(gap))
+                    dist = se3.norm(gap)
                 # at the aim and still not started: the hand is turned away from the target;
                 # the person switches to rotation (the head switch of §2.1.2) and turns it
                 turn = se3.matrix_to_quat(target[:3, :3] @ x_cmd[:3, :3].T)  # w >= 0
-                angle = 2.0 * math.atan2(float(np.linalg.norm(turn[1:])), float(turn[0]))
+                angle = 2.0 * math.atan2(se3.norm(turn[1:]), float(turn[0]))
                 at_aim = len(waypoints) == 1 and dist < 0.01
                 if at_aim and angle <= 0.02 and r is not None:
                     # at the aim, turned, and still not started automatically: the person
@@ -1031,7 +1040,7 @@ class Simulation:
                     aimed_since = None
                 mode = "rotation" if at_aim and angle > 0.02 else "translation"
                 if mode == "rotation":
-                    ideal = turn[1:] / max(float(np.linalg.norm(turn[1:])), 1e-12)
+                    ideal = turn[1:] / max(se3.norm(turn[1:]), 1e-12)
                     ideal = ideal * min(1.0, max(model.min_speed, angle / 0.3))
                 elif dist > 2e-3:
                     speed = min(1.0, max(model.min_speed, dist / model.slow_down))
@@ -1147,13 +1156,15 @@ class Simulation:
                     target = t_base @ step.x
                     self.interpolator.set_target(target, now)
                     p = ee[:3, 3]
-                    path += float(np.linalg.norm(p - last_p))
+                    path += se3.norm(p - last_p)
                     last_p = p.copy()
-                    effort += float(np.linalg.norm(u)) * dt_sct
+                    effort += se3.norm(u) * dt_sct
                     res = 0.0
                     for c in it.states[it.state].constraints:
-                        with contextlib.suppress(ValueError, ArithmeticError, LookupError):
+                        try:  # noqa: SIM105 - a suppress() per constraint costs more than this
                             res = max(res, float(c.residual(x_meas, it.ctx)))
+                        except (ValueError, ArithmeticError, LookupError):
+                            pass
                     max_res = max(max_res, res)
                     pen = self._sample(index, it.state, u, trigger, target, ee, t_base, res)
                     max_pen = max(max_pen, pen)

@@ -356,7 +356,7 @@ class IntentModel:
                 a, b = ctx.resolve(v["from"], x), ctx.resolve(v["to"], x)
                 if angle:
                     return se3.rotation_angle(a[:3, :3].T @ b[:3, :3])
-                return float(np.linalg.norm(a[:3, 3] - b[:3, 3]))
+                return se3.norm(a[:3, 3] - b[:3, 3])
 
             if "below" in v:
                 if (
@@ -393,7 +393,7 @@ class IntentModel:
             f = ctx.resolve(ref, x)
             r = x[:3, 3] - f[:3, 3]
             along = float(r @ f[:3, 0])
-            lateral = float(np.linalg.norm(r - along * f[:3, 0]))
+            lateral = se3.norm(r - along * f[:3, 0])
             return 3.0 * lateral + abs(along)
 
         return cost
@@ -449,11 +449,12 @@ class IntentModel:
     ) -> Array:
         n = self.it.n_inputs
         grad = np.zeros(n)
-        for i in range(n):
-            e = np.zeros(n)
-            e[i] = 1.0
-            grad[i] = cost(self.it.predict(e, state)) - cost(self.it.predict(-e, state))
-        norm = float(np.linalg.norm(grad))
+        with self.it.ctx.steady():  # nothing moves between the 2n predictions
+            for i in range(n):
+                e = np.zeros(n)
+                e[i] = 1.0
+                grad[i] = cost(self.it.predict(e, state)) - cost(self.it.predict(-e, state))
+        norm = se3.norm(grad)
         if norm < 1e-9:
             return np.zeros(n)
         speed = min(1.0, max(self.min_speed, remaining / self.slow_down))
@@ -590,7 +591,8 @@ class SimulatedUser:
             u += self.rng.normal(0.0, m.noise, self.n)
         if m.tremor > 0:
             u += m.tremor * np.sin(2 * math.pi * m.tremor_frequency * time + self._phase)
-        np.clip(u, -1.0, 1.0, out=u)
+        # np.clip's result by its two ufuncs (np.clip itself is several Python calls deep)
+        np.minimum(np.maximum(u, -1.0, out=u), 1.0, out=u)
         trigger = False
         if delayed.trigger:
             if self._trigger_wanted_at is None:

@@ -201,3 +201,60 @@ def test_axes() -> None:
     assert set(se3.AXES) == {"x", "y", "z", "-x", "-y", "-z"}
     np.testing.assert_array_equal(se3.AXES["-y"], [0, -1, 0])
     np.testing.assert_array_equal(se3.AXES["z"], [0, 0, 1])
+
+
+@SETTINGS
+@given(poses(2.0), st.floats(-1e-4, 1e-4), st.integers(0, 15), st.sampled_from([1e-9, 1e-6]))
+def test_is_rigid_matches_the_numpy_statement(
+    t: np.ndarray, nudge: float, k: int, tol: float
+) -> None:
+    """The float test of ``is_rigid`` says what the numpy one says, on rigid poses and on poses
+    with one entry nudged (around the tolerances)."""
+    assert se3.is_rigid(t, tol) == se3._is_rigid_numpy(t, tol)
+    bent = t.copy()
+    bent.flat[k] += nudge
+    assert se3.is_rigid(bent, tol) == se3._is_rigid_numpy(bent, tol)
+    for bad in (math.nan, math.inf, 1e308):
+        broken = t.copy()
+        broken.flat[k] = bad
+        with np.errstate(over="ignore", invalid="ignore"):  # the numpy test's RᵀR overflows
+            assert se3.is_rigid(broken, tol) == se3._is_rigid_numpy(broken, tol)
+
+
+def test_is_rigid_other_inputs() -> None:
+    assert not se3.is_rigid(np.eye(3))
+    assert se3.is_rigid(np.eye(4, dtype=int))
+    assert se3.is_rigid(np.eye(4).tolist())
+
+
+def test_norm_is_numpys_to_the_bit() -> None:
+    """``se3.norm`` replaces ``np.linalg.norm`` on the 30 Hz side: it must give the same float
+    (whole runs stay bit-identical), on vectors, strided views and matrices."""
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 3, 4, 6, 7, 16):
+        for _ in range(300):
+            v = rng.normal(size=n) * 10.0 ** rng.integers(-8, 4)
+            assert se3.norm(v) == float(np.linalg.norm(v))
+    for _ in range(300):
+        t = rng.normal(size=(4, 4))
+        assert se3.norm(t[:3, 3]) == float(np.linalg.norm(t[:3, 3]))  # a strided column
+        assert se3.norm(t[:3, 3] - t[:3, 0]) == float(np.linalg.norm(t[:3, 3] - t[:3, 0]))
+        assert se3.norm(t) == float(np.linalg.norm(t))
+    assert se3.norm([3, 4]) == 5.0
+    assert se3.norm([0.5, 0.5, 0.5, 0.5]) == 1.0
+
+
+def test_all_finite_is_numpys_test() -> None:
+    rng = np.random.default_rng(3)
+    for shape in ((3,), (4, 4), (7,)):
+        for _ in range(200):
+            a = rng.normal(size=shape)
+            assert se3.all_finite(a)
+            for bad in (math.nan, math.inf, -math.inf, 1e308):
+                b = a.copy()
+                b.flat[rng.integers(b.size)] = bad
+                c = b.copy()
+                c.flat[rng.integers(c.size)] = 1e308  # two huge entries overflow the sum
+                for arr in (b, c):
+                    assert se3.all_finite(arr) == bool(np.all(np.isfinite(arr)))
+    assert se3.all_finite([1.0, 2.0]) and not se3.all_finite([1.0, math.nan])
