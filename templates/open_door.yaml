@@ -62,9 +62,12 @@ states:
     doc: >-
       Horizontal input is projected on the handle's arc; the wheelchair drives straight after
       the hand when it leaves the arc r_x around the arm base (§2.3.2), and does not turn (the
-      y boundaries lie beyond the hand's way): it stays on the centre line. r_x lies inside
-      the arm's reach at handle height (0.79 m): at 0.80 the boundary never engaged, the arm
-      dragged the chair at full stretch and its wheels slipped, turning it up to 37 degrees.
+      y boundaries lie beyond the hand's way): it stays on the centre line. r_x lies just
+      inside the arm's reach towards the opening door (0.80 m): at 0.80 the boundary never
+      engaged, the arm dragged the chair at full stretch and its wheels slipped, turning it up
+      to 37 degrees. At 0.70 the chair came on so far that the opening leaf (15-30 degrees)
+      passed 3 cm before the footrest's corner when the chair stood where r_x puts it, and
+      met it after any lag; at 0.75 it passes 10 cm before it.
       Soft: the hand grasps the handle a few centimetres off its frame, off the arc the
       constraint keeps, and a stiff hand would push the chair aside with the difference; and
       the commanded pose leads the hand by at most 10 cm (40 N at this stiffness), so pushing
@@ -74,7 +77,7 @@ states:
       damping: 0.7
       elbow: compact
       hand: hold
-      whole_body: {enabled: true, x_min: 0.20, r_x: 0.70, y_min: -0.90, y_max: 0.90}
+      whole_body: {enabled: true, x_min: 0.20, r_x: 0.75, y_min: -0.90, y_max: 0.90}
     max_lead: 10cm
     input_mappings:
       # the tangent of the circle (§2.6.1): x turns the hand about the hinge, with the door

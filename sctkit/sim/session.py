@@ -957,8 +957,15 @@ class Simulation:
                     self.advance(next_sct)
                 else:
                     self.advance(next_sct, ride=Ride(self._base, x_cmd))
-            # the user lets go; the chair comes to rest before the arm reaches from it
+            # the user lets go; the chair comes to rest before the arm reaches from it. At a
+            # passage's dock its brakes are on: the wheel loop's integral starts from zero.
+            # Wound up while the last turn pressed the fingertips along a door's leaf, it
+            # went on turning the chair after the user had let go (-26/+22 N m, 8 degrees
+            # during the reach, measured). (Every dock's would be right too, but it moved
+            # the drawer's and fridge's runs on a seed where they succeeded: not swept yet.)
             self.platform.command = None
+            if careful:
+                self.platform.pi.reset()
             settle = self.time + DRIVE_SETTLE
             self.advance(settle, ride=Ride(self._base, x_cmd), settled=1e-3)
         finally:
