@@ -52,7 +52,7 @@ class Readings:
             for k, v in self.joints.items()
             if not math.isfinite(v)
         ]
-        if self.ee is not None and not np.all(np.isfinite(self.ee)):
+        if self.ee is not None and not se3.all_finite(self.ee):
             out.append("the measured EE pose is not finite")
         return out
 

@@ -89,7 +89,7 @@ def leash(x: Array, measured: Array, max_lead: float) -> Array:
     Orientation is left alone (the constraints after it hold orientation where they must).
     """
     p, q = x[:3, 3], measured[:3, 3]
-    d = float(np.linalg.norm(p - q))
+    d = se3.norm(p - q)
     if d <= max_lead:
         return x
     out = x.copy()

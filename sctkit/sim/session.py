@@ -131,10 +131,10 @@ REST_RATE = math.radians(3.0)
 the chair to stop, then corrects if it coasted out. Ending the turn on the first step inside
 it, at 0.3 rad/s, left the chair coasting on for 10 degrees off a door's heading (measured)."""
 LINE_LOOKAHEAD = 0.5
-"""The last leg to a passage's dock follows the dock's line at half speed, aiming this far
-(m) down it from the chair. Steering at the dock point from 10 cm off the line crossed it at
-20 degrees and docked 16 cm off on the other side (measured); following the line at full
-speed, the person's reaction lagged the chair and it overshot by 7 cm."""
+"""The last leg to a passage's dock follows the dock's line at the least drive input, aiming
+this far (m) down it from the chair. Steering at the dock point from 10 cm off the line
+crossed it at 20 degrees and docked 16 cm off on the other side (measured); following the
+line at full speed, the person's reaction lagged the chair and it overshot by 7 cm."""
 DRIVE_STALL, DRIVE_PROGRESS = 3.0, 0.03
 """Seconds without the chair getting 3 cm closer (m), driving to a stop, after which the
 person takes it as close as it gets (the least drive input moves it 7.5 cm/s; against an
@@ -624,7 +624,7 @@ class Simulation:
         drinking, the elbow stretched after a place), and a posture that one task left is a
         poor start for the next."""
         loop = self.loop
-        self.platform.enabled, self.platform.gains = False, self._platform_defaults
+        self._rest_platform()
         q0 = self.data.qpos[loop.arm_qpos_index].copy()
         if float(np.abs(self._home_q - q0).max()) < math.radians(2.0):
             return
@@ -643,6 +643,13 @@ class Simulation:
         pose = self.ee_pose()
         self.interpolator.reset(pose, self.time)
         self.controller.set_target(pose, self.time)
+
+    def _rest_platform(self) -> None:
+        """The chair rests (no whole-body motion, the default boundaries): between tasks and at
+        a task's start. A task that ended in a whole-body state (open_fridge's swing) left the
+        platform following the hand, and the reach for the door's handle then turned the chair
+        45 degrees off its dock (measured)."""
+        self.platform.enabled, self.platform.gains = False, self._platform_defaults
 
     def tick(self) -> None:
         """One 1 kHz tick: the hand's synergy loop, then the control loop and ``mj_step``."""
@@ -679,10 +686,7 @@ class Simulation:
             None,
         )
         target_ref = task.fsm.get("target", {}) if task is not None else {}
-        # the chair rests while the user drives it and reaches: a task that ended in a
-        # whole-body state (open_fridge's swing) left the platform following the hand, and
-        # the reach for the door's handle then turned the chair 45 degrees off the dock
-        self.platform.enabled, self.platform.gains = False, self._platform_defaults
+        self._rest_platform()  # while the user drives and reaches
         if task is None or task.autostart is None or target_ref.get("object") != "object":
             # started by hand from the task list: a task offered only by hand, or one whose
             # target is not on its object (place's surface.top, drink's mouth) and so gives
@@ -895,17 +899,20 @@ class Simulation:
                             # it gets; the next leg (or the task) goes on from here
                             arrived = arrived or now - closer_at > DRIVE_STALL
                         care = careful and leg != "drive"
-                        if care and abs(err - TURN_LEAD * rate) < TURN_TOLERANCE:
-                            if abs(err) < TURN_TOLERANCE and abs(rate) < REST_RATE:
-                                legs.pop(0)  # at rest inside the tolerance
-                                turn_goal = None
-                            # else: hands off, the chair comes to rest (ideal stays 0)
-                        elif arrived if leg == "drive" else not care and abs(err) < TURN_TOLERANCE:
+                        if care:  # judged TURN_LEAD ahead; done once at rest inside it
+                            ahead_err = err - TURN_LEAD * rate
+                            hands_off = abs(ahead_err) < TURN_TOLERANCE
+                            done = hands_off and abs(err) < TURN_TOLERANCE
+                            done = done and abs(rate) < REST_RATE
+                            err = ahead_err
+                        else:
+                            hands_off = done = (
+                                arrived if leg == "drive" else abs(err) < TURN_TOLERANCE
+                            )
+                        if done:
                             legs.pop(0)
                             turn_goal = None
-                        else:
-                            if care:
-                                err -= TURN_LEAD * rate
+                        elif not hands_off:  # (hands off: the chair comes to rest)
                             turn = min(1.0, max(model.min_speed, abs(err) / 0.4))
                             if on_line:
                                 turn = min(turn, LINE_UP_TURN)
@@ -1127,8 +1134,7 @@ class Simulation:
             slow_down=model.slow_down,
             min_speed=model.min_speed,
         )
-        # the chair rests unless a state asks for whole-body motion
-        self.platform.enabled, self.platform.gains = False, self._platform_defaults
+        self._rest_platform()  # unless a state asks for whole-body motion
         self._apply_robot(it.robot_parameters)
         self.events.append((self.time, index, it.state))
         states = [(0.0, it.state)]
