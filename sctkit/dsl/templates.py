@@ -511,11 +511,23 @@ class _Instance:
         p = (*path, kind)
         if kind == "distance":
             measure = value.get("measure", "position")
+            along: dict[str, Any] = {}
+            if "axis" in value:
+                if measure == "angle":
+                    self.report.error(
+                        "E-value",
+                        "'axis' measures a position along an axis, not an angle",
+                        self.doc.mark((*p, "axis")),
+                        "drop 'axis', or 'measure: angle'",
+                    )
+                else:
+                    along = {"axis": value["axis"]}
             return {
                 "distance": {
                     "from": self.frame((*p, "from")),
                     "to": self.frame((*p, "to")),
                     "measure": measure,
+                    **along,
                     **self._threshold(p, "length" if measure == "position" else "angle"),
                 }
             }

@@ -326,12 +326,51 @@ def _distances(when: Any) -> Iterator[Mapping[str, Any]]:
             yield from _distances(item)
 
 
+def _threshold_plane(
+    dist: Mapping[str, Any],
+    tr: Mapping[str, Any],
+    t_index: int,
+    k: int,
+    ctx: FrameContext,
+    x: Array,
+) -> list[Shape]:
+    """The plane at the threshold of an offset along an axis of ``to``: ``to``'s origin moved
+    by the threshold along that axis, the axis its normal."""
+    ref, value = dist.get("to"), dist.get("below", dist.get("above"))
+    name = dist.get("axis")
+    if not isinstance(ref, Mapping) or not isinstance(value, int | float) or name not in AXIS_INDEX:
+        return []
+    g = ctx.resolve(ref, x)
+    normal = _signed_axis(g, name)
+    center = np.asarray(g[:3, 3], dtype=float) + float(value) * normal
+    mesh = square_mesh(center, normal)
+    op = "below" if "below" in dist else "above"
+    return [
+        Shape(
+            f"transition/{t_index}/{k}/distance",
+            "threshold",
+            f"to {tr.get('to')}: offset from {_ref_name(ref)} along {name} {op} "
+            f"{value * 100:.3g} cm",
+            {"center": center, "normal": normal, "to": tr.get("to")},
+            mesh.vertices,
+            mesh.faces,
+            np.array(g, dtype=float),
+            THRESHOLD_COLOR,
+            0.15,
+        )
+    ]
+
+
 def threshold_spheres(state: Mapping[str, Any], ctx: FrameContext, x: Array) -> list[Shape]:
-    """A sphere for each distance threshold of the state's transitions, around its frame."""
+    """A sphere for each distance threshold of the state's transitions, around its frame; a
+    square (the plane the threshold lies on) for an offset along an axis of ``to``."""
     out = []
     for t_index, tr in enumerate(state.get("transitions") or ()):
         for k, dist in enumerate(_distances(tr.get("when"))):
             if dist.get("measure", "position") != "position":
+                continue
+            if dist.get("axis"):
+                out.extend(_threshold_plane(dist, tr, t_index, k, ctx, x))
                 continue
             ref = dist.get("to")
             if not isinstance(ref, Mapping) or ref.get("robot") == "ee":

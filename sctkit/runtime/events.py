@@ -78,23 +78,28 @@ def _threshold(spec: Mapping[str, Any]) -> Callable[[float], bool]:
     return lambda v: v > above
 
 
+def distance(spec: Mapping[str, Any], ctx: FrameContext, x: Array) -> float:
+    """The value a compiled ``distance`` event compares with its threshold, for the EE pose
+    ``x``: the Euclidean distance of the two frames' origins (``measure: position``), the angle
+    between their orientations (``measure: angle``), or, with an ``axis``, the signed offset of
+    ``from``'s origin from ``to``'s along that axis of ``to``: ``(p_from − p_to) · R_to a``."""
+    a, b = ctx.resolve(spec["from"], x), ctx.resolve(spec["to"], x)
+    if spec.get("measure", "position") == "angle":
+        return se3.rotation_angle(a[:3, :3].T @ b[:3, :3])
+    axis = spec.get("axis")
+    if axis:
+        return float((a[:3, 3] - b[:3, 3]) @ (b[:3, :3] @ AXES[axis]))
+    return se3.norm(a[:3, 3] - b[:3, 3])
+
+
 def compile_event(spec: Mapping[str, Any]) -> Event:
     """A compiled event dict (``schemas/compiled_fsm.schema.json#/$defs/event``) as a predicate."""
     ((kind, value),) = spec.items()
     if kind == "distance":
         crosses = _threshold(value)
-        a, b = value["from"], value["to"]
-        if value.get("measure", "position") == "angle":
-
-            def angle(e: EventInput) -> bool:
-                ra, rb = e.ctx.resolve(a, e.x), e.ctx.resolve(b, e.x)
-                return crosses(se3.rotation_angle(ra[:3, :3].T @ rb[:3, :3]))
-
-            return angle
 
         def dist(e: EventInput) -> bool:
-            pa, pb = e.ctx.resolve(a, e.x)[:3, 3], e.ctx.resolve(b, e.x)[:3, 3]
-            return crosses(se3.norm(pa - pb))
+            return crosses(distance(value, e.ctx, e.x))
 
         return dist
     if kind == "force":

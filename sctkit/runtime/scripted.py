@@ -17,8 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from sctkit.runtime import se3
-from sctkit.runtime.events import Readings
+from sctkit.runtime.events import Readings, distance
 from sctkit.runtime.interpreter import CompiledState, SctInterpreter
 from sctkit.runtime.se3 import AXES, Array
 
@@ -65,11 +64,7 @@ class ScriptedUser:
         return self.it.predict(u, state)
 
     def _measure(self, spec: Mapping[str, Any], x: Array) -> float:
-        a = self.it.ctx.resolve(spec["from"], x)
-        b = self.it.ctx.resolve(spec["to"], x)
-        if spec.get("measure", "position") == "angle":
-            return se3.rotation_angle(a[:3, :3].T @ b[:3, :3])
-        return se3.norm(a[:3, 3] - b[:3, 3])
+        return distance(spec, self.it.ctx, x)
 
     def _move(self, state: CompiledState, spec: Mapping[str, Any]) -> Array:
         sign = 1.0 if "below" in spec else -1.0

@@ -56,6 +56,7 @@ import numpy as np
 
 from sctkit.errors import UsageError
 from sctkit.runtime import se3
+from sctkit.runtime.events import distance
 from sctkit.runtime.frames import FrameContext
 from sctkit.runtime.interpreter import CompiledState, SctInterpreter
 from sctkit.runtime.scripted import _steps_to_end
@@ -350,17 +351,14 @@ class IntentModel:
         ((kind, v),) = event.items()
         if kind == "distance":
             ctx = self.it.ctx
-            angle = v.get("measure", "position") == "angle"
 
             def dist(x: Array) -> float:
-                a, b = ctx.resolve(v["from"], x), ctx.resolve(v["to"], x)
-                if angle:
-                    return se3.rotation_angle(a[:3, :3].T @ b[:3, :3])
-                return se3.norm(a[:3, 3] - b[:3, 3])
+                return distance(v, ctx, x)
 
             if "below" in v:
                 if (
-                    not angle
+                    v.get("measure", "position") == "position"
+                    and not v.get("axis")
                     and v["from"] == {"robot": "ee"}
                     and v["to"] == self.it.fsm.get("target")
                 ):

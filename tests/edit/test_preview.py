@@ -165,6 +165,31 @@ def test_distance_thresholds_are_spheres_around_their_frame() -> None:
     assert sphere.params["to"] == "grasp"
 
 
+def test_an_offset_along_an_axis_is_drawn_as_the_plane_of_its_threshold() -> None:
+    # "at least 6 cm below the object's origin": a square 6 cm under it, facing down
+    state = {
+        "transitions": [
+            {
+                "to": "retreat",
+                "when": {
+                    "distance": {
+                        "from": {"robot": "ee"},
+                        "to": {"object": "object"},
+                        "measure": "position",
+                        "axis": "-z",
+                        "above": 0.06,
+                    }
+                },
+            }
+        ]
+    }
+    (plane,) = threshold_spheres(state, context(), np.eye(4))
+    np.testing.assert_allclose(plane.vertices[:, 2], 0.64)
+    np.testing.assert_allclose(plane.params["normal"], [0.0, 0.0, -1.0])
+    np.testing.assert_allclose(plane.vertices.mean(axis=0), [0.8, 0.2, 0.64])
+    assert "along -z above 6 cm" in plane.label
+
+
 def test_a_part_that_cannot_be_drawn_is_named_and_the_rest_drawn() -> None:
     state = {
         "active_constraints": [

@@ -1,6 +1,6 @@
-# why: every event type in transitions: distance (position and angle), force (with and without
-# an axis), sensor (a length and a force sensor), hand, trigger, joint (a prismatic joint, so a
-# length), timer, and the combinations all/any, nested. Replaces the bundled 'open_drawer'.
+# why: every event type in transitions: distance (position, angle, along an axis), force (with
+# and without an axis), sensor (a length and a force sensor), hand, trigger, joint (a prismatic
+# joint, so a length), timer, and the combinations all/any, nested. Replaces the bundled 'open_drawer'.
 template: open_drawer
 doc: Open a drawer, with one transition per kind of event.
 applies_to: _drawer
@@ -65,5 +65,6 @@ states:
       - {type: linear, frame: local, axes: {x: tx}, gain: {translation: 5cm/s}}
     transitions:
       - {to: done, when: {distance: {from: ee, to: object.handle, above: 10cm}}}
+      - {to: done, when: {distance: {from: ee, to: object.handle, axis: -z, above: 6cm}}}
       - {to: done, when: {hand: closed}}
   done: {}
