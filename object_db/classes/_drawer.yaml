@@ -21,6 +21,13 @@ frames:
   # 7.1 cm off the palm's centre line, the bar's ends 6.6 cm: facing the grasp pose, they meet
   # the ends and slip behind them). Only its orientation is used: it stays at the closed pose.
   push: {xyz: [0.285, 0, 0.12], rpy: [90deg, 0, 180deg], doc: EE orientation of the open-hand push.}
+  # open_drawer's grasp: the handle grasp moved 3 cm to the thumb's side (EE +y is drawer -y),
+  # so the open thumb passes outside the bar's end and its standoff, not between the standoff
+  # and the bar (closed there, the open hand was trapped on the bar: the standoff stopped the
+  # thumb sliding off the end, the bar stopped it backing away; measured). The pull runs on
+  # the slide's line through it.
+  grasp_bar: {xyz: [0.285, -0.03, 0.12], rpy: [0, 0, 180deg], doc: Where the EE grasps the bar.}
+  pull: {xyz: [0.285, -0.03, 0.12], doc: "The pull's line through the grasp, x out (as slide)."}
 geometry: {box: {size: [0.45, 0.50, 0.18]}}
 joint: {type: prismatic, frame: slide, axis: x, range: [0, 0.40], damping: 15.0}
 tasks: [open_drawer, close_drawer]

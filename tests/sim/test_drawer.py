@@ -1,4 +1,5 @@
-"""``close_drawer``: the open hand the approach turns to the handle passes the bar untouched.
+"""The drawer's bar and the open hand: ``close_drawer``'s approach passes the bar untouched, and
+``open_drawer``'s hand, once open, leaves it without hooking it.
 
 The fingers of the open hand reach 7.1 cm to either side of the palm's centre line, in the
 EE's x-y plane, and the handle bar ends 6.6 cm from its centre along its own axis. Facing the
@@ -11,6 +12,15 @@ standoffs on the way (geometry only: no controller, no user). The slow test open
 the drawer from the kitchen start on two seeds that failed: 4 (the thumb hooked the bar, the
 retreat pulled the drawer out to 6.0 cm) and 1 (the push stalled 1.9 cm short at the arm's
 full stretch, before the chair followed the hand).
+
+``open_drawer``: once the hand has opened at the grasp, its thumb lies in the bar's plane behind
+the bar's end and the fingers above and below it. Backing straight away, the thumb hooked the bar
+and dragged the drawer out to 28 cm (close_drawer then timed out on three of ten seeds). So the
+grasp (the class's ``grasp_bar`` frame) lies 3 cm to the thumb's side of the bar's centre, and the
+template's ``aside`` state slides the open hand further along the bar before it backs away. The
+geometry test backs the open hand away from the bar at the grasp's orientation: from the bar's
+centre (the hook), from the grasp, and from as far aside as ``aside`` takes it; the slow test
+checks that the opened drawer stands where the pull let go of it (within 2 cm), not dragged on.
 """
 
 from __future__ import annotations
@@ -116,6 +126,60 @@ def test_the_open_hand_approaching_the_handle_does_not_touch_the_bar(setup: tupl
     assert checked > 10
 
 
+def _closest_to_bar(sim: Simulation, handle: np.ndarray, side: float, start: float = 0.0) -> float:
+    """The least gap (m) between an open finger and the bar or its standoffs as the open hand,
+    turned as for the grasp (EE = the handle frame), backs away from the bar along EE -x, from
+    ``start`` in front of it (0: the palm's face at the bar) to 15 cm out, ``side`` along EE y
+    from the bar's centre."""
+    m, d = sim.model, sim.data
+    mujoco.mj_forward(m, d)
+    t_ee_world = se3.inverse(sim.ee_pose())
+    fingers = [
+        _capsule(m, d, g, t_ee_world)
+        for g in range(m.ngeom)
+        if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g])) in FINGER_BODIES
+    ]
+    bar = [
+        _capsule(
+            m,
+            d,
+            int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"kitchen_drawer/{n}")),
+            np.eye(4),
+        )
+        for n in BAR_PARTS
+    ]
+    least = np.inf
+    for back in np.arange(start, 0.15, 0.005):
+        ee = handle.copy()
+        ee[:3, 3] += -back * handle[:3, 0] + side * handle[:3, 1]
+        for ends, r in fingers:
+            world_ends = tuple((ee @ np.append(p, 1.0))[:3] for p in ends)
+            for bar_ends, r_bar in bar:
+                least = min(least, _segment_distance(world_ends, tuple(bar_ends)) - r - r_bar)
+    return least
+
+
+def test_the_open_hand_slid_aside_leaves_the_bar_without_hooking_it(setup: tuple) -> None:
+    sim, _, world = setup
+    run = TaskRun(sim.lib, world, "open_drawer", BINDINGS)
+    aside = run.fsm["states"]["aside"]
+    (when,) = [t["when"] for t in aside["transitions"] if "any" in t["when"]]
+    (along,) = [e["distance"] for e in when["any"] if e["distance"].get("axis")]
+    assert along["axis"] == "y" and run.fsm["states"]["release_handle"]["robot"]["hand"]
+    x = run.interpreter.x
+    handle = world.T_world_base @ run.ctx.resolve({"object": "object", "frame": "handle"}, x)
+    grasp = world.T_world_base @ run.ctx.resolve(run.fsm["target"], x)  # object.grasp_bar
+    beside = se3.inverse(handle) @ grasp
+    assert abs(beside[1, 3]) > 0.02 and np.allclose(beside[:3, :3], np.eye(3))
+    # straight back from a grasp at the bar's centre, the thumb runs into the bar's end: the
+    # hook; from the grasp beside it, the thumb passes outside the end and its standoff, from
+    # where the open fingertips meet the drawer's front (6 cm behind the bar: 2.5 cm out) on
+    assert _closest_to_bar(sim, handle, 0.0, start=0.025) < -0.01
+    assert _closest_to_bar(sim, handle, float(beside[1, 3]), start=0.03) > 0.0
+    # from where the aside state ends, every finger passes the bar with room
+    assert _closest_to_bar(sim, handle, along["above"]) > 0.005
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [1, 4])
 def test_the_drawer_opened_and_closed_stays_shut(seed: int) -> None:
@@ -124,6 +188,13 @@ def test_the_drawer_opened_and_closed_stays_shut(seed: int) -> None:
     specs = [TaskSpec("open_drawer", "kitchen_drawer"), TaskSpec("close_drawer", "kitchen_drawer")]
     sim, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=seed)
     assert [r.success for r in results] == [True, True], [r.reason for r in results]
+    # the hand left the bar without dragging the drawer on: at the end of open_drawer (its
+    # criterion reads the joint then) the drawer stands about where the pull let go of it
+    # (the opening fingers may lever it back a little)
+    (pull_out,) = lib.fsms["open_drawer", "kitchen_drawer"]["states"]["pull"]["transitions"]
+    let_go = pull_out["when"]["joint"]["above"]
+    opened = float(results[0].reason.removeprefix("open ").removesuffix(" cm")) / 100
+    assert 0.15 <= opened <= let_go + 0.02
     assert results[1].reason.startswith("closed to ")
     assert abs(sim.scene.joint_position(sim.data, "kitchen_drawer")) < 0.01
     assert not world.holds("open", "kitchen_drawer")
