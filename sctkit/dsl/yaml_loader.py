@@ -243,6 +243,17 @@ def parse_text(text: str, path: Path, display: str) -> tuple[Document | None, li
             ]
         node = yaml.compose(text, Loader=_Loader)
     except yaml.YAMLError as exc:
+        # PyYAML >= 6.0.5 stops a flow nested ~1000 deep itself, in its scanner, before the
+        # parse events reach our count: the same problem, said the same way
+        if "maximum nesting depth" in str(getattr(exc, "problem", "") or ""):
+            where = getattr(exc, "problem_mark", None)
+            return None, [
+                Diagnostic(
+                    "E-size",
+                    f"document is nested deeper than {MAX_DEPTH} levels",
+                    _mark(display, where) if where is not None else start,
+                )
+            ]
         return None, [_yaml_error(display, exc, text)]
     except RecursionError:
         return None, [Diagnostic("E-size", f"nested deeper than {MAX_DEPTH} levels", start)]

@@ -352,13 +352,17 @@ class EditedFile:
         if spliced is not None:
             self._text, self._root = spliced
             return
-        if self._baseline is None:
-            self._baseline = _dump(_yaml().load(self.disk))
         # ruamel.yaml writes "\n": a file written with "\r\n" throughout is laid over as "\n"
-        # and given its "\r\n" back (else no line would match and the file end up mixed)
+        # and given its "\r\n" back (else no line would match and the file end up mixed).
+        # The comments ruamel.yaml read from such a file keep their "\r": dropped from both
+        # dumps, or a comment after an edited mapping came back ending in "\r\r\n"
         crlf = "\r\n" in self.disk and self.disk.count("\r\n") == self.disk.count("\n")
+        if self._baseline is None:
+            baseline = _dump(_yaml().load(self.disk))
+            self._baseline = baseline.replace("\r", "") if crlf else baseline
         original = self.disk.replace("\r\n", "\n") if crlf else self.disk
-        text = overlay(original, self._baseline, _dump(self.tree))
+        dumped = _dump(self.tree)
+        text = overlay(original, self._baseline, dumped.replace("\r", "") if crlf else dumped)
         self._text = text.replace("\n", "\r\n") if crlf else text
         self._root = None
 

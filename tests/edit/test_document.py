@@ -24,7 +24,7 @@ from sctkit.edit.document import (
 )
 from sctkit.edit.model import EditorModel
 
-HALF_ANGLE = ("states", "approach", "active_constraints", 0, "half_angle")
+HALF_ANGLE = ("states", "approach", "active_constraints", 1, "half_angle")  # the cone
 
 
 @pytest.fixture
@@ -41,8 +41,10 @@ def test_a_scalar_edit_changes_one_line_only(drawer: Path) -> None:
     diff = [(a, b) for a, b in zip(before.splitlines(), f.text.splitlines(), strict=True) if a != b]
     assert diff == [
         (
-            "      - {type: cone, frame: object.handle, axis: -x, half_angle: 20deg, orient: true}",
-            "      - {type: cone, frame: object.handle, axis: -x, half_angle: 25deg, orient: true}",
+            "      - {type: cone, frame: object.grasp_bar, axis: -x, half_angle: 20deg, "
+            "orient: true}",
+            "      - {type: cone, frame: object.grasp_bar, axis: -x, half_angle: 25deg, "
+            "orient: true}",
         )
     ]
     assert f.dirty and f.get(HALF_ANGLE) == "25deg"
@@ -161,12 +163,12 @@ def test_writes_stay_in_the_opened_folder(tmp_path: Path, drawer: Path) -> None:
 
 def test_the_editor_opens_an_invalid_template_and_draws_what_it_can(drawer: Path) -> None:
     text = drawer.read_text(encoding="utf-8").replace(
-        "frame: object.slide, axis: x", "frame: object.slid, axis: x"
+        "frame: object.pull, axis: x", "frame: object.pul, axis: x"
     )
     drawer.write_text(text, encoding="utf-8")
     model = EditorModel(drawer)
     try:
-        assert any("E-frame" in line and "slid" in line for line in model.validation.lines())
+        assert any("E-frame" in line and "pul" in line for line in model.validation.lines())
         update = model.select("approach")
         assert any(s.kind == "cone" for s in update.shapes)
     finally:
@@ -187,4 +189,4 @@ def test_a_file_written_with_crlf_keeps_its_line_ends(drawer: Path) -> None:
     reference.set(("states", "approach", "robot"), {"damping": 0.5})
     reference.set(HALF_ANGLE, "25deg")
     assert f.text == reference.text.replace("\n", "\r\n")
-    assert len(f.text.splitlines()) == len(lf.splitlines()) - 3  # 4 lines became 1
+    assert len(f.text.splitlines()) == len(lf.splitlines()) - 7  # 8 lines (3 comments) became 1

@@ -40,7 +40,7 @@ def test_edit_validate_and_save(library: Path, browser: Any, artefacts: Path) ->
         page.get_by_text("grasp_handle").first.wait_for(timeout=TIMEOUT_MS)
 
         # an invalid value: the error panel shows what `sct validate` prints
-        half_angle = field(page, "active_constraints[0].half_angle")
+        half_angle = field(page, "active_constraints[1].half_angle")
         assert half_angle.input_value() == "20deg"
         half_angle.fill("25parsec")
         page.get_by_text("error[E-unit]", exact=False).first.wait_for(timeout=TIMEOUT_MS)

@@ -64,7 +64,7 @@ def test_edits_of_the_template_give_what_a_full_check_gives(library: Path, tmp_p
             text,
             text.replace("half_angle: 20deg", "half_angle: 21.5deg"),
             text.replace("half_angle: 20deg", "half_angle: 20metres"),  # a unit error
-            text.replace("target: object.handle", "target: object.handel"),  # unknown frame
+            text.replace("target: object.grasp_bar", "target: object.grasp_bra"),  # unknown frame
             text.replace("applies_to: _drawer", "applies_to: _drawr"),  # unknown class
             text.replace("template: open_drawer", "template: close_drawer"),  # replaces another
             text.replace("start: approach", "start: [approach"),  # not YAML
