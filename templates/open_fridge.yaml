@@ -68,10 +68,14 @@ states:
       - {to: release_handle, when: {joint: {of: object, above: $open_angle}}}
   release_handle:
     robot:
-      stiffness: {translation: 800N/m, rotation: 50Nm/rad}
+      # soft, and the chair at rest: the swing's command leads the hand held by the door (by
+      # 0.4 m, measured); letting go at 800 N/m with the whole body on, the hand sprang to it,
+      # the chair turned under it and the door swung back from 72 to 59 degrees
+      stiffness: {translation: 200N/m, rotation: 50Nm/rad}
       damping: 0.7
       elbow: outward
       hand: open
+      whole_body: {enabled: false}
     effects: [open object]
     transitions:
       - {to: retreat, when: {hand: open}}
