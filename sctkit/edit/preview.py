@@ -343,22 +343,40 @@ def _threshold_plane(
     g = ctx.resolve(ref, x)
     normal = _signed_axis(g, name)
     center = np.asarray(g[:3, 3], dtype=float) + float(value) * normal
-    mesh = square_mesh(center, normal)
     op = "below" if "below" in dist else "above"
+    label = f"offset from {_ref_name(ref)} along {name} {op} {value * 100:.3g} cm"
     return [
-        Shape(
-            f"transition/{t_index}/{k}/distance",
-            "threshold",
-            f"to {tr.get('to')}: offset from {_ref_name(ref)} along {name} {op} "
-            f"{value * 100:.3g} cm",
-            {"center": center, "normal": normal, "to": tr.get("to")},
-            mesh.vertices,
-            mesh.faces,
-            np.array(g, dtype=float),
-            THRESHOLD_COLOR,
-            0.15,
+        _threshold_shape(
+            (t_index, k),
+            tr,
+            label,
+            {"center": center, "normal": normal},
+            square_mesh(center, normal),
+            g,
         )
     ]
+
+
+def _threshold_shape(
+    at: tuple[int, int],
+    tr: Mapping[str, Any],
+    label: str,
+    params: dict[str, Any],
+    mesh: Shape,
+    g: Array,
+) -> Shape:
+    """The shape of a distance threshold: transition ``at[0]``'s ``at[1]``-th distance."""
+    return Shape(
+        f"transition/{at[0]}/{at[1]}/distance",
+        "threshold",
+        f"to {tr.get('to')}: {label}",
+        {**params, "to": tr.get("to")},
+        mesh.vertices,
+        mesh.faces,
+        np.array(g, dtype=float),
+        THRESHOLD_COLOR,
+        0.15,
+    )
 
 
 def threshold_spheres(state: Mapping[str, Any], ctx: FrameContext, x: Array) -> list[Shape]:
@@ -381,18 +399,15 @@ def threshold_spheres(state: Mapping[str, Any], ctx: FrameContext, x: Array) -> 
             g = ctx.resolve(ref, x)
             center = np.asarray(g[:3, 3], dtype=float)
             op = "below" if "below" in dist else "above"
-            mesh = sphere_mesh(center, float(radius))
+            label = f"distance to {_ref_name(ref)} {op} {radius * 100:.3g} cm"
             out.append(
-                Shape(
-                    f"transition/{t_index}/{k}/distance",
-                    "threshold",
-                    f"to {tr.get('to')}: distance to {_ref_name(ref)} {op} {radius * 100:.3g} cm",
-                    {"center": center, "radius": float(radius), "to": tr.get("to")},
-                    mesh.vertices,
-                    mesh.faces,
-                    np.array(g, dtype=float),
-                    THRESHOLD_COLOR,
-                    0.15,
+                _threshold_shape(
+                    (t_index, k),
+                    tr,
+                    label,
+                    {"center": center, "radius": float(radius)},
+                    sphere_mesh(center, float(radius)),
+                    g,
                 )
             )
     return out

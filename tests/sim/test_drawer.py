@@ -61,6 +61,27 @@ def _segment_distance(a: tuple, b: tuple, n: int = 60) -> float:
     return best
 
 
+def _open_fingers(sim: Simulation) -> list[tuple]:
+    """The open fingers' capsules in the EE frame (rigid while the hand stays open)."""
+    m, d = sim.model, sim.data
+    mujoco.mj_forward(m, d)
+    t_ee_world = se3.inverse(sim.ee_pose())
+    return [
+        _capsule(m, d, g, t_ee_world)
+        for g in range(m.ngeom)
+        if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g])) in FINGER_BODIES
+    ]
+
+
+def _geom(sim: Simulation, name: str) -> int:
+    return int(mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_GEOM, f"kitchen_drawer/{name}"))
+
+
+def _bar(sim: Simulation) -> list[tuple]:
+    """The bar and its standoffs (:data:`BAR_PARTS`) as capsules in the world."""
+    return [_capsule(sim.model, sim.data, _geom(sim, n), np.eye(4)) for n in BAR_PARTS]
+
+
 @pytest.fixture(scope="module")
 def setup() -> tuple:
     lib = RuntimeLibrary.bundled()
@@ -73,20 +94,9 @@ def setup() -> tuple:
 def test_the_open_hand_approaching_the_handle_does_not_touch_the_bar(setup: tuple) -> None:
     sim, run, world = setup
     m, d = sim.model, sim.data
-    mujoco.mj_forward(m, d)
-    # the open fingers in the EE frame (they are rigid while the hand stays open)
-    t_ee_world = se3.inverse(sim.ee_pose())
-    fingers = [
-        _capsule(m, d, g, t_ee_world)
-        for g in range(m.ngeom)
-        if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g])) in FINGER_BODIES
-    ]
+    fingers = _open_fingers(sim)
     assert len(fingers) == 3
-    geom = {
-        name: int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"kitchen_drawer/{name}"))
-        for name in (*BAR_PARTS, "leaf")
-    }
-    bar = [_capsule(m, d, geom[name], np.eye(4)) for name in BAR_PARTS]
+    bar = _bar(sim)
 
     it = run.interpreter
     assert it.state == "approach"
@@ -94,7 +104,7 @@ def test_the_open_hand_approaching_the_handle_does_not_touch_the_bar(setup: tupl
     handle = t_world_base @ run.ctx.resolve(run.fsm["target"], it.x)  # object.handle
     into = handle[:3, 0]  # EE x at the handle: into the drawer
     # the front face of the (closed) drawer, along the approach axis from the handle frame
-    leaf = geom["leaf"]
+    leaf = _geom(sim, "leaf")
     corners = [
         d.geom_xpos[leaf] + d.geom_xmat[leaf].reshape(3, 3) @ (m.geom_size[leaf] * np.array(s))
         for s in np.ndindex(2, 2, 2)
@@ -131,23 +141,7 @@ def _closest_to_bar(sim: Simulation, handle: np.ndarray, side: float, start: flo
     turned as for the grasp (EE = the handle frame), backs away from the bar along EE -x, from
     ``start`` in front of it (0: the palm's face at the bar) to 15 cm out, ``side`` along EE y
     from the bar's centre."""
-    m, d = sim.model, sim.data
-    mujoco.mj_forward(m, d)
-    t_ee_world = se3.inverse(sim.ee_pose())
-    fingers = [
-        _capsule(m, d, g, t_ee_world)
-        for g in range(m.ngeom)
-        if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g])) in FINGER_BODIES
-    ]
-    bar = [
-        _capsule(
-            m,
-            d,
-            int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"kitchen_drawer/{n}")),
-            np.eye(4),
-        )
-        for n in BAR_PARTS
-    ]
+    fingers, bar = _open_fingers(sim), _bar(sim)
     least = np.inf
     for back in np.arange(start, 0.15, 0.005):
         ee = handle.copy()
