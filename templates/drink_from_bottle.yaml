@@ -8,7 +8,10 @@ doc: >-
 applies_to: _bottle
 arguments: {hand: _hand}
 parameters:
-  sip_distance: 8cm
+  # as drink_from_mug: at 8cm (the edge of the mouth region) the compliant sip let the held
+  # bottle sag out of it (it reached the mouth only while the grasp crept round, see
+  # sctkit/sim/scene.py GRASP_SOLREF)
+  sip_distance: 5cm
   leave_distance: 20cm
   tilt_gain: 15deg/s
 target: mouth

@@ -425,9 +425,18 @@ def _robot_penetrations(model: Any, owner: Mapping[int, str], key: int | None) -
     return [f"{g} is inside {o} (by {1000 * d:.0f} mm)" for (g, o), d in sorted(worst.items())]
 
 
-def _add_grasp_weld(spec: Any, instance: str, body: str) -> None:
-    """An inactive weld of ``body`` to the hand: the grasp (see the module docstring)."""
-    spec.add_equality(
+GRASP_SOLREF = (0.004, 1.0)
+"""The grasp weld of a free object: time constant 4 ms (twice the 1 kHz step's, MuJoCo's
+least for a stable constraint), critically damped. At MuJoCo's default (20 ms) the fingers'
+friction ratcheted the held bottle round in the weld while it was drunk from and carried
+home: 12 degrees off the grasp, so it was set down leaning and fell over as the hand
+opened (measured)."""
+
+
+def _add_grasp_weld(spec: Any, instance: str, body: str, *, stiff: bool = False) -> None:
+    """An inactive weld of ``body`` to the hand: the grasp (see the module docstring);
+    ``stiff``: at :data:`GRASP_SOLREF` (a free object's)."""
+    weld = spec.add_equality(
         type=mujoco.mjtEq.mjEQ_WELD,
         name=f"grasp/{instance}",
         name1=HAND_BODY,
@@ -435,6 +444,8 @@ def _add_grasp_weld(spec: Any, instance: str, body: str) -> None:
         objtype=mujoco.mjtObj.mjOBJ_BODY,
         active=False,
     )
+    if stiff:
+        weld.solref = list(GRASP_SOLREF)
 
 
 def _equality(model: Any, name: str) -> int | None:
@@ -657,7 +668,7 @@ def build_scene(
                 _set_inertial(body, p.prim, _mass(p))
                 jnt = body.add_freejoint(name=f"{p.instance}/free")
                 if spec.body(HAND_BODY) is not None:
-                    _add_grasp_weld(spec, p.instance, p.instance)
+                    _add_grasp_weld(spec, p.instance, p.instance, stiff=True)
         made.append((p, body, moving, jnt, rng))
 
     try:

@@ -61,12 +61,19 @@ def _at_sip(lib: RuntimeLibrary, lean_deg: float) -> TaskRun:
     return run
 
 
-def test_the_sip_holds_the_rim_inside_the_mouth_region_with_room_for_the_sag() -> None:
-    """Tilting is offered, and the sip keeps the rim, where the compliant arm's sag cannot
-    carry it out of the mouth region the criterion judges."""
+@pytest.mark.parametrize(
+    ("template", "obj"), [("drink_from_mug", "red_mug"), ("drink_from_bottle", "lab_bottle")]
+)
+def test_the_sip_holds_the_rim_inside_the_mouth_region_with_room_for_the_sag(
+    template: str, obj: str
+) -> None:
+    """Tilting is offered, and the sip keeps the drinking edge (the mug's rim, the bottle's
+    tip), where the compliant arm's sag cannot carry it out of the mouth region the criterion
+    judges. The bottle's sip was at 8 cm until the grasp weld stopped creeping
+    (``GRASP_SOLREF``): the bottle then sagged out of it on every seed."""
     lib = RuntimeLibrary.bundled()
     world = WorldState.from_world(lib, "kitchen")
-    fsm = lib.fsm("drink_from_mug", world.object("red_mug").object)
+    fsm = lib.fsm(template, world.object(obj).object)
     (to_sip,) = fsm["states"]["bring"]["transitions"]
     offered = float(to_sip["when"]["distance"]["below"])
     (sphere,) = fsm["states"]["sip"]["active_constraints"]
@@ -117,3 +124,34 @@ def test_the_kitchen_drinks_on_seed_7(monkeypatch: pytest.MonkeyPatch) -> None:
     assert [r.success for r in results] == [True] * 5, [r.reason for r in results]
     sip = [counted > 0 for state, counted in steps if state == "sip"]
     assert sip and sum(sip) / len(sip) > 0.9, f"at the mouth {sum(sip)} of {len(sip)} sip steps"
+
+
+@pytest.mark.slow
+def test_the_bottle_keeps_its_grasp_from_drinking_to_setting_it_down() -> None:
+    """pick, drink_from_bottle, release on seed 0. The grasp weld at MuJoCo's default
+    stiffness let the fingers' friction ratchet the bottle round in the hand while it was
+    drunk from and carried home (12 degrees); set down leaning, it fell over as the hand
+    opened, on 9 of 10 seeds. Now the bottle turns less than 2 degrees in the hand from the
+    pick's lift to the release, and stands on the table."""
+    from sctkit.sim.session import Simulation, Status
+
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, world)
+    grasp: list[np.ndarray] = []  # the bottle's rotation in the EE frame while it is held
+
+    def watch(s: Simulation, status: Status) -> None:
+        if s.held == "lab_bottle":
+            rel = se3.inverse(s.ee_pose()) @ s.scene.object_pose(s.data, "lab_bottle")
+            grasp.append(rel[:3, :3])
+
+    sim.observers.append(watch)
+    specs = [
+        TaskSpec("pick", "lab_bottle"),
+        TaskSpec("drink_from_bottle", "lab_bottle"),
+        TaskSpec("release", "lab_bottle", {"surface": "table"}),
+    ]
+    _, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=0, sim=sim)
+    assert [r.success for r in results] == [True] * 3, [r.reason for r in results]
+    turned = max(se3.rotation_angle(grasp[0].T @ r) for r in grasp)
+    assert len(grasp) > 300 and math.degrees(turned) < 2.0, math.degrees(turned)
