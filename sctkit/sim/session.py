@@ -112,6 +112,13 @@ SELECT_AFTER = 2.0
 """Seconds at the aim, hand turned, without an automatic start, after which the simulated
 person selects the task on the tablet (task inference's autostart distance is to a frame's
 pose in the world state, which for an articulated handle is the closed one)."""
+TURNED = (0.05, 0.1)
+"""At the aim the person turns the hand until it is within the first angle (rad) of the
+target's orientation, and turns again only once it is off by more than the second. Their
+least input (``min_speed`` of ``k_rot``: 0.15 rad/s) runs on for the reaction delay (0.3 s)
+after they change it, ~0.045 rad, so at 0.02 rad they circled the target: on kitchen seed 16
+close_drawer's reach stayed 0.029-0.039 rad off for 51 s and the task was never selected
+(measured). The task's own constraints turn the hand the rest of the way."""
 PARK_TIME = 3.0
 """Seconds the arm takes back to its start posture (:meth:`Simulation.park`)."""
 PARK_SETTLE = 0.5
@@ -269,6 +276,19 @@ class Source(Protocol):
     def command(self, intent: Any, time: float) -> tuple[Array, bool]:
         """``(u, trigger)`` for this SCT step."""
         ...
+
+
+def turn_intent(target: Array, x: Array, turning: bool, min_speed: float) -> tuple[Array, bool]:
+    """The person's rotation input towards ``target``'s orientation from ``x`` (4x4 poses, or
+    3x3 rotations, in one frame): an angular direction (base axes) scaled to
+    ``clip(angle / 0.3 rad, min_speed, 1)``, and whether they are (still) turning:
+    :data:`TURNED`'s hysteresis on the angle, ``turning`` what they were doing before."""
+    rot = target[:3, :3] @ x[:3, :3].T
+    q = se3.matrix_to_quat(rot)  # w >= 0
+    angle = 2.0 * math.atan2(se3.norm(q[1:]), float(q[0]))
+    still = angle > TURNED[1] or (turning and angle > TURNED[0])
+    axis = q[1:] / max(se3.norm(q[1:]), 1e-12)
+    return axis * min(1.0, max(min_speed, angle / 0.3)), still
 
 
 def _model_of(user: Source) -> UserModel:
@@ -1018,6 +1038,7 @@ class Simulation:
         n_inputs = run.interpreter.n_inputs
         r = None
         aimed_since: float | None = None
+        turning = True  # at the aim: until within TURNED[0], and again beyond TURNED[1]
         while True:
             now = self.time
             if now >= next_inf - 1e-9:
@@ -1039,10 +1060,11 @@ class Simulation:
                     dist = se3.norm(gap)
                 # at the aim and still not started: the hand is turned away from the target;
                 # the person switches to rotation (the head switch of §2.1.2) and turns it
-                turn = se3.matrix_to_quat(target[:3, :3] @ x_cmd[:3, :3].T)  # w >= 0
-                angle = 2.0 * math.atan2(se3.norm(turn[1:]), float(turn[0]))
                 at_aim = len(waypoints) == 1 and dist < 0.01
-                if at_aim and angle <= 0.02 and r is not None:
+                turn, still = turn_intent(target, x_cmd, turning, model.min_speed)
+                if at_aim:
+                    turning = still
+                if at_aim and not turning and r is not None:
                     # at the aim, turned, and still not started automatically: the person
                     # picks it from the tablet's task list (selectable even when it is not
                     # the most likely, §2.1.2) once it is offered
@@ -1052,10 +1074,9 @@ class Simulation:
                         return True, ""
                 else:
                     aimed_since = None
-                mode = "rotation" if at_aim and angle > 0.02 else "translation"
+                mode = "rotation" if at_aim and turning else "translation"
                 if mode == "rotation":
-                    ideal = turn[1:] / max(se3.norm(turn[1:]), 1e-12)
-                    ideal = ideal * min(1.0, max(model.min_speed, angle / 0.3))
+                    ideal = turn
                 elif dist > 2e-3:
                     speed = min(1.0, max(model.min_speed, dist / model.slow_down))
                     ideal = gap / dist * speed
