@@ -143,6 +143,10 @@ class _Tables:
     """Per target: its position in its object's frame, (U, 3)."""
     target_robot: tuple[tuple[int, str], ...]
     """``(target, robot frame)`` of the targets that are robot frames."""
+    target_frame: tuple[tuple[int, str], ...]
+    """``(target, frame name)`` of the targets that are named frames of an object: where the
+    world state has seen such a frame elsewhere (:attr:`AnchoredObject.frames`), that pose
+    stands in for :attr:`target_offset`'s."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -338,20 +342,22 @@ class TaskInference:
         auto = [t.autostart for t in tasks]
         instances = tuple(world.objects)
         number = {name: k for k, name in enumerate(instances)}
-        targets: dict[tuple[int, str, tuple[float, ...]], int] = {}
+        # (object index, robot frame, object frame, position in the object's frame)
+        targets: dict[tuple[int, str, str, tuple[float, ...]], int] = {}
         task_target = np.zeros(len(tasks), dtype=np.intp)
         for i, task in enumerate(tasks):
             ref = task.fsm["target"]
-            key: tuple[int, str, tuple[float, ...]]
+            key: tuple[int, str, str, tuple[float, ...]]
             if "robot" in ref:
-                key = (len(instances), str(ref["robot"]), (0.0, 0.0, 0.0))
+                key = (len(instances), str(ref["robot"]), "", (0.0, 0.0, 0.0))
             else:
                 instance = task.bindings[ref["object"]]
+                frame = ref.get("frame")
                 pose = ref.get("pose")
-                if pose is None and ref.get("frame") is not None:
-                    pose = lib.objects[world.objects[instance].object]["frames"][ref["frame"]]
+                if pose is None and frame is not None:
+                    pose = lib.objects[world.objects[instance].object]["frames"][frame]
                 xyz = (0.0, 0.0, 0.0) if pose is None else tuple(map(float, pose["xyz"]))
-                key = (number[instance], "", xyz)
+                key = (number[instance], "", str(frame or ""), xyz)
             task_target[i] = targets.setdefault(key, len(targets))
         return _Tables(
             tasks=tuple(tasks),
@@ -365,9 +371,10 @@ class TaskInference:
             auto_residual=np.array([nan if a is None else a["residual"] for a in auto]),
             instances=instances,
             task_target=task_target,
-            target_object=np.array([k for k, _, _ in targets], dtype=np.intp),
-            target_offset=np.array([xyz for _, _, xyz in targets]).reshape(-1, 3),
-            target_robot=tuple((u, frame) for u, (_, frame, _) in enumerate(targets) if frame),
+            target_object=np.array([k for k, _, _, _ in targets], dtype=np.intp),
+            target_offset=np.array([xyz for _, _, _, xyz in targets]).reshape(-1, 3),
+            target_robot=tuple((u, robot) for u, (_, robot, _, _) in enumerate(targets) if robot),
+            target_frame=tuple((u, frame) for u, (_, _, frame, _) in enumerate(targets) if frame),
         )
 
     # --- following the world state ----------------------------------------------------
@@ -418,6 +425,15 @@ class TaskInference:
         in_base[:n] = T_base_world @ in_base[:n]
         index = tables.target_object
         offset = tables.target_offset
+        moved = [
+            (u, f) for u, f in tables.target_frame if objects[tables.instances[index[u]]].frames
+        ]
+        if moved:  # frames the world state has seen elsewhere (a pulled-out handle)
+            offset = offset.copy()
+            for u, frame in moved:
+                seen = objects[tables.instances[index[u]]].frames.get(frame)
+                if seen is not None:
+                    offset[u] = seen[:3, 3]
         static = np.einsum("uij,uj->ui", in_base[index, :3, :3], offset) + in_base[index, :3, 3]
         is_ee = held[index]
         ee_offset = np.zeros_like(static)
@@ -530,6 +546,8 @@ class TaskInference:
                 ctx.objects.pop(binding, None)
             else:
                 ctx.objects[binding] = T_base_world @ obj.pose
+            if obj.frames:  # seen elsewhere than the database has them
+                ctx.frames[binding] = {**ctx.frames.get(binding, {}), **obj.frames}
             if obj.held_by is not None and obj.T_ee_obj is not None:
                 ctx.held[binding] = obj.T_ee_obj
             else:

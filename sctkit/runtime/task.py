@@ -69,6 +69,8 @@ class TaskRun:
             obj = world.object(inst)
             if obj.held_by is not None and obj.T_ee_obj is not None:
                 ctx.held[binding] = obj.T_ee_obj
+            if obj.frames:  # seen elsewhere than the database has them (a pulled-out handle)
+                ctx.frames[binding] = {**ctx.frames.get(binding, {}), **obj.frames}
         return ctx
 
     def _effect(self, literal: Mapping[str, Any], bindings: Mapping[str, str]) -> None:

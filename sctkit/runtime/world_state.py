@@ -21,7 +21,7 @@ import builtins
 import dataclasses
 import re
 from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 from types import MappingProxyType
 from typing import Any, NamedTuple, TypeAlias
@@ -111,6 +111,10 @@ class AnchoredObject:
     """The hand holding it, while grasped; the object then moves with the EE."""
     T_ee_obj: Array | None = None
     """The object's pose in the EE frame, recorded when it was grasped (with ``held_by``)."""
+    frames: Mapping[str, Array] = field(default_factory=lambda: MappingProxyType({}))
+    """Frames of the object seen elsewhere than the database has them (``T_obj_frame``, the
+    object's frame): an articulated object's handle, which moves with its joint. They stand
+    in for the database's frames of the same name (:meth:`WorldState.move_frame`)."""
 
     def derives_from(self, cls: str) -> bool:
         """Whether the object's class is ``cls`` or derives from it."""
@@ -125,6 +129,8 @@ class AnchoredObject:
             == (other.name, other.object, other.cls, other.lineage, other.belief, other.held_by)
             and _same(self.pose, other.pose)
             and _same(self.T_ee_obj, other.T_ee_obj)
+            and self.frames.keys() == other.frames.keys()
+            and all(_same(f, other.frames[k]) for k, f in self.frames.items())
         )
 
     def __hash__(self) -> int:
@@ -480,6 +486,23 @@ class WorldState:
         return self._update(
             self.object(name), held_by=None, T_ee_obj=None, pose=_pose(pose, f"pose of '{name}'")
         )
+
+    def move_frame(self, name: str, frame: str, T_obj_frame: Array) -> AnchoredObject:
+        """Set where one of an object's frames is now, in the object's frame (a drawer's
+        handle, pulled out with the drawer): task inference measures targets and residuals
+        there instead of at the database's pose.
+
+        Raises:
+            UnknownObjectError: No object ``name``.
+            WorldStateError: The object has no frame ``frame``, or the pose is not rigid.
+        """
+        obj = self.object(name)
+        known = self.lib.objects[obj.object].get("frames") or {}
+        if frame not in known:
+            hint = did_you_mean(frame, known) or f"'{obj.object}' has no frames"
+            raise WorldStateError(f"unknown frame '{frame}' of '{name}'; {hint}")
+        pose = _pose(T_obj_frame, f"pose of frame '{frame}' of '{name}'")
+        return self._update(obj, frames=MappingProxyType({**obj.frames, frame: pose}))
 
     def move_base(self, T_world_base: Array) -> None:
         """Set the wheelchair's pose in the world frame (odometry)."""

@@ -262,6 +262,40 @@ def test_no_autostart_when_turned_away_or_far(ti: TaskInference, lib: RuntimeLib
     assert all(s.residual is None for s in far.statuses)
 
 
+def test_a_pulled_out_handle_is_where_the_world_state_saw_it(
+    lib: RuntimeLibrary, ws: WorldState
+) -> None:
+    """close_drawer's target is the drawer's handle: with the drawer 20 cm out and the world
+    state told so (``move_frame``), the hand at the handle starts the task; before, inference
+    measured to the closed handle (20 cm away, beyond the 15 cm autostart distance). The
+    residual is measured on the moved frames too, and a TaskRun's frames follow."""
+    from sctkit.runtime.task import TaskRun
+
+    ws.apply("open kitchen_drawer")
+    ti = TaskInference(lib, ws)
+    close = "close_drawer(kitchen_drawer, edan_hand)"
+    drawer = ws.object("kitchen_drawer")
+    assert drawer.pose is not None
+    frames = lib.objects[drawer.object]["frames"]
+    out = se3.make([0.20, 0.0, 0.0])  # along the slide, the drawer's x
+    handle, push = (out @ se3.from_json(frames[f]) for f in ("handle", "push"))
+    x = se3.inverse(ws.T_world_base) @ drawer.pose @ handle
+    x[:3, :3] = (se3.inverse(ws.T_world_base) @ drawer.pose @ push)[:3, :3]  # the open hand
+    before = ti.cycle(x)
+    assert before.status(close).distance == pytest.approx(0.20)
+    assert before.autostart is None
+    ws.move_frame("kitchen_drawer", "handle", handle)
+    ws.move_frame("kitchen_drawer", "push", push)
+    after = ti.cycle(x)
+    assert after.status(close).distance == pytest.approx(0.0, abs=1e-9)
+    assert after.status(close).residual == pytest.approx(0.0, abs=1e-9)
+    assert after.autostart is not None and after.autostart.id == close
+    run = TaskRun(lib, ws, "close_drawer", {"object": "kitchen_drawer", "hand": "edan_hand"})
+    target = run.ctx.resolve(run.fsm["target"], x)
+    np.testing.assert_allclose(target[:3, 3], x[:3, 3], atol=1e-12)
+    ti.close()
+
+
 def test_release_never_starts_automatically(
     ws: WorldState, ti: TaskInference, lib: RuntimeLibrary
 ) -> None:

@@ -173,6 +173,12 @@ def test_queries(ws: WorldState) -> None:
          "pose of 'mug_3' must be a 4x4 rigid transform"),
         (lambda w: w.set_belief("red_mug", 1.5), WorldStateError,
          "belief must be between 0 and 1, got 1.5"),
+        (lambda w: w.move_frame("kitchen_drawer", "handel", np.eye(4)), WorldStateError,
+         "unknown frame 'handel' of 'kitchen_drawer'; did you mean 'handle'?"),
+        (lambda w: w.move_frame("kitchen_drawer", "handle", np.zeros((4, 4))), WorldStateError,
+         "pose of frame 'handle' of 'kitchen_drawer' must be a 4x4 rigid transform"),
+        (lambda w: w.move_frame("drawer", "handle", np.eye(4)), UnknownObjectError,
+         "unknown object 'drawer'"),
     ],
 )  # fmt: skip
 def test_bad_input_raises_one_clear_line(
@@ -263,6 +269,24 @@ def test_poses_beliefs_grasps_and_the_base_publish_updates(ws: WorldState) -> No
     assert ws.pose_in_base("edan_hand") is None
     with pytest.raises(UnknownObjectError):
         ws.attach("red_mug", "left_hand", t_ee_obj)
+
+
+def test_a_frame_seen_elsewhere_is_kept_with_its_object_and_published(ws: WorldState) -> None:
+    """A drawer's handle pulled out 20 cm: the object keeps where its frame is now (in its
+    own frame), the change is published, and copies and comparisons see it."""
+    changes = recorder(ws)
+    before = ws.objects["kitchen_drawer"]
+    assert dict(before.frames) == {}
+    pulled = se3.make([0.485, 0.0, 0.12], [0.0, 0.0, 0.0, 1.0])
+    moved = ws.move_frame("kitchen_drawer", "handle", pulled)
+    assert changes[-1] == Change(ChangeKind.UPDATED, moved, before)
+    np.testing.assert_array_equal(moved.frames["handle"], pulled)
+    assert moved != before and moved.pose is before.pose
+    assert ws.copy().objects["kitchen_drawer"] == moved
+    again = ws.move_frame("kitchen_drawer", "push", np.eye(4))  # a second frame joins the first
+    assert set(again.frames) == {"handle", "push"}
+    with pytest.raises(TypeError):
+        again.frames["handle"] = np.eye(4)  # type: ignore[index]  # read-only
 
 
 def test_removing_an_object_removes_its_facts_first(ws: WorldState) -> None:
