@@ -110,8 +110,8 @@ DRIVE_SPEED = (0.25, 0.5)
 """Direct wheelchair control: ``(v, ω)`` at full input (m/s, rad/s)."""
 SELECT_AFTER = 2.0
 """Seconds at the aim, hand turned, without an automatic start, after which the simulated
-person selects the task on the tablet (task inference's autostart distance is to a frame's
-pose in the world state, which for an articulated handle is the closed one)."""
+person selects the task on the tablet (a task whose first state's constraints are not met at
+the aim, or one task inference ranks below another)."""
 TURNED = (0.05, 0.1)
 """At the aim the person turns the hand until it is within the first angle (rad) of the
 target's orientation, and turns again only once it is off by more than the second. Their
@@ -142,6 +142,12 @@ LINE_LOOKAHEAD = 0.5
 this far (m) down it from the chair. Steering at the dock point from 10 cm off the line
 crossed it at 20 degrees and docked 16 cm off on the other side (measured); following the
 line at full speed, the person's reaction lagged the chair and it overshot by 7 cm."""
+REVERSE_MAX = 0.5
+"""A stop less than this far (m) behind the chair is reached backing up, not by turning round
+to it and back: after open_drawer the chair has to stand ~0.2 m further from the pulled-out
+handle for close_drawer. Turning a full circle for it in front of the open drawer (kitchen
+seeds 2 and 16), the arm knocked the drawer 3.5 cm in on the way round (seed 16), and
+close_drawer failed on both seeds (measured)."""
 DRIVE_STALL, DRIVE_PROGRESS = 3.0, 0.03
 """Seconds without the chair getting 3 cm closer (m), driving to a stop, after which the
 person takes it as close as it gets (the least drive input moves it 7.5 cm/s; against an
@@ -592,7 +598,12 @@ class Simulation:
                     body, t_moving_handle, t_obj_world = moving
                     t_world_moving = se3.make(self.data.xpos[body], self.data.xquat[body])
                     frames = ctx.frames[binding] = dict(ctx.frames[binding])
-                    frames[MOVING_FRAME] = t_obj_world @ t_world_moving @ t_moving_handle
+                    handle = frames[MOVING_FRAME] = t_obj_world @ t_world_moving @ t_moving_handle
+                    # the world model sees the handle where it is (task inference measures
+                    # the distance to it there); a change under 1 mm is not news
+                    seen = world.object(inst).frames.get(MOVING_FRAME)
+                    if seen is None or se3.norm(seen[:3, 3] - handle[:3, 3]) > 1e-3:
+                        world.move_frame(inst, MOVING_FRAME, handle)
                 continue
             pose = t_base_world @ self.scene.object_pose(self.data, inst)
             if binding in ctx.held:
@@ -850,6 +861,11 @@ class Simulation:
             return np.array([x + axle * math.cos(yaw), y + axle * math.sin(yaw)])
 
         goal = axle_point(*dock)
+        yaw0 = _yaw(t_base)
+        gap0 = goal - axle_point(float(t_base[0, 3]), float(t_base[1, 3]), yaw0)
+        behind = float(gap0 @ [math.cos(yaw0), math.sin(yaw0)]) < 0.0
+        # +1 forward, -1 backing up (a stop close behind; not a passage's careful line)
+        way_sign = -1.0 if behind and se3.norm(gap0) < REVERSE_MAX and not careful else 1.0
         legs = ["hand", "face", "drive", "heading"]
         yaw_u: float | None = None  # the chair's yaw, unwrapped: a turn may be the long way
         rate = 0.0  # its rate of turn (rad/s), from the last step
@@ -892,11 +908,13 @@ class Simulation:
                             hd = np.array([math.cos(dock[2]), math.sin(dock[2])])
                             ahead = float(gap @ hd)
                             aim = gap - hd * (ahead - LINE_LOOKAHEAD)
+                        # the way the chair faces to drive at the aim (away from it backing up)
+                        bearing = math.atan2(way_sign * aim[1], way_sign * aim[0])
                         if leg == "drive":
-                            err = math.remainder(math.atan2(aim[1], aim[0]) - yaw, 2 * math.pi)
+                            err = math.remainder(bearing - yaw, 2 * math.pi)
                         else:
                             if turn_goal is None:  # this turn's way: where the hand has room
-                                want = dock[2] if leg == "heading" else math.atan2(aim[1], aim[0])
+                                want = dock[2] if leg == "heading" else bearing
                                 if leg == "face" and dist <= 0.05:
                                     want = yaw
                                 short = math.remainder(want - yaw, 2 * math.pi)
@@ -907,7 +925,7 @@ class Simulation:
                                 )
                                 turn_goal = yaw_u + way
                             err = turn_goal - yaw_u
-                        along = float(gap @ [math.cos(yaw), math.sin(yaw)])
+                        along = way_sign * float(gap @ [math.cos(yaw), math.sin(yaw)])
                         arrived = dist < 0.05 or along < 0.0
                         if leg == "drive" and careful:  # on the line: till abreast of the dock
                             along = ahead  # (less the 3 cm the chair coasts on after)
@@ -943,6 +961,7 @@ class Simulation:
                                     ideal[0] = model.min_speed
                                 else:
                                     ideal[1] *= min(1.0, dist / 0.2)
+                                ideal[0] *= way_sign
                     try:
                         u, _ = user.command(Intent(ideal[:n_inputs]), now - t0)
                     except ReplayEnded:
