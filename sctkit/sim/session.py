@@ -1047,6 +1047,15 @@ class Simulation:
         # first back out along the approach axis to the plane of the aim, then slide across in
         # it: a hand ahead of the object never sweeps through it
         waypoints = [x[:3, 3] + float((aim - x[:3, 3]) @ approach) * approach, aim]
+        # at the aim the hand turns as the task's first state holds it (its constraints on the
+        # aim): close_drawer's open hand a quarter turn from the handle's frame, 85 degrees
+        # off it, so that task inference (residual 0.148 there) can start it
+        held = target.copy()
+        held[:3, 3] = aim
+        for c in run.interpreter.states[str(run.fsm["start"])].constraints:
+            held = c.apply(held, run.ctx)
+        target = target.copy()
+        target[:3, :3] = held[:3, :3]
         vi = VelocityIntegrator(x, k_trans=REACH_SPEED)
         index = len(self.results)
         self.events.append((self.time, index, "reach"))

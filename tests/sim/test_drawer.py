@@ -192,3 +192,9 @@ def test_the_drawer_opened_and_closed_stays_shut(seed: int) -> None:
     assert results[1].reason.startswith("closed to ")
     assert abs(sim.scene.joint_position(sim.data, "kitchen_drawer")) < 0.01
     assert not world.holds("open", "kitchen_drawer")
+    # if close_drawer's chair has to stand further back, the person backs up to it (turning a
+    # full circle to it in front of the open drawer knocked the drawer in); task inference,
+    # which sees the pulled-out handle, starts the task (no pick from the tablet)
+    yaws = np.unwrap([s.base[2] for s in sim.samples if s.task == 1 and s.state == "drive"])
+    assert not yaws.size or float(np.ptp(yaws)) < np.pi / 2
+    assert not [e for e in sim.events if e[1] == 1 and e[2] == "selected"], sim.events
