@@ -281,8 +281,9 @@ def seed_sweep(
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """A bundled scenario (the whole ``kitchen`` by default) with the default user on ``seeds``
-    seeds: how often each task succeeds (issue 5: every task on at least 9 of 10 seeds). A task
-    after a failed one does not run and counts as failed."""
+    seeds: how often each task succeeds (issue 5: every task on at least 9 of 10 seeds), and
+    each failure with its seed and reason (what to trace next). A task that cannot run after
+    a failure (its precondition does not hold) counts as failed."""
     from sctkit.dsl.library import bundled_root
     from sctkit.runtime.world_state import WorldState
     from sctkit.sim.run import load_scenario, run_tasks
@@ -290,6 +291,7 @@ def seed_sweep(
 
     _, world_name, specs = load_scenario(bundled_root() / "scenarios" / f"{scenario}.yaml")
     wins: dict[str, int] = {f"{s.template}({s.object})": 0 for s in specs}
+    failures: list[dict[str, Any]] = []
     simulated = wall = 0.0
     for seed in range(seeds):
         world = WorldState.from_world(lib, world_name)
@@ -297,6 +299,8 @@ def seed_sweep(
         simulated, wall = simulated + sim.time, wall + sim.wall
         for r in results:
             wins[r.task] += int(r.success)
+            if not r.success:
+                failures.append({"seed": seed, "task": r.task, "reason": r.reason})
         if progress:
             progress(f"seed_sweep seed {seed}: {sum(r.success for r in results)}/{len(specs)}")
     worst = min(wins.values())
@@ -304,6 +308,7 @@ def seed_sweep(
         "scenario": scenario,
         "seeds": seeds,
         "successes": wins,
+        "failures": failures,
         "real_time_factor": round(simulated / wall, 2),
         "budget": "every task on >= 90 % of the seeds",
         "ok": worst >= 0.9 * seeds,

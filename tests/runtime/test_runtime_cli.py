@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 from click.testing import CliRunner
@@ -94,3 +95,34 @@ def test_bench_offers_every_benchmark_by_name() -> None:
 
     only = next(p for p in cli.commands["bench"].params if p.name == "only")
     assert tuple(only.type.choices) == BENCHMARKS  # type: ignore[attr-defined]
+
+
+def test_the_seed_sweep_counts_each_task_and_says_why_one_failed(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The sweep's tally and its failures (seed, task, reason), on run_tasks stood in for by
+    one that fails place(lab_bottle) on seed 1: the plumbing, not the physics (a real sweep
+    takes about 12 minutes; the kitchen's own tests run the physics)."""
+    from types import SimpleNamespace
+
+    from sctkit import bench
+    from sctkit.runtime.library import RuntimeLibrary
+    from sctkit.sim import run as sim_run
+    from sctkit.sim.session import TaskResult
+
+    def fake_run_tasks(
+        lib: object, world: object, specs: list[Any], *, model: object, seed: int
+    ) -> tuple[SimpleNamespace, list[TaskResult]]:
+        results = []
+        for s in specs:
+            task = f"{s.template}({s.object})"
+            ok = not (seed == 1 and task == "place(lab_bottle)")
+            results.append(TaskResult(task, s.template, {}, ok, "ok" if ok else "fell over"))
+        return SimpleNamespace(time=10.0, wall=2.0), results
+
+    monkeypatch.setattr(sim_run, "run_tasks", fake_run_tasks)
+    out = bench.seed_sweep(RuntimeLibrary.bundled(), seeds=3, scenario="table")
+    assert out["failures"] == [{"seed": 1, "task": "place(lab_bottle)", "reason": "fell over"}]
+    assert out["successes"]["place(lab_bottle)"] == 2
+    assert all(n == 3 for task, n in out["successes"].items() if task != "place(lab_bottle)")
+    assert out["real_time_factor"] == 5.0 and not out["ok"]  # 2 of 3 is below 90 %
