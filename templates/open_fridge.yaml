@@ -70,8 +70,10 @@ states:
     robot:
       # soft, and the chair at rest: the swing's command leads the hand held by the door (by
       # 0.4 m, measured); letting go at 800 N/m with the whole body on, the hand sprang to it,
-      # the chair turned under it and the door swung back from 72 to 59 degrees
-      stiffness: {translation: 200N/m, rotation: 50Nm/rad}
+      # the chair turned under it and the door swung back from 72 to 59 degrees. Its
+      # orientation leads too: at 50 Nm/rad the opening hand, still on the handle, turned to
+      # it and levered the door back from 72 to 60 degrees (kitchen seed 16)
+      stiffness: {translation: 200N/m, rotation: 5Nm/rad}
       damping: 0.7
       elbow: outward
       hand: open
