@@ -276,7 +276,10 @@ def test_the_2dof_input_selects_a_task_during_a_run(browser: Any, artefacts: Pat
     bindings = {"object": "red_mug", "surface": "table", "hand": "edan_hand"}
     tablet = TabletServer(sim, port=0)
     hand = SimulatedUser(USER_MODELS["default"], 3, 1.0 / 30, seed=5)
-    person = TabletUser(hand, sim, tablet.model, after=1.0)
+    # 3 s of reaching before the switch (the run is paced to real time): with 1 s and the two
+    # cores shared with two busy processes, the page had not shown the first row's highlight
+    # before the person moved it (a 30 s timeout waiting for it: 1 of 2 runs; 0 of 4 at 3 s)
+    person = TabletUser(hand, sim, tablet.model, after=3.0)
     stop = threading.Event()
 
     class Stopped(Exception):
