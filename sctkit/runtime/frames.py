@@ -190,6 +190,13 @@ class FrameContext:
         default=None, init=False, repr=False, compare=False
     )
 
+    def see_frames(self, binding: str, frames: Mapping[str, Array]) -> None:
+        """Frames of a bound object seen elsewhere than the database has them (the world
+        state's :attr:`~sctkit.runtime.world_state.AnchoredObject.frames`): they stand in for
+        the database's of the same name."""
+        if frames:
+            self.frames[binding] = {**self.frames.get(binding, {}), **frames}
+
     @contextmanager
     def steady(self) -> Iterator[FrameContext]:
         """Within, :meth:`resolve` keeps the frames of objects not held (``T_base_obj`` times

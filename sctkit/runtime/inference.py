@@ -425,15 +425,12 @@ class TaskInference:
         in_base[:n] = T_base_world @ in_base[:n]
         index = tables.target_object
         offset = tables.target_offset
-        moved = [
-            (u, f) for u, f in tables.target_frame if objects[tables.instances[index[u]]].frames
-        ]
-        if moved:  # frames the world state has seen elsewhere (a pulled-out handle)
-            offset = offset.copy()
-            for u, frame in moved:
-                seen = objects[tables.instances[index[u]]].frames.get(frame)
-                if seen is not None:
-                    offset[u] = seen[:3, 3]
+        for u, frame in tables.target_frame:  # seen elsewhere (a pulled-out handle)
+            seen = objects[tables.instances[index[u]]].frames.get(frame)
+            if seen is not None:
+                if offset is tables.target_offset:  # copied once, on the first one
+                    offset = offset.copy()
+                offset[u] = seen[:3, 3]
         static = np.einsum("uij,uj->ui", in_base[index, :3, :3], offset) + in_base[index, :3, 3]
         is_ee = held[index]
         ee_offset = np.zeros_like(static)
@@ -546,8 +543,7 @@ class TaskInference:
                 ctx.objects.pop(binding, None)
             else:
                 ctx.objects[binding] = T_base_world @ obj.pose
-            if obj.frames:  # seen elsewhere than the database has them
-                ctx.frames[binding] = {**ctx.frames.get(binding, {}), **obj.frames}
+            ctx.see_frames(binding, obj.frames)  # a pulled-out handle
             if obj.held_by is not None and obj.T_ee_obj is not None:
                 ctx.held[binding] = obj.T_ee_obj
             else:

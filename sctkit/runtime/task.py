@@ -69,8 +69,7 @@ class TaskRun:
             obj = world.object(inst)
             if obj.held_by is not None and obj.T_ee_obj is not None:
                 ctx.held[binding] = obj.T_ee_obj
-            if obj.frames:  # seen elsewhere than the database has them (a pulled-out handle)
-                ctx.frames[binding] = {**ctx.frames.get(binding, {}), **obj.frames}
+            ctx.see_frames(binding, obj.frames)  # a pulled-out handle
         return ctx
 
     def _effect(self, literal: Mapping[str, Any], bindings: Mapping[str, str]) -> None:

@@ -1052,8 +1052,11 @@ class Simulation:
         # off it, so that task inference (residual 0.148 there) can start it
         held = target.copy()
         held[:3, 3] = aim
-        for c in run.interpreter.states[str(run.fsm["start"])].constraints:
-            held = c.apply(held, run.ctx)
+        try:
+            for c in run.interpreter.states[str(run.fsm["start"])].constraints:
+                held = c.apply(held, run.ctx)
+        except (ValueError, ArithmeticError, LookupError):
+            held = target  # a constraint that cannot be evaluated there: the target's own
         target = target.copy()
         target[:3, :3] = held[:3, :3]
         vi = VelocityIntegrator(x, k_trans=REACH_SPEED)
