@@ -265,6 +265,10 @@
   <equality>
     <joint name="finger_1_follows_thumb" joint1="finger_1" joint2="thumb"/>
     <joint name="finger_2_follows_thumb" joint1="finger_2" joint2="thumb"/>
+    <!-- The hand held still at a closure (thumb = polycoef[0], set when it is activated):
+         while a free object is welded in the hand, its contacts with the robot are off (see
+         sctkit/sim/session.py) and this holds the fingers round it instead. -->
+    <joint name="hand_lock" joint1="thumb" active="false"/>
   </equality>
 
   <!-- Torque actuators, ctrl in N m (gear 1), limited to the joints' torque limits. -->

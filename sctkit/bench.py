@@ -212,7 +212,7 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     run = start_scripted(lib, "pick", "red_mug", world)
     user = ScriptedUser(run.interpreter)
     dt = m.opt.timestep
-    t_start = time.perf_counter()
+    t_start, cpu_start = time.perf_counter(), time.thread_time()
     k = 0
     while k < ticks:
         if k % 100 == 0:
@@ -223,6 +223,7 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
         k = min(ticks, (k // 33 + 1) * 33, (k // 100 + 1) * 100)
         loop.advance(k * dt)
     wall = time.perf_counter() - t_start
+    cpu = time.thread_time() - cpu_start
     rtf = ticks * m.opt.timestep / wall
     step_us = statistics.median(bare) * 1e6
     tick_us = statistics.median(tick) * 1e6
@@ -241,6 +242,10 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
         "ratio": round(ratio, 2),
         "ratio_budget": BUDGETS["control_tick_over_mj_step"],
         "closed_loop_real_time_factor": round(rtf, 2),
+        # the same run on this thread's CPU time (wall less the core given to other
+        # processes), and the most the plant allows: bare mj_step's real-time factor
+        "closed_loop_cpu_real_time_factor": round(ticks * m.opt.timestep / cpu, 2),
+        "bare_mj_step_real_time_factor": round(1e6 * m.opt.timestep / step_us, 2),
         "real_time_factor_budget": BUDGETS["closed_loop_real_time_factor"],
         "ok": ratio <= BUDGETS["control_tick_over_mj_step"]
         and rtf >= BUDGETS["closed_loop_real_time_factor"],
@@ -268,6 +273,8 @@ def full_task(lib: Any) -> dict[str, Any]:
         "simulated_s": round(sim.time, 2),
         "wall_s": round(sim.wall, 2),
         "real_time_factor": round(rtf, 2),
+        "cpu_s": round(sim.cpu, 2),
+        "cpu_real_time_factor": round(sim.time / sim.cpu, 2),
         "budget": BUDGETS["closed_loop_real_time_factor"],
         "ok": rtf >= BUDGETS["closed_loop_real_time_factor"],
     }

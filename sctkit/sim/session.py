@@ -28,7 +28,8 @@ runs one template on it, the spec's loop at its three rates:
   once at least two of thumb and fingers touch one object (a free object or an articulated
   object's moving part), ``empty`` when the hand closed on nothing. ``grasped`` activates the
   object's grasp weld (``grasp/<instance>``, :mod:`sctkit.sim.scene`) at the relative pose of
-  that moment; an *open* command releases it.
+  that moment; an *open* command releases it. A free object held so leaves the robot's
+  contacts and the fingers are locked round it (:data:`HELD_CONTACT_BITS`, ``hand_lock``).
 - ``joints``: the joint position of each bound articulated object.
 
 A task ends when its end state is reached (then its success is judged from physics by
@@ -167,6 +168,13 @@ TOF_BLIND_CLOSURE = 0.3
 """Above this closure the rangefinder's ray meets the closing fingers: it reads its cut-off."""
 FINGER_BODIES = ("thumb_link", "finger_1_link", "finger_2_link")
 HAND_BODIES = (HAND_BODY, *FINGER_BODIES)
+HELD_CONTACT_BITS = (4, 1)
+"""``(contype, conaffinity)`` of a free object's geoms while it is welded in the hand: the
+world's geoms (contype 1, the floor's too) and other objects', never the robot's (contype 2 /
+conaffinity 1, ``robot/edan.xml``: ``4 & 1 == 2 & 1 == 0``). The weld holds it; the fingers'
+contacts on it only fought the weld (their friction turned it in the grasp) and cost a fifth
+of a tick while it was held. The equality ``hand_lock`` holds the fingers where they closed on
+it, and the synergy rests."""
 
 
 @dataclass
@@ -360,6 +368,18 @@ class Simulation:
             bodies = {so.moving_body_id if so.moving_body_id is not None else so.body_id}
             self._graspable[inst] = (bodies, so.grasp_weld)
         self._owner = {b: inst for inst, (bodies, _) in self._graspable.items() for b in bodies}
+        # a free instance's geoms and their contact bits (off the robot while it is held)
+        self._free_geoms: dict[str, tuple[Any, Any, Any]] = {}  # geom ids, contype, conaffinity
+        for inst, so in self.scene.objects.items():
+            if so.kind == "free" and inst in self._graspable:
+                geoms = np.flatnonzero(np.isin(m.geom_bodyid, list(self._graspable[inst][0])))
+                self._free_geoms[inst] = (
+                    geoms,
+                    m.geom_contype[geoms].copy(),
+                    m.geom_conaffinity[geoms].copy(),
+                )
+        self._hand_lock = self._id(mujoco.mjtObj.mjOBJ_EQUALITY, "hand_lock")
+        self._thumb_qpos = int(m.jnt_qposadr[thumb])
         # instance -> (moving body, T_moving_handle, T_obj_world) of each articulated object
         self._moving: dict[str, tuple[int, Array, Array]] = {}
         for inst, so in self.scene.objects.items():
@@ -385,6 +405,9 @@ class Simulation:
         """``(time, task index, state entered)``."""
         self.wall = 0.0
         """Wall-clock seconds spent in :meth:`reach` and :meth:`run_task`."""
+        self.cpu = 0.0
+        """This thread's CPU seconds in the same calls: :attr:`wall` less the time the
+        operating system gave the core to other processes (a shared machine's)."""
         self.selected_task: str | None = None
         """A task id chosen by the user on the tablet view: reaching for it starts it at once."""
         self.device: str = "robot"
@@ -509,11 +532,22 @@ class Simulation:
         m.eq_data[eq, 6:10] = se3.matrix_to_quat(rel[:3, :3])
         d.eq_active[eq] = 1
         self.held = inst
+        free = self._free_geoms.get(inst)
+        if free is not None:  # held by the weld alone, the fingers still where they closed
+            m.geom_contype[free[0]], m.geom_conaffinity[free[0]] = HELD_CONTACT_BITS
+            m.eq_data[self._hand_lock, 0] = d.qpos[self._thumb_qpos]
+            d.eq_active[self._hand_lock] = 1
 
     def release(self) -> None:
         """Deactivate the grasp weld (the hand opens)."""
         if self.held is not None:
-            self.data.eq_active[self._graspable[self.held][1]] = 0
+            m, d = self.model, self.data
+            d.eq_active[self._graspable[self.held][1]] = 0
+            free = self._free_geoms.get(self.held)
+            if free is not None:
+                geoms, contype, conaffinity = free
+                m.geom_contype[geoms], m.geom_conaffinity[geoms] = contype, conaffinity
+                d.eq_active[self._hand_lock] = 0
             self.held = None
 
     def put_in_hand(self, inst: str, t_ee_obj: Array) -> None:
@@ -723,7 +757,7 @@ class Simulation:
             # target is not on its object (place's surface.top, drink's mouth) and so gives
             # no pose to reach for
             return True, ""
-        wall0 = _time.perf_counter()
+        wall0, cpu0 = _time.perf_counter(), _time.thread_time()
         try:
             return self._reach(
                 task,
@@ -736,6 +770,7 @@ class Simulation:
             return False, str(exc)
         finally:
             self.wall += _time.perf_counter() - wall0
+            self.cpu += _time.thread_time() - cpu0
 
     def dock(self, target: Array) -> tuple[float, float, float] | None:
         """Where the chair should stand for a task whose target is ``target`` (4×4, world):
@@ -1198,7 +1233,7 @@ class Simulation:
         last_p = ee[:3, 3].copy()
         reason = ""
         finished = False
-        wall0 = _time.perf_counter()
+        wall0, cpu0 = _time.perf_counter(), _time.thread_time()
         try:
             while True:
                 now = self.time
@@ -1264,6 +1299,7 @@ class Simulation:
         except SimulationDiverged as exc:
             reason = str(exc)
         self.wall += _time.perf_counter() - wall0
+        self.cpu += _time.thread_time() - cpu0
         success = False
         if finished:
             success, reason = criterion.result()
@@ -1285,8 +1321,11 @@ class Simulation:
 
     def _hand_drive(self) -> HandDrive:
         """The synergy's velocity loop: close or open at :data:`HAND_SPEED`, at most
-        :data:`HAND_EFFORT` (the grip once the fingers stall on an object)."""
+        :data:`HAND_EFFORT` (the grip once the fingers stall on an object); none while
+        ``hand_lock`` holds the fingers round a free object."""
         v_des = -HAND_SPEED if self.hand_command == "open" else HAND_SPEED
+        if self.hand_command != "open" and self.data.eq_active[self._hand_lock]:
+            return HandDrive(self._tendon, self._hand_act, 0.0, HAND_GAIN, 0.0)  # it rests
         return HandDrive(self._tendon, self._hand_act, v_des, HAND_GAIN, HAND_EFFORT)
 
     def _hand_tick(self) -> None:

@@ -123,13 +123,18 @@ def test_masses_limits_and_damping_are_plausible(m: Any) -> None:
 
 
 def test_one_grasp_synergy(m: Any) -> None:
-    """The fingers follow the thumb (two joint equalities): one DoF, driven through a tendon."""
+    """The fingers follow the thumb (two joint equalities): one DoF, driven through a tendon;
+    a third equality, inactive, can hold the thumb still (``hand_lock``)."""
     couplings = {
-        (m.joint(m.eq_obj1id[e]).name, m.joint(m.eq_obj2id[e]).name)
+        (
+            m.joint(m.eq_obj1id[e]).name,
+            m.joint(m.eq_obj2id[e]).name if m.eq_obj2id[e] >= 0 else None,
+        )
         for e in range(m.neq)
         if m.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT
     }
-    assert couplings == {("finger_1", "thumb"), ("finger_2", "thumb")}
+    assert couplings == {("finger_1", "thumb"), ("finger_2", "thumb"), ("thumb", None)}
+    assert not m.eq_active0[m.equality("hand_lock").id]
     hand = m.actuator("hand")
     assert m.actuator_trntype[hand.id] == mujoco.mjtTrn.mjTRN_TENDON
     d = _home(m)

@@ -1,7 +1,9 @@
 """``sct run``: a template end to end in MuJoCo with a simulated user, judged from physics.
 
-Only ``pick`` is exercised on physics here: the other bundled tasks do not succeed yet in
-simulation (see issue 5's status note); their failure is reported, which a test checks.
+``pick`` on three seeds, and the other bundled tasks once each in short chains (pour, place,
+drink, the drawer); the fridge and the door have their own files, the whole kitchen on every
+seed is ``sct bench --only seed_sweep``. Also recording and replay, failure reported with its
+reason, and bad input refused before the simulation.
 """
 
 from __future__ import annotations
