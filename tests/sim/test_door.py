@@ -109,6 +109,36 @@ def test_a_wheel_against_the_door_post_is_a_collision_named_in_the_reason() -> N
     assert part in ("armrest_right", "a geom of wheel_right")  # the chair's right side
 
 
+def test_on_the_passage_line_the_chair_clears_the_posts_and_the_open_leaf_by_9_cm() -> None:
+    """The chair's footprint (chassis, wheels, the arm's base: 0.39 m to the arm's side, 0.32 m
+    to the other) on the ``passage`` line, from 0.3 m before the door plane to 0.6 m past it,
+    the leaf pushed past square (95 deg, flush with the hinge post): at least 9 cm to the leaf
+    and to the posts (``_door.yaml``: 9.5 cm to spare on either side). 2 cm further to one side
+    it was 7.5 cm; the chair touched the leaf 8.5 cm off the line (kitchen seed 15)."""
+    sim, _ = _door_world()
+    _open(sim, 95.0)
+    m, d = sim.model, sim.data
+    lib = RuntimeLibrary.bundled()
+    door = sim.world.object("room_door")
+    assert door.pose is not None
+    passage = door.pose @ se3.from_json(lib.objects[door.object]["frames"]["passage"])
+    yaw = math.degrees(math.atan2(passage[1, 0], passage[0, 0]))
+    footprint = {"base", "arm_base", "wheel_left", "wheel_right", "caster_left", "caster_right"}
+    footprint |= {"caster_left_wheel", "caster_right_wheel"}
+    chair = [g for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name in footprint]
+    leaf = [m.geom("room_door/leaf").id]
+    posts = [m.geom(f"room_door/carcass_{k}").id for k in (0, 1)]
+    fromto = np.zeros(6)
+    for along in (-0.3, -0.15, 0.0, 0.15, 0.3, 0.45, 0.6):
+        p = passage[:3, 3] + along * passage[:3, 0]
+        _put_chair(sim, float(p[0]), float(p[1]), yaw)
+        gaps = [
+            min(mujoco.mj_geomDistance(m, d, g, o, 1.0, fromto) for g in chair for o in others)
+            for others in (leaf, posts)
+        ]
+        assert min(gaps) > 0.09, (along, gaps)  # measured 0.095 (posts), 0.100 (leaf) at least
+
+
 def test_the_hand_may_touch_the_leaf_and_the_frame_until_it_let_go_and_moved_off() -> None:
     sim, run = _door_world()
     criterion = criterion_for("open_door", sim, run)
