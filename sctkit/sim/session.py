@@ -166,6 +166,8 @@ MOVING_FRAME = "handle"
 puts the handle there): in a task it follows the joint."""
 TOF_BLIND_CLOSURE = 0.3
 """Above this closure the rangefinder's ray meets the closing fingers: it reads its cut-off."""
+FINGERS = ("thumb", "finger_1", "finger_2")
+"""The hand's finger joints, each of :data:`FINGER_BODIES`."""
 FINGER_BODIES = ("thumb_link", "finger_1_link", "finger_2_link")
 HAND_BODIES = (HAND_BODY, *FINGER_BODIES)
 HELD_CONTACT_BITS = (4, 1)
@@ -379,7 +381,10 @@ class Simulation:
                     m.geom_conaffinity[geoms].copy(),
                 )
         self._hand_lock = self._id(mujoco.mjtObj.mjOBJ_EQUALITY, "hand_lock")
-        self._thumb_qpos = int(m.jnt_qposadr[thumb])
+        self._finger_qpos = [
+            int(m.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, n)]) for n in FINGERS
+        ]
+        self._thumb_qpos = self._finger_qpos[0]
         # instance -> (moving body, T_moving_handle, T_obj_world) of each articulated object
         self._moving: dict[str, tuple[int, Array, Array]] = {}
         for inst, so in self.scene.objects.items():
@@ -551,8 +556,8 @@ class Simulation:
             self.held = None
 
     def put_in_hand(self, inst: str, t_ee_obj: Array) -> None:
-        """Teleport ``inst`` into the closed hand at ``T_ee_obj`` and weld it (a task that
-        starts with the object held, when no pick ran before)."""
+        """Teleport ``inst`` into the hand at ``T_ee_obj``, close the fingers on it and weld it
+        (a task that starts with the object held, when no pick ran before)."""
         so = self.scene.objects[inst]
         if so.kind != "free" or so.qpos_adr is None or so.dof_adr is None:
             raise ValueError(f"'{inst}' cannot be put in the hand (not a free object)")
@@ -562,8 +567,21 @@ class Simulation:
         self.data.qpos[adr + 3 : adr + 7] = se3.matrix_to_quat(pose[:3, :3])
         self.data.qvel[so.dof_adr : so.dof_adr + 6] = 0.0
         mujoco.mj_forward(self.model, self.data)
+        self._close_on(inst)
         self.hand_command = "hold"
         self._weld(inst)
+
+    def _close_on(self, inst: str) -> None:
+        """Close the fingers (their posture, not a motion) until two of them touch ``inst``,
+        as the synergy would have: ``hand_lock`` then holds them there. Without it a hand open
+        when the object was put in held it open round the object."""
+        m, d = self.model, self.data
+        lo, hi = self._closure_range
+        for q in np.linspace(max(lo, float(d.qpos[self._thumb_qpos])), hi, 71):
+            d.qpos[self._finger_qpos] = q  # the fingers follow the thumb (joint equalities)
+            mujoco.mj_forward(m, d)
+            if len(self._contacts()[0].get(inst, ())) >= 2:
+                return
 
     # ------------------------------------------------------------------ applying a state
     def _apply_robot(self, params: Mapping[str, Any]) -> None:
