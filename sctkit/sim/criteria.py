@@ -12,7 +12,7 @@ pick                the object is in the hand (its grasp weld is active) and at 
 place, release      the object is out of the hand, upright (within :data:`UPRIGHT_MAX`),
                     at rest, its base within :data:`REST_TOLERANCE` of the surface's top
 pour                the bottle tilted past 90°, its tip above the target's rim, and the stream
-                    (leaving the tip at :data:`POUR_SPEED` towards the opening, falling
+                    (:mod:`sctkit.sim.stream`: leaving the tip towards the opening, falling
                     ballistically) landing inside the rim, for :data:`POUR_MIN` in all
 drink_from_*        the drinking edge (the mug's ``opening``, the bottle's ``tip``) within
                     :data:`MOUTH_RADIUS` of the ``mouth`` frame for :data:`SIP_MIN` in all
@@ -37,6 +37,7 @@ from sctkit.runtime import se3
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.se3 import Array
 from sctkit.runtime.task import TaskRun
+from sctkit.sim import stream
 
 if TYPE_CHECKING:
     from sctkit.sim.session import Simulation
@@ -47,11 +48,6 @@ LIFT_MIN = 0.03
 UPRIGHT_MAX = math.radians(10)
 REST_TOLERANCE = 0.01
 POUR_MIN = 1.0
-POUR_SPEED = 0.5
-"""Horizontal speed (m/s) of the stream leaving a tilted bottle's tip, towards the opening: the
-order of magnitude of a half-litre bottle poured past 90°. The stream lands
-``POUR_SPEED √(2 h / g)`` further on, ``h`` the tip's height above the rim."""
-GRAVITY = 9.81
 MOUTH_RADIUS = 0.08
 SIP_MIN = 0.5
 DRAWER_OPEN = 0.15
@@ -140,16 +136,11 @@ class _Pour(Criterion):
     def landing(self) -> tuple[float, float] | None:
         """Where the stream lands, as (distance from the opening's axis, drop), or None when
         nothing flows (not tilted past 90°, or the tip below the rim)."""
-        tip = self.frame(self.obj, "tip")[:3, 3]
-        opening = self.frame(self.target, "opening")[:3, 3]
-        drop = float(tip[2] - opening[2])
-        if self.tilt(self.obj) <= math.pi / 2 or drop <= 0:
+        if self.tilt(self.obj) <= math.pi / 2:
             return None
-        gap = opening[:2] - tip[:2]
-        dist = float(np.hypot(*gap))
-        throw = POUR_SPEED * math.sqrt(2 * drop / GRAVITY)  # ballistic: v t, t = √(2h/g)
-        # the template keeps the tip's x axis (the pouring direction) pointing at the opening
-        return abs(dist - throw), drop
+        offset = self.frame(self.obj, "tip")[:3, 3] - self.frame(self.target, "opening")[:3, 3]
+        miss = stream.miss(offset)
+        return None if miss is None else (miss, float(offset[2]))
 
     def update(self, t: float) -> None:
         hit = self.landing()

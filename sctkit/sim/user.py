@@ -24,9 +24,9 @@ close to the threshold. The cost of an event:
 
 States left only by the trigger, and ``place``'s carry (left by the contact force), need to know
 what the person is after; :data:`GOALS` holds it: a measure of the pose to raise to a value
-(the object 8 cm up before confirming a pick; the bottle tilted 95° over the mug, for 2 s of
-pouring; the mug's top tipped 40° towards the mouth), after which the person holds still, waits
-``hold`` seconds and presses the trigger.
+(the object 8 cm up before confirming a pick; the bottle leaning 95° towards the mug, the
+stream aimed into it by the tip's height, for 2 s of pouring; the mug's top tipped 40° towards
+the mouth), after which the person holds still, waits ``hold`` seconds and presses the trigger.
 
 **The hand** (:class:`UserModel`): the intent reaches the input device late and imperfect:
 a reaction delay, a first-order low-pass of the given bandwidth, white noise, a tremor (a
@@ -61,6 +61,7 @@ from sctkit.runtime.frames import FrameContext
 from sctkit.runtime.interpreter import CompiledState, SctInterpreter
 from sctkit.runtime.scripted import _steps_to_end
 from sctkit.runtime.se3 import Array
+from sctkit.sim import stream
 
 __all__ = [
     "AIMS",
@@ -231,15 +232,46 @@ def _pour_aim(x: Array, ctx: FrameContext) -> float:
     return _beside(_tip_to_opening(x, ctx), POUR_BESIDE, POUR_HIGH)
 
 
+def _tilt_to_opening(x: Array, ctx: FrameContext) -> float:
+    """The angle (rad) the held bottle leans towards the target's opening: of its z axis from
+    the base's, in the vertical plane through the horizontal direction from the bottle's own
+    frame (its bottom, which swings away as it tilts) to the opening; negative when it leans
+    away.
+
+    :func:`_object_tilt` has no sign: tilting the bottle away from the mug raised it as well,
+    and from the arm's home pose (the tip 5 cm beyond the opening, 12 cm beside it) the person
+    tilted it away, the hand swinging out over the table beyond the arm's reach (``sct run
+    pour --object lab_bottle`` timed out in 'tilt' at 81-88 degrees)."""
+    pose = ctx.object_pose("object", x)
+    z = pose[:3, 2]
+    opening = ctx.resolve({"object": "target", "frame": "opening"}, x)[:3, 3]
+    d = opening[:2] - pose[:2, 3]
+    n = float(np.hypot(d[0], d[1]))
+    if n < 1e-9:  # the bottle right above the opening: no side to lean to
+        return _object_tilt(x, ctx)
+    return math.atan2(float(z[:2] @ d) / n, float(z[2]))
+
+
+POUR_AIM_WEIGHT = 20.0
+"""rad per m: what a centimetre of the stream's landing from the opening's axis is worth to the
+person against the bottle's lean (1 cm as much as 11 degrees). At 3 the lean took 95 % of their
+effort and the tip rose 2 mm in 2 s; at 20 about half goes to the height (the third input)."""
+
+
 def _pour_steer(x: Array, ctx: FrameContext) -> float:
-    """Tilting, the person brings the tip in over the rim and lowers it as the bottle's body
-    swings up (4 cm above the rim, 3 cm from the axis once horizontal); the cost decreases
-    with the tilt."""
-    tilt = _object_tilt(x, ctx)
-    c = max(0.0, math.cos(tilt))
-    target_h = 0.03 + (POUR_BESIDE - 0.03) * c
-    target_z = 0.04 + (POUR_HIGH - 0.04) * c
-    return -tilt + 3.0 * _beside(_tip_to_opening(x, ctx), target_h, target_z)
+    """Tilting, the person leans the bottle towards the opening and keeps the stream on it: the
+    cost decreases with the lean and grows with how far from the opening's axis the stream
+    would land (:func:`sctkit.sim.stream.miss`, as though it already flowed: they see where
+    it will go). Tilting turns the bottle about its tip, so only the tip's height (the third
+    input) moves the landing: higher throws further.
+
+    The person used to lower the tip towards the rim as the bottle swung up, as though they
+    could bring it in over the rim; in 'tilt' they cannot, and the lower tip's stream fell
+    short: 3.5-4.3 cm from the axis of a 4 cm rim, from home and after a pick alike."""
+    landing = stream.miss(_tip_to_opening(x, ctx))
+    if landing is None:  # the tip below the rim: up
+        landing = 1.0 - float(_tip_to_opening(x, ctx)[2])
+    return -_tilt_to_opening(x, ctx) + POUR_AIM_WEIGHT * landing
 
 
 AIMS: Mapping[tuple[str, str], Callable[[Array, FrameContext], float]] = {
@@ -266,7 +298,7 @@ class Goal:
 GOALS: Mapping[tuple[str, str], Goal] = {
     ("pick", "lift"): Goal(_height, 0.08, hold=0.5),
     ("pour", "tilt"): Goal(
-        _object_tilt, math.radians(95), hold=2.0, relative=False, steer=_pour_steer
+        _tilt_to_opening, math.radians(95), hold=2.0, relative=False, steer=_pour_steer
     ),
     ("drink_from_mug", "sip"): Goal(
         _tilt_to_mouth("opening"), math.radians(40), hold=1.5, relative=False
