@@ -9,8 +9,9 @@ A *scenario* file is YAML::
       - {task: pour, object: lab_bottle, target: red_mug}   # arguments by name (optional)
 
 Everything is checked before the simulation starts (unknown tasks, objects, arguments, a task
-the object's class does not offer, a target out of the arm's reach, a replay file of another
-template or with corrupt rows), each problem one line (:class:`~sctkit.errors.UsageError`).
+the object's class does not offer, a target out of the arm's reach, a task whose PDDL
+precondition cannot hold when its turn comes, a replay file of another template or with
+corrupt rows), each problem one line (:class:`~sctkit.errors.UsageError`).
 
 Before each task with an ``autostart`` the user reaches for it in direct control until task
 inference starts it (:meth:`Simulation.reach`); a task that needs its object in the hand when
@@ -145,6 +146,68 @@ def plan_tasks(
                     "wherever the wheelchair stands"
                 )
         out.append(bindings)
+    _check_sequence(lib, world, specs, out)
+    return out
+
+
+def _check_sequence(
+    lib: RuntimeLibrary,
+    world: WorldState,
+    specs: Sequence[TaskSpec],
+    all_bindings: Sequence[Mapping[str, str]],
+) -> None:
+    """Each task's PDDL precondition holds when its turn comes, every task before it having
+    succeeded (its effects applied to a copy of the world state; a task that needs its object
+    in the hand starts with it there, as :func:`run_tasks` does). A task list that cannot run
+    as given is refused before the simulation: ``close_drawer`` alone, with the drawer shut,
+    used to reach for a minute and then fail on task inference's "not open kitchen_drawer"."""
+    from sctkit.runtime.world_state import format_fact
+    from sctkit.testing import put_in_hand
+
+    w = world.copy()
+    for i, (spec, bindings) in enumerate(zip(specs, all_bindings, strict=True)):
+        action = lib.templates[spec.template]
+        hand = bindings["hand"]
+        if needs_held_object(lib, spec.template) and not w.holds("grasped", spec.object, hand):
+            put_in_hand(lib, w, spec.object, hand)
+        unmet: list[str] = []
+        makers: set[str] = set()
+        for lit in action.precondition:
+            args = tuple(bindings[a] for a in lit.args)
+            if w.holds(lit.predicate, *args) != lit.positive:
+                unmet.append(format_fact((lit.predicate, *args), not lit.positive))
+                makers.update(_makers(lib, w, lit.predicate, lit.positive, args))
+        if unmet:
+            where = f"task {i + 1}, " if len(specs) > 1 else ""
+            after = "after the tasks before it" if i else "in this world"
+            hint = (
+                f"run {' or '.join(sorted(makers))} before it (sct run --scenario FILE)"
+                if makers
+                else "the world file sets the facts the world starts with"
+            )
+            raise UsageError(
+                f"{where}{spec.template}({spec.object}) cannot start {after}: "
+                f"{'; '.join(unmet)}; {hint}"
+            )
+        for lit in action.effect:
+            w.apply(lit, bindings)
+
+
+def _makers(
+    lib: RuntimeLibrary, world: WorldState, predicate: str, positive: bool, args: tuple[str, ...]
+) -> list[str]:
+    """The templates whose effect makes ``predicate args`` true (false: ``positive`` False)
+    for these instances: their parameters' classes are the instances' classes or above."""
+    out = []
+    for name, action in lib.templates.items():
+        classes = dict(action.parameters)
+        for e in action.effect:
+            if (e.predicate, e.positive, len(e.args)) == (predicate, positive, len(args)) and all(
+                world.object(inst).derives_from(classes[a])
+                for a, inst in zip(e.args, args, strict=True)
+            ):
+                out.append(name)
+                break
     return out
 
 

@@ -118,6 +118,13 @@ def test_a_task_that_does_not_get_done_is_reported_failed() -> None:
         (["pick", "--object", "red_mug", "--user", "default:noise=x"], "noise='x'"),
         (["pick", "--object", "red_mug", "--timeout", "-1"], "--timeout"),
         (["pick", "--object", "red_mug", "--seed", "-1"], "--seed must be a non-negative"),
+        # the precondition, with the drawer shut and the mug empty: not a minute of reaching
+        (
+            ["close_drawer", "--object", "kitchen_drawer"],
+            "close_drawer(kitchen_drawer) cannot start in this world: not open kitchen_drawer; "
+            "run open_drawer before it",
+        ),
+        (["drink_from_mug", "--object", "red_mug"], "not filled red_mug; run pour before it"),
     ],
 )
 def test_bad_input_is_one_line_before_the_simulation(args: list[str], message: str) -> None:
@@ -232,6 +239,13 @@ def test_pick_then_place_puts_the_mug_back_standing(tmp_path: Path) -> None:
         ("tasks: []\nplace: x\n", "unknown key 'place'"),
         ("tasks:\n  - {task: place, object: red_mug, shelf: table}\n", "no argument 'shelf'"),
         ("tasks: [\n", "not valid YAML"),
+        (
+            "tasks:\n  - {task: open_drawer, object: kitchen_drawer}\n"
+            "  - {task: close_drawer, object: kitchen_drawer}\n"
+            "  - {task: close_drawer, object: kitchen_drawer}\n",
+            "task 3, close_drawer(kitchen_drawer) cannot start after the tasks before it: "
+            "not open kitchen_drawer",
+        ),
     ],
 )
 def test_a_bad_scenario_is_one_line(tmp_path: Path, text: str, message: str) -> None:
@@ -288,6 +302,7 @@ def test_the_chair_drives_to_the_drawer_and_the_user_opens_it() -> None:
 def test_drinking_brings_the_rim_to_the_mouth() -> None:
     lib = RuntimeLibrary.bundled()
     world = WorldState.from_world(lib, "kitchen")
+    world.add_fact(("filled", "red_mug"))  # as a pour would have left it
     specs = [TaskSpec("pick", "red_mug"), TaskSpec("drink_from_mug", "red_mug")]
     _, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=0)
     assert [r.success for r in results] == [True, True], [r.reason for r in results]
