@@ -124,6 +124,25 @@ PARK_TIME = 3.0
 """Seconds the arm takes back to its start posture (:meth:`Simulation.park`)."""
 PARK_SETTLE = 0.5
 """...and then holds it, before Cartesian control resumes."""
+PARK_CLEAR = (-0.12, 0.0, 0.08)
+"""With the hand empty the park first backs it out (m, in the chair's frame: towards the chair
+and up) and brings it to the start posture's hand pose, in Cartesian space, then moves in joint
+space. From where a place leaves it, 8 cm back from
+the object along the grasp, the joint path to the start posture swept the fingers through
+the object just put down: on kitchen seeds 0 and 1 the bottle was knocked over and off the
+table (it then rolled on across the floor) and the mug knocked over (measured)."""
+PARK_RAISE = 0.25
+"""With an object in the hand (after drinking) the park goes in joint space to the start posture
+with the hand this much (m) higher, then down into it in :data:`PARK_LOWER` s. Straight to the
+start posture, the path from the face swung the wrist down through the bottle standing on the
+table, 40 cm to the right of the start posture's hand (kitchen seed 0, measured)."""
+PARK_LOWER = 1.5
+PARK_AT = (0.02, math.radians(5.0))
+"""Within this (m, rad) of where it backs out to, or of the start posture's hand pose, the hand
+goes on (:data:`PARK_CLEAR`)."""
+PARK_CLEAR_TIMEOUT = 6.0
+"""At most this long (s) for each of the two Cartesian moves (the interpolator's default limits:
+0.1 m/s, 0.5 rad/s)."""
 HAND_CLEARANCE = 0.30
 """How close (m) the hand's centre may come to the world's geoms' bounding boxes, as predicted,
 while the chair turns in place: the fingers reach 8.5 cm past the palm, and a chair turning on
@@ -313,6 +332,19 @@ def _model_of(user: Source) -> UserModel:
     return model if isinstance(model, UserModel) else UserModel()
 
 
+def _rotation_error(goal: Array, xmat: Array) -> Array:
+    """The rotation (axis × angle, world frame) that turns ``xmat`` (MuJoCo's row-major 3×3,
+    flat) to ``goal``: ``log(goal Rᵀ)``."""
+    r = goal @ np.asarray(xmat).reshape(3, 3).T
+    angle = se3.rotation_angle(r)
+    axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    s = se3.norm(axis)
+    if s < 1e-12:
+        return np.zeros(3)
+    out: Array = axis / s * angle
+    return out
+
+
 def _yaw(t: Array) -> float:
     return math.atan2(float(t[1, 0]), float(t[0, 0]))
 
@@ -358,6 +390,10 @@ class Simulation:
         self._hand = self._id(mujoco.mjtObj.mjOBJ_BODY, HAND_BODY)
         self._home_q = self.data.qpos[self.loop.arm_qpos_index].copy()
         """The arm's joints in the start posture (:meth:`park` returns to it)."""
+        self._home_ee = se3.inverse(self.base_pose()) @ self.ee_pose()
+        """The EE in the chair's frame in the start posture."""
+        self._raised_q = self._raised_home()
+        """The start posture with the hand :data:`PARK_RAISE` higher (the held park's via)."""
         # the rear axle's x in the base frame (the wheels are bodies of the base)
         self._axle = float(m.body_pos[self._id(mujoco.mjtObj.mjOBJ_BODY, "wheel_left")][0])
         robot_root = self._base
@@ -705,27 +741,87 @@ class Simulation:
         What the user's *home* button does between tasks: a 7-DoF arm driven in Cartesian
         space drifts through its null space task after task (a wrist turned half round after
         drinking, the elbow stretched after a place), and a posture that one task left is a
-        poor start for the next."""
+        poor start for the next. With the hand empty it first backs out and comes to the start
+        posture's hand pose in Cartesian space (:meth:`_back_out`): the joint-space path from
+        where a place leaves the hand swept the fingers through the object just put down."""
         loop = self.loop
         self._rest_platform()
         q0 = self.data.qpos[loop.arm_qpos_index].copy()
         if float(np.abs(self._home_q - q0).max()) < math.radians(2.0):
             return
-        t0 = next_sct = self.time
         index = len(self.results)
-        self.events.append((t0, index, "park"))
-        loop.park = Park(t0, seconds, q0, self._home_q)
-        end = t0 + seconds + PARK_SETTLE
-        while self.time < end - 1e-9:
-            if self.time >= next_sct - 1e-9:  # recorded at the SCT rate, like the rest
-                next_sct += 1.0 / SCT_RATE_HZ
-                ee = self.ee_pose()
-                self._sample(index, "park", np.zeros(3), False, ee, ee, self.base_pose())
-            self.advance(min(next_sct, end))
+        self.events.append((self.time, index, "park"))
+        if self.held is None:
+            self._back_out(index)
+            legs = [(self.data.qpos[loop.arm_qpos_index].copy(), self._home_q, seconds)]
+        else:  # through the raised start posture, then down into it
+            legs = [(q0, self._raised_q, seconds), (self._raised_q, self._home_q, PARK_LOWER)]
+        for start, goal, duration in legs:
+            t0 = next_sct = self.time
+            loop.park = Park(t0, duration, start, goal)
+            end = t0 + duration + PARK_SETTLE
+            while self.time < end - 1e-9:
+                if self.time >= next_sct - 1e-9:  # recorded at the SCT rate, like the rest
+                    next_sct += 1.0 / SCT_RATE_HZ
+                    ee = self.ee_pose()
+                    self._sample(index, "park", np.zeros(3), False, ee, ee, self.base_pose())
+                self.advance(min(next_sct, end))
         loop.park = loop.joint_target = None
         pose = self.ee_pose()
         self.interpolator.reset(pose, self.time)
         self.controller.set_target(pose, self.time)
+
+    def _raised_home(self) -> Array:
+        """The arm's joints holding the hand :data:`PARK_RAISE` above the start posture's, same
+        orientation: damped least squares on MuJoCo's kinematics (a scratch copy of the data),
+        within the joint ranges."""
+        m = self.model
+        d = mujoco.MjData(m)
+        d.qpos[:] = self.data.qpos
+        arm_q, arm_v = self.loop.arm_qpos_index, self.loop.arm_dof_index
+        lo, hi = m.jnt_range[[int(j) for j in m.dof_jntid[arm_v]]].T
+        mujoco.mj_kinematics(m, d)
+        goal = d.site_xpos[self._ee].copy()
+        goal[2] += PARK_RAISE
+        rot0 = d.site_xmat[self._ee].reshape(3, 3).copy()
+        jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        for _ in range(50):
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            err = np.concatenate(
+                [goal - d.site_xpos[self._ee], _rotation_error(rot0, d.site_xmat[self._ee])]
+            )
+            if se3.norm(err) < 1e-6:
+                break
+            mujoco.mj_jacSite(m, d, jp, jr, self._ee)
+            jac = np.vstack([jp[:, arm_v], jr[:, arm_v]])
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * np.eye(6), err)
+            d.qpos[arm_q] = np.clip(d.qpos[arm_q] + dq, lo, hi)
+        out: Array = d.qpos[arm_q].copy()
+        return out
+
+    def _back_out(self, index: int) -> None:
+        """The empty hand backs out by :data:`PARK_CLEAR`, then goes to :data:`PARK_RAISE` above
+        where the start posture holds it, both in Cartesian space at the interpolator's limits,
+        each until the hand is within :data:`PARK_AT` of it (at most
+        :data:`PARK_CLEAR_TIMEOUT`), recorded as part of the park. The straight line to the
+        start posture's hand itself passed the fingers over the bottle's top (kitchen seed 1)."""
+        t_base = self.base_pose()
+        cleared = self.ee_pose()
+        cleared[:3, 3] += t_base[:3, :3] @ np.asarray(PARK_CLEAR)
+        raised = self._home_ee.copy()
+        raised[2, 3] += PARK_RAISE
+        targets = [cleared, t_base @ raised]
+        for target in targets:
+            end = self.time + PARK_CLEAR_TIMEOUT
+            while self.time < end - 1e-9:
+                ee = self.ee_pose()
+                off, turn = se3.distance(ee, target)
+                if off <= PARK_AT[0] and turn <= PARK_AT[1]:
+                    break
+                self.interpolator.set_target(target, self.time)
+                self._sample(index, "park", np.zeros(3), False, target, ee, t_base)
+                self.advance(min(self.time + 1.0 / SCT_RATE_HZ, end))
 
     def _rest_platform(self) -> None:
         """The chair rests (no whole-body motion, the default boundaries): between tasks and at
