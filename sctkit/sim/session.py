@@ -734,7 +734,7 @@ class Simulation:
         )
         return penetration
 
-    def park(self, seconds: float = PARK_TIME) -> None:
+    def park(self, seconds: float = PARK_TIME, *, back_out: bool = True) -> None:
         """Bring the arm back to its start posture in joint space (the ``home`` keyframe),
         minimum-jerk over ``seconds``, then resume Cartesian control where the hand is.
 
@@ -743,7 +743,8 @@ class Simulation:
         drinking, the elbow stretched after a place), and a posture that one task left is a
         poor start for the next. With the hand empty it first backs out and comes to the start
         posture's hand pose in Cartesian space (:meth:`_back_out`): the joint-space path from
-        where a place leaves the hand swept the fingers through the object just put down."""
+        where a place leaves the hand swept the fingers through the object just put down.
+        ``back_out=False``: the joint-space move alone."""
         loop = self.loop
         self._rest_platform()
         q0 = self.data.qpos[loop.arm_qpos_index].copy()
@@ -751,7 +752,9 @@ class Simulation:
             return
         index = len(self.results)
         self.events.append((self.time, index, "park"))
-        if self.held is None:
+        if not back_out:
+            legs = [(q0, self._home_q, seconds)]
+        elif self.held is None:
             self._back_out(index)
             legs = [(self.data.qpos[loop.arm_qpos_index].copy(), self._home_q, seconds)]
         else:  # through the raised start posture, then down into it

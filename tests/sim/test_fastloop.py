@@ -175,7 +175,7 @@ def test_compiled_ticks_equal_the_python_ticks_when_parking(lib: RuntimeLibrary)
         arm = sim.loop.arm_qpos_index
         sim.data.qpos[arm[[1, 3, 5]]] += (0.15, -0.2, 0.3)  # away from home
         mujoco.mj_forward(sim.model, sim.data)
-        sim.park(seconds=0.4)
+        sim.park(seconds=0.4, back_out=False)  # the joint-space move (the Park ticks)
     assert py.loop.ticks == 900  # 0.4 s and the settling 0.5 s
     home = py._home_q
     assert np.abs(py.data.qpos[py.loop.arm_qpos_index] - home).max() < 0.02
