@@ -125,20 +125,23 @@ PARK_TIME = 3.0
 PARK_SETTLE = 0.5
 """...and then holds it, before Cartesian control resumes."""
 PARK_CLEAR = (-0.12, 0.0, 0.08)
-"""With the hand empty the park first backs it out (m, in the chair's frame: towards the chair
-and up) and brings it to the start posture's hand pose, in Cartesian space, then moves in joint
-space. From where a place leaves it, 8 cm back from
+"""With the hand empty the park first backs it out by this (m, in the chair's frame: towards
+the chair and up), then brings it :data:`PARK_RAISE` above the start posture's hand, both in
+Cartesian space, then moves in joint space. From where a place leaves the hand, 8 cm back from
 the object along the grasp, the joint path to the start posture swept the fingers through
 the object just put down: on kitchen seeds 0 and 1 the bottle was knocked over and off the
 table (it then rolled on across the floor) and the mug knocked over (measured)."""
 PARK_RAISE = 0.25
-"""With an object in the hand (after drinking) the park goes in joint space to the start posture
-with the hand this much (m) higher, then down into it in :data:`PARK_LOWER` s. Straight to the
-start posture, the path from the face swung the wrist down through the bottle standing on the
-table, 40 cm to the right of the start posture's hand (kitchen seed 0, measured)."""
+"""How far (m) above the start posture's hand the park passes: the empty hand in Cartesian
+space (the straight line to the start posture's hand itself passed the fingers over the
+bottle's top, kitchen seed 1), the hand holding an object after drinking in joint space, through
+the start posture with the hand this much higher, then down into it in :data:`PARK_LOWER` s.
+That via does not keep the bottle standing: it fell on 13 of 20 kitchen seeds (0 of 20 stood
+without the via; the drink leaves the arm on its other elbow branch)."""
 PARK_LOWER = 1.5
+"""Seconds from the raised start posture down into it (:data:`PARK_RAISE`)."""
 PARK_AT = (0.02, math.radians(5.0))
-"""Within this (m, rad) of where it backs out to, or of the start posture's hand pose, the hand
+"""Within this (m, rad) of where it backs out to, and of the raised hand pose, the empty hand
 goes on (:data:`PARK_CLEAR`)."""
 PARK_CLEAR_TIMEOUT = 6.0
 """At most this long (s) for each of the two Cartesian moves (the interpolator's default limits:
@@ -741,9 +744,10 @@ class Simulation:
         What the user's *home* button does between tasks: a 7-DoF arm driven in Cartesian
         space drifts through its null space task after task (a wrist turned half round after
         drinking, the elbow stretched after a place), and a posture that one task left is a
-        poor start for the next. With the hand empty it first backs out and comes to the start
-        posture's hand pose in Cartesian space (:meth:`_back_out`): the joint-space path from
-        where a place leaves the hand swept the fingers through the object just put down.
+        poor start for the next. With the hand empty it first backs out and comes above the
+        start posture's hand in Cartesian space (:meth:`_back_out`): the joint-space path from
+        where a place leaves the hand swept the fingers through the object just put down. With
+        an object in the hand it goes through the raised start posture (:data:`PARK_RAISE`).
         ``back_out=False``: the joint-space move alone."""
         loop = self.loop
         self._rest_platform()
@@ -807,8 +811,7 @@ class Simulation:
         """The empty hand backs out by :data:`PARK_CLEAR`, then goes to :data:`PARK_RAISE` above
         where the start posture holds it, both in Cartesian space at the interpolator's limits,
         each until the hand is within :data:`PARK_AT` of it (at most
-        :data:`PARK_CLEAR_TIMEOUT`), recorded as part of the park. The straight line to the
-        start posture's hand itself passed the fingers over the bottle's top (kitchen seed 1)."""
+        :data:`PARK_CLEAR_TIMEOUT`), recorded as part of the park."""
         t_base = self.base_pose()
         cleared = self.ee_pose()
         cleared[:3, 3] += t_base[:3, :3] @ np.asarray(PARK_CLEAR)

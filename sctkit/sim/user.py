@@ -183,6 +183,16 @@ def _object_tilt(x: Array, ctx: FrameContext) -> float:
     return math.acos(max(-1.0, min(1.0, float(z[2]))))
 
 
+def _lean(z: Array, d: Array, x: Array, ctx: FrameContext) -> float:
+    """The angle (rad) of the held object's z axis ``z`` from the base's, in the vertical plane
+    through the horizontal direction ``d``: positive leaning along ``d``; with no direction
+    (``d`` ~ 0: right above or below) the unsigned :func:`_object_tilt`."""
+    n = float(np.hypot(d[0], d[1]))
+    if n < 1e-9:
+        return _object_tilt(x, ctx)
+    return math.atan2(float(z[:2] @ d) / n, float(z[2]))
+
+
 def _tilt_to_mouth(edge: str) -> Callable[[Array, FrameContext], float]:
     """The angle (rad) a held vessel leans towards the mouth: of its z axis from the base's, in
     the vertical plane through the horizontal direction from its drinking ``edge`` to the mouth;
@@ -195,11 +205,7 @@ def _tilt_to_mouth(edge: str) -> Callable[[Array, FrameContext], float]:
     def measure(x: Array, ctx: FrameContext) -> float:
         z = ctx.object_pose("object", x)[:3, 2]
         p = ctx.resolve({"object": "object", "frame": edge}, x)[:3, 3]
-        d = ctx.resolve({"robot": "mouth"}, x)[:2, 3] - p[:2]
-        n = float(np.hypot(d[0], d[1]))
-        if n < 1e-9:  # the edge right below or above the mouth: no side to lean to
-            return _object_tilt(x, ctx)
-        return math.atan2(float(z[:2] @ d) / n, float(z[2]))
+        return _lean(z, ctx.resolve({"robot": "mouth"}, x)[:2, 3] - p[:2], x, ctx)
 
     return measure
 
@@ -245,11 +251,7 @@ def _tilt_to_opening(x: Array, ctx: FrameContext) -> float:
     pose = ctx.object_pose("object", x)
     z = pose[:3, 2]
     opening = ctx.resolve({"object": "target", "frame": "opening"}, x)[:3, 3]
-    d = opening[:2] - pose[:2, 3]
-    n = float(np.hypot(d[0], d[1]))
-    if n < 1e-9:  # the bottle right above the opening: no side to lean to
-        return _object_tilt(x, ctx)
-    return math.atan2(float(z[:2] @ d) / n, float(z[2]))
+    return _lean(z, opening[:2] - pose[:2, 3], x, ctx)
 
 
 POUR_AIM_WEIGHT = 20.0
@@ -268,9 +270,10 @@ def _pour_steer(x: Array, ctx: FrameContext) -> float:
     The person used to lower the tip towards the rim as the bottle swung up, as though they
     could bring it in over the rim; in 'tilt' they cannot, and the lower tip's stream fell
     short: 3.5-4.3 cm from the axis of a 4 cm rim, from home and after a pick alike."""
-    landing = stream.miss(_tip_to_opening(x, ctx))
+    offset = _tip_to_opening(x, ctx)
+    landing = stream.miss(offset)
     if landing is None:  # the tip below the rim: up
-        landing = 1.0 - float(_tip_to_opening(x, ctx)[2])
+        landing = 1.0 - float(offset[2])
     return -_tilt_to_opening(x, ctx) + POUR_AIM_WEIGHT * landing
 
 
