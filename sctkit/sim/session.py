@@ -135,9 +135,20 @@ PARK_RAISE = 0.25
 """How far (m) above the start posture's hand the park passes: the empty hand in Cartesian
 space (the straight line to the start posture's hand itself passed the fingers over the
 bottle's top, kitchen seed 1), the hand holding an object after drinking in joint space, through
-the start posture with the hand this much higher, then down into it in :data:`PARK_LOWER` s.
-That via does not keep the bottle standing: it fell on 13 of 20 kitchen seeds (0 of 20 stood
-without the via; the drink leaves the arm on its other elbow branch)."""
+the start posture with the hand this much higher, then down into it in :data:`PARK_LOWER` s."""
+PARK_CLEARANCE = 0.05
+"""How near (m) a joint-space leg of the park may bring the arm, the hand or the object in it to
+a free object that is not held, on the straight joint path as the kinematics predict it
+(:meth:`Simulation._clearance`). A leg that comes nearer is lifted (:data:`PARK_LIFTS`). After
+drinking the arm is on its other elbow branch (a4 through 0, a6 at its limit), and the joint
+path back to the start posture swung the hand through the bottle standing beside the mug's
+place: it fell on 13 of 20 kitchen seeds (measured; the thumb 2 mm into it, seed 2)."""
+PARK_LIFTS = (0.10, 0.20, 0.30)
+"""The lifts (m) tried, lowest first, for a leg that comes nearer than :data:`PARK_CLEARANCE`:
+the hand first goes this much straight up, same orientation, on its own elbow branch, in
+:data:`PARK_LIFT_TIME` s, and the leg's swing across the branches runs from there."""
+PARK_LIFT_TIME = 1.0
+"""Seconds of the lift's own joint-space leg (:data:`PARK_LIFTS`)."""
 PARK_LOWER = 1.5
 """Seconds from the raised start posture down into it (:data:`PARK_RAISE`)."""
 PARK_AT = (0.02, math.radians(5.0))
@@ -348,6 +359,19 @@ def _rotation_error(goal: Array, xmat: Array) -> Array:
     return out
 
 
+Leg = tuple[Array, Array, float]
+"""A joint-space leg of the park: from, to (the arm's joints), seconds."""
+
+
+def _in_subtree(m: Any, body: int, root: int) -> bool:
+    """Whether ``body`` is ``root`` or below it in the model's kinematic tree."""
+    while body > 0:
+        if body == root:
+            return True
+        body = int(m.body_parentid[body])
+    return False
+
+
 def _yaw(t: Array) -> float:
     return math.atan2(float(t[1, 0]), float(t[0, 0]))
 
@@ -395,8 +419,6 @@ class Simulation:
         """The arm's joints in the start posture (:meth:`park` returns to it)."""
         self._home_ee = se3.inverse(self.base_pose()) @ self.ee_pose()
         """The EE in the chair's frame in the start posture."""
-        self._raised_q = self._raised_home()
-        """The start posture with the hand :data:`PARK_RAISE` higher (the held park's via)."""
         # the rear axle's x in the base frame (the wheels are bodies of the base)
         self._axle = float(m.body_pos[self._id(mujoco.mjtObj.mjOBJ_BODY, "wheel_left")][0])
         robot_root = self._base
@@ -440,6 +462,13 @@ class Simulation:
             )
         self.held: str | None = None
         """The instance welded to the hand."""
+        self._scratch_data = mujoco.MjData(m)
+        """Posture checks and inverse kinematics of the park (:meth:`_scratch`)."""
+        arm_root = int(m.jnt_bodyid[m.dof_jntid[self.loop.arm_dof_index[0]]])
+        self._arm_geoms = np.flatnonzero([_in_subtree(m, int(b), arm_root) for b in m.geom_bodyid])
+        """The geoms of the arm's links and the hand (what a park moves)."""
+        self._raised_q = self._raised_home()
+        """The start posture with the hand :data:`PARK_RAISE` higher (the held park's via)."""
         self.hand_command = "open"
         self._grasp_contacts = 0
         self._closing_since = 0.0
@@ -748,6 +777,8 @@ class Simulation:
         start posture's hand in Cartesian space (:meth:`_back_out`): the joint-space path from
         where a place leaves the hand swept the fingers through the object just put down. With
         an object in the hand it goes through the raised start posture (:data:`PARK_RAISE`).
+        A joint-space leg that would pass the arm, the hand or the object in it within
+        :data:`PARK_CLEARANCE` of a free object lifts the hand first (:meth:`_lifted`).
         ``back_out=False``: the joint-space move alone."""
         loop = self.loop
         self._rest_platform()
@@ -760,9 +791,10 @@ class Simulation:
             legs = [(q0, self._home_q, seconds)]
         elif self.held is None:
             self._back_out(index)
-            legs = [(self.data.qpos[loop.arm_qpos_index].copy(), self._home_q, seconds)]
+            legs = self._lifted(self.data.qpos[loop.arm_qpos_index].copy(), self._home_q, seconds)
         else:  # through the raised start posture, then down into it
-            legs = [(q0, self._raised_q, seconds), (self._raised_q, self._home_q, PARK_LOWER)]
+            legs = self._lifted(q0, self._raised_q, seconds)
+            legs.append((self._raised_q, self._home_q, PARK_LOWER))
         for start, goal, duration in legs:
             t0 = next_sct = self.time
             loop.park = Park(t0, duration, start, goal)
@@ -780,16 +812,41 @@ class Simulation:
 
     def _raised_home(self) -> Array:
         """The arm's joints holding the hand :data:`PARK_RAISE` above the start posture's, same
-        orientation: damped least squares on MuJoCo's kinematics (a scratch copy of the data),
-        within the joint ranges."""
+        orientation (:meth:`_lift` from the data's posture)."""
+        return self._lift(self.data.qpos[self.loop.arm_qpos_index], PARK_RAISE)
+
+    def _scratch(self, q: Array) -> Any:
+        """A scratch copy of the data, its kinematics at the arm's joints ``q``, an object in
+        the hand moved with it (as its weld would hold it)."""
         m = self.model
-        d = mujoco.MjData(m)
+        d = self._scratch_data
         d.qpos[:] = self.data.qpos
+        if self.held is not None:  # the object's pose in the hand, from the simulation's data
+            obj = next(iter(self._graspable[self.held][0]))
+            src = self.data
+            t_hand = se3.make(np.array(src.xpos[self._hand]), np.array(src.xquat[self._hand]))
+            rel = se3.inverse(t_hand) @ se3.make(np.array(src.xpos[obj]), np.array(src.xquat[obj]))
+        d.qpos[self.loop.arm_qpos_index] = q
+        mujoco.mj_kinematics(m, d)
+        if self.held is not None:
+            adr = int(m.jnt_qposadr[m.body_jntadr[obj]])
+            t = se3.make(np.array(d.xpos[self._hand]), np.array(d.xquat[self._hand])) @ rel
+            d.qpos[adr : adr + 3] = t[:3, 3]
+            d.qpos[adr + 3 : adr + 7] = se3.matrix_to_quat(t[:3, :3])
+            mujoco.mj_kinematics(m, d)
+        return d
+
+    def _lift(self, q: Array, dz: float) -> Array:
+        """The arm's joints holding the hand ``dz`` higher than the joints ``q`` hold it, same
+        orientation: damped least squares on MuJoCo's kinematics (a scratch copy of the data,
+        the chair where it is), started from ``q`` (so on its elbow branch), within the joint
+        ranges."""
+        m = self.model
+        d = self._scratch(q)
         arm_q, arm_v = self.loop.arm_qpos_index, self.loop.arm_dof_index
         lo, hi = m.jnt_range[[int(j) for j in m.dof_jntid[arm_v]]].T
-        mujoco.mj_kinematics(m, d)
         goal = d.site_xpos[self._ee].copy()
-        goal[2] += PARK_RAISE
+        goal[2] += dz
         rot0 = d.site_xmat[self._ee].reshape(3, 3).copy()
         jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
         for _ in range(50):
@@ -806,6 +863,38 @@ class Simulation:
             d.qpos[arm_q] = np.clip(d.qpos[arm_q] + dq, lo, hi)
         out: Array = d.qpos[arm_q].copy()
         return out
+
+    def _clearance(self, start: Array, goal: Array, samples: int = 30) -> float:
+        """The least distance (m, at most 0.2) between the arm, the hand and the object in it
+        and the free objects not held, over the straight joint path ``start`` → ``goal``
+        (``samples`` postures, the chair and the objects where they are)."""
+        m = self.model
+        movers = [int(g) for g in self._arm_geoms]
+        obstacles: list[int] = []
+        for inst, (geoms, _, _) in self._free_geoms.items():
+            (movers if inst == self.held else obstacles).extend(int(g) for g in geoms)
+        least, distmax, ft = 0.2, 0.2, np.zeros(6)
+        for s in np.linspace(0.0, 1.0, samples):
+            d = self._scratch(start + s * (goal - start))
+            for g in movers:
+                for o in obstacles:
+                    least = min(least, mujoco.mj_geomDistance(m, d, int(g), o, distmax, ft))
+        return least
+
+    def _lifted(self, start: Array, goal: Array, seconds: float) -> list[Leg]:
+        """The joint-space leg ``start`` → ``goal`` as it is if it keeps :data:`PARK_CLEARANCE`
+        from the free objects, else after the lowest of :data:`PARK_LIFTS` with which both legs
+        do; if none does, the legs that keep the most."""
+        best: list[Leg] = [(start, goal, seconds)]
+        best_clear = self._clearance(start, goal)
+        for dz in PARK_LIFTS:
+            if best_clear >= PARK_CLEARANCE:
+                break
+            up = self._lift(start, dz)
+            clear = min(self._clearance(start, up), self._clearance(up, goal))
+            if clear > best_clear:
+                best, best_clear = [(start, up, PARK_LIFT_TIME), (up, goal, seconds)], clear
+        return best
 
     def _back_out(self, index: int) -> None:
         """The empty hand backs out by :data:`PARK_CLEAR`, then goes to :data:`PARK_RAISE` above

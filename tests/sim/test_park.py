@@ -8,10 +8,11 @@ wrist down through the bottle standing on the table: on kitchen seeds 0 and 1 th
 knocked over and off the table (rolling on across the floor for 100 m) and the mug knocked
 over. No task's criterion saw it: each judges its own object, when the task ends.
 
-Left: after drinking the arm is on the other elbow branch (the bring to the mouth takes a4
-through 0 as a6 reaches its 120 degree limit), and the park's joint-space move back across
-swings the hand ~40 cm to the right, through the bottle on most seeds; via the raised start
-posture (``PARK_RAISE``) it still does on 8 of 12 kitchen seeds.
+After drinking the arm is on the other elbow branch (the bring to the mouth takes a4 through
+0 as a6 reaches its 120 degree limit), and the joint-space move back across swung the hand
+~40 cm to the right, through the bottle, on 13 of 20 kitchen seeds. The park now checks each
+joint-space leg against the free objects on the kinematics and lifts the hand first where the
+leg would pass too near (``PARK_CLEARANCE``, ``PARK_LIFTS``).
 """
 
 from __future__ import annotations
@@ -25,9 +26,11 @@ import pytest
 from sctkit.dsl.library import bundled_root
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
+from sctkit.sim import session
 from sctkit.sim.run import load_scenario, run_tasks
-from sctkit.sim.session import PARK_RAISE, Simulation
+from sctkit.sim.session import PARK_CLEARANCE, PARK_RAISE, Simulation
 from sctkit.sim.user import USER_MODELS
+from sctkit.testing import put_in_hand
 
 
 def test_the_raised_start_posture_holds_the_hand_higher_by_park_raise() -> None:
@@ -54,9 +57,9 @@ def test_the_raised_start_posture_holds_the_hand_higher_by_park_raise() -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1])
 def test_the_park_after_a_place_leaves_the_object_standing(seed: int) -> None:
-    """The kitchen up to opening the drawer: the bottle put back, the park, the mug picked: the
-    bottle stands where it was put. The mug drunk from, put back, the park before the drawer:
-    the mug stands where it was put."""
+    """The kitchen up to opening the drawer: the bottle put back, the park, the mug picked, drunk
+    from (the park after drinking passes the bottle) and put back, the park before the drawer:
+    the bottle and the mug stand where they were put."""
     lib = RuntimeLibrary.bundled()
     _, world_name, specs = load_scenario(bundled_root() / "scenarios" / "kitchen.yaml")
     world = WorldState.from_world(lib, world_name)
@@ -76,9 +79,94 @@ def test_the_park_after_a_place_leaves_the_object_standing(seed: int) -> None:
     assert [e[2] for e in sim.events].count("park") == 3
     upright = math.cos(math.radians(5))
     for obj, put, after in (
-        ("lab_bottle", "place(lab_bottle)", "pick(red_mug)"),
+        ("lab_bottle", "place(lab_bottle)", "open_drawer(kitchen_drawer)"),
         ("red_mug", "place(red_mug)", "open_drawer(kitchen_drawer)"),
     ):
         (p0, up0), (p1, up1) = seen[f"{put} {obj}"], seen[f"{after} {obj}"]
         assert up0 > upright and up1 > upright, f"{obj} knocked over before {after} ended"
         assert float(np.linalg.norm(p1 - p0)) < 0.01, f"{obj} moved {p1 - p0} by {after}'s end"
+
+
+DRINK_END = (-7.8, 71.7, 85.8, 93.9, 12.1, 102.6, 87.6)
+"""The arm's joints (deg) where a drink from the mug ended, kitchen seed 2: the mug in front of
+the face, turned half round, the elbow on its other branch."""
+BOTTLE_PUT = (0.933, -0.513)
+"""Where place(lab_bottle) put the bottle down on that seed (x, y in the world, m): 2 cm from
+its start, into the straight joint path back (1.2 cm from it at the start)."""
+
+
+def _after_drinking() -> tuple[Simulation, np.ndarray]:
+    """The kitchen with the mug in the hand at the end of a drink, the bottle put back."""
+    lib = RuntimeLibrary.bundled()
+    world = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, world)
+    sim.data.qpos[sim.loop.arm_qpos_index] = np.radians(DRINK_END)
+    bottle = sim.scene.objects["lab_bottle"].qpos_adr
+    assert bottle is not None
+    sim.data.qpos[bottle : bottle + 2] = BOTTLE_PUT
+    mujoco.mj_forward(sim.model, sim.data)
+    put_in_hand(lib, world, "red_mug", "edan_hand")
+    t_ee_obj = world.object("red_mug").T_ee_obj
+    assert t_ee_obj is not None
+    sim.put_in_hand("red_mug", t_ee_obj)
+    pose = sim.ee_pose()
+    sim.interpolator.reset(pose, sim.time)
+    sim.controller.set_target(pose, sim.time)
+    return sim, sim.data.qpos[sim.loop.arm_qpos_index].copy()
+
+
+def test_clearance_is_the_distance_mujoco_finds_and_contacts_below_zero() -> None:
+    """``_clearance`` of the straight path from the drink's end to the raised start posture:
+    positive where MuJoCo's collision finds no contact between the arm or the held mug and the
+    bottle, negative (penetration) where it finds one, in postures set in a separate data."""
+    sim, q0 = _after_drinking()
+    m = sim.model
+    bottle = {int(g) for g in np.flatnonzero(m.geom_bodyid == m.body("lab_bottle").id)}
+    signs = []
+    for s in np.linspace(0.0, 1.0, 41):
+        q = q0 + s * (sim._raised_q - q0)
+        clear = sim._clearance(q, q, samples=1)
+        d = mujoco.MjData(m)
+        d.qpos[:] = sim._scratch(q).qpos  # the mug moved with the hand
+        mujoco.mj_forward(m, d)
+        touching = any(
+            {int(c.geom1), int(c.geom2)} & bottle
+            and not {int(c.geom1), int(c.geom2)} <= bottle | set(m.body("table").geomadr)
+            for c in d.contact[: d.ncon]
+        )
+        assert touching == (clear < 0.0), (s, clear)
+        signs.append(clear < 0.0)
+    assert any(signs) and not all(signs)  # the straight path passes through the bottle
+
+
+def test_the_park_after_drinking_lifts_the_hand_over_the_bottle(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """From the drink's end the straight joint path passes the hand through the bottle: the
+    park lifts it first (on its own elbow branch), every leg clear of the bottle, and the bottle
+    stands where it was through the park. With the lift disabled the same park knocks the
+    bottle over (what the park did before)."""
+    sim, q0 = _after_drinking()
+    assert sim._clearance(q0, sim._raised_q) < PARK_CLEARANCE
+    legs = sim._lifted(q0, sim._raised_q, 3.0)
+    assert len(legs) == 2
+    up = legs[0][1]
+    assert np.sign(up[3]) == np.sign(q0[3])  # the elbow stays on its branch while lifting
+    assert all(sim._clearance(a, b) >= PARK_CLEARANCE for a, b, _ in legs)
+    d = sim._scratch(up)
+    lifted = d.site_xpos[sim._ee].copy()
+    d = sim._scratch(q0)
+    assert lifted[2] - d.site_xpos[sim._ee][2] >= session.PARK_LIFTS[0] - 1e-4
+
+    def bottle_after_park(sim: Simulation) -> tuple[float, float]:
+        before = sim.scene.object_pose(sim.data, "lab_bottle")
+        sim.park()
+        after = sim.scene.object_pose(sim.data, "lab_bottle")
+        return float(np.linalg.norm(after[:3, 3] - before[:3, 3])), float(after[2, 2])
+
+    moved, up_z = bottle_after_park(sim)
+    assert moved < 0.01 and up_z > math.cos(math.radians(5)), (moved, up_z)
+    assert np.abs(sim.data.qpos[sim.loop.arm_qpos_index] - sim._home_q).max() < 0.05
+    monkeypatch.setattr(session, "PARK_CLEARANCE", -1.0)  # every straight leg is taken
+    moved, up_z = bottle_after_park(_after_drinking()[0])
+    assert moved > 0.05 or up_z < math.cos(math.radians(5)), (moved, up_z)
