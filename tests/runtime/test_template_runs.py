@@ -121,45 +121,68 @@ def test_the_hand_turns_with_the_door(template: str) -> None:
     assert swept == pytest.approx(angle, abs=1e-9)
 
 
-def _push_open(lead: bool) -> tuple[TaskRun, np.ndarray, np.ndarray, float]:
-    """open_door stepped in push_open with input x held at 1 for 2 s while the door does not
-    give: the measured EE stays at the handle (with a reading) or is not measured."""
-    _, run, _ = _setup("open_door", "room_door")
+HINGED = [("open_door", "room_door", "push_open", 0.10)]
+"""The states that push a door on its hinge with a ``max_lead``, and theirs (the fridge's swing
+has none: see ``templates/open_fridge.yaml``)."""
+
+
+def _stalled(
+    template: str, obj: str, state: str, lead: bool
+) -> tuple[TaskRun, np.ndarray, np.ndarray, float]:
+    """``state`` stepped with input x held at 1 for 2 s while the door does not give: the
+    measured EE stays at the handle (with a reading) or is not measured."""
+    _, run, _ = _setup(template, obj)
     it = run.interpreter
-    assert it.states["push_open"].max_lead == pytest.approx(0.10)
     hinge = run.ctx.resolve({"object": "object", "frame": "hinge"}, it.x)
     handle = run.ctx.resolve({"object": "object", "frame": "handle"}, it.x)
     it.x = handle.copy()
-    it.state = "push_open"
+    it.state = state
     readings = Readings(ee=handle) if lead else None
     xs = [run.step([1.0, 0.0, 0.0], readings).x for _ in range(60)]
     radius = float(np.hypot(*(se3.inverse(hinge) @ handle)[:2, 3]))
     return run, np.array(xs), handle, radius
 
 
-def test_max_lead_keeps_the_command_within_reach_of_the_stalled_hand_and_on_the_arc() -> None:
-    """push_open's ``max_lead: 10cm``: against a door that does not give, X_sct stops 10 cm
-    (up to the arc's curvature) ahead of the measured hand and stays on the handle's arc,
-    where without the measured pose it swings on by 0.3 rad/s x 2 s."""
-    run, xs, handle, radius = _push_open(lead=True)
+@pytest.mark.parametrize(("template", "obj", "state", "max_lead"), HINGED)
+def test_max_lead_keeps_the_command_within_reach_of_the_stalled_hand_and_on_the_arc(
+    template: str, obj: str, state: str, max_lead: float
+) -> None:
+    """A door pushed on its hinge: against a door that does not give, X_sct stops
+    ``max_lead`` (up to the arc's curvature) ahead of the measured hand and stays on the
+    handle's arc, turned by no more than the lead allows, where without the measured pose it
+    swings on by 0.3 rad/s x 2 s."""
+    run, xs, handle, radius = _stalled(template, obj, state, lead=True)
+    assert run.interpreter.states[state].max_lead == pytest.approx(max_lead)
     hinge = run.ctx.resolve({"object": "object", "frame": "hinge"}, run.interpreter.x)
     lead = np.linalg.norm(xs[:, :3, 3] - handle[:3, 3], axis=1)
-    # the leash pulls back to 10 cm, the arc's projection after it moves the point by at most
+    # the leash pulls back to L, the arc's projection after it moves the point by at most
     # that much again on a circle of radius R (chord vs. secant): L R / (R - L)
-    assert lead.max() <= 0.10 * radius / (radius - 0.10) + 1e-9
-    assert lead[-1] > 0.09  # it does push, up to the bound
+    bound = max_lead * radius / (radius - max_lead)
+    assert lead.max() <= bound + 1e-9
+    assert lead[-1] > 0.9 * max_lead  # it does push, up to the bound
     rel = se3.inverse(hinge) @ xs
     np.testing.assert_allclose(np.hypot(rel[:, 0, 3], rel[:, 1, 3]), radius, atol=2e-3)
-    _, free, handle, _ = _push_open(lead=False)
+    # the hand turns with the door: no further than the lead's angle on the arc
+    turn = max(se3.rotation_angle(handle[:3, :3].T @ x[:3, :3]) for x in xs)
+    assert turn <= 2 * np.arcsin(min(1.0, bound / (2 * radius))) + 1e-6
+    _, free, handle, _ = _stalled(template, obj, state, lead=False)
     assert np.linalg.norm(free[-1, :3, 3] - handle[:3, 3]) > 0.3
 
 
-def test_the_leash_only_shortens_the_position() -> None:
+def test_the_leash_shortens_position_and_orientation_by_the_same_fraction() -> None:
+    """A command 0.5 m and 90 degrees about z ahead of the measured pose, leashed to 0.1 m:
+    the position at a fifth of the way, the orientation a fifth of the turn (18 degrees about
+    the same axis, by the rotation's own angle and axis, not the slerp); within reach it is
+    the command itself."""
     from sctkit.runtime.interpreter import leash
 
-    x = se3.make([0.3, 0.4, 0.0], [1.0, 0.0, 0.0, 0.0])
-    q = np.eye(4)
+    c, s = np.cos(np.pi / 4), np.sin(np.pi / 4)
+    x = se3.make([0.3, 0.4, 0.0], [c, 0.0, 0.0, s])  # 90 degrees about z
+    q = se3.make([0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0])
     out = leash(x, q, 0.1)
     np.testing.assert_allclose(out[:3, 3], [0.06, 0.08, 0.0], atol=1e-15)
-    np.testing.assert_array_equal(out[:3, :3], x[:3, :3])
+    r = out[:3, :3]
+    assert se3.rotation_angle(r) == pytest.approx(np.radians(18.0), abs=1e-12)
+    np.testing.assert_allclose(r[:, 2], [0.0, 0.0, 1.0], atol=1e-12)  # still about z
+    assert np.arctan2(r[1, 0], r[0, 0]) == pytest.approx(np.radians(18.0), abs=1e-12)
     assert leash(x, q, 0.6) is x

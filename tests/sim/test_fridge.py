@@ -7,7 +7,8 @@ needs >= 60°"). The hand now opens at 200 N/m with the chair at rest. The test 
 from the kitchen's start and looks at the recorded steps: the hand's speed while it opens, the
 chair's turn meanwhile, and the door's angle at the end against the angle at which it let go.
 (A leash in the swing, ``max_lead: 10cm``, also kept the hand from springing, but slowed the
-swing so that the chair turned under the door on another seed: 54°.)
+swing so that the chair turned under the door on another seed: 54°. Tried again with the
+orientation's lead shortened as well: the swing timed out on 5 of 20 kitchen seeds.)
 """
 
 from __future__ import annotations
