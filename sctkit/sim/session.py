@@ -816,19 +816,21 @@ class Simulation:
         return self._lift(self.data.qpos[self.loop.arm_qpos_index], PARK_RAISE)
 
     def _scratch(self, q: Array) -> Any:
-        """A scratch copy of the data, its kinematics at the arm's joints ``q``, an object in
-        the hand moved with it (as its weld would hold it)."""
+        """A scratch copy of the data, its kinematics at the arm's joints ``q``, a free object
+        in the hand moved with it (as its weld would hold it; a held handle stays where it is)."""
         m = self.model
         d = self._scratch_data
         d.qpos[:] = self.data.qpos
-        if self.held is not None:  # the object's pose in the hand, from the simulation's data
-            obj = next(iter(self._graspable[self.held][0]))
+        held = self.held
+        free = held is not None and held in self._free_geoms
+        if held is not None and free:  # the object's pose in the hand, from the simulation's data
+            obj = next(iter(self._graspable[held][0]))
             src = self.data
             t_hand = se3.make(np.array(src.xpos[self._hand]), np.array(src.xquat[self._hand]))
             rel = se3.inverse(t_hand) @ se3.make(np.array(src.xpos[obj]), np.array(src.xquat[obj]))
         d.qpos[self.loop.arm_qpos_index] = q
         mujoco.mj_kinematics(m, d)
-        if self.held is not None:
+        if free:
             adr = int(m.jnt_qposadr[m.body_jntadr[obj]])
             t = se3.make(np.array(d.xpos[self._hand]), np.array(d.xquat[self._hand])) @ rel
             d.qpos[adr : adr + 3] = t[:3, 3]
