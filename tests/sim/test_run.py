@@ -332,7 +332,15 @@ def test_ctrl_c_leaves_a_valid_truncated_recording(tmp_path: Path) -> None:
         "--record",
         str(tmp_path),
     ]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # Ctrl-C as at a terminal: a shell that started this run in the background (CI's `nohup
+    # ... &`) has SIGINT ignored, the child inherits that and Python then installs no handler
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     # past the imports, the scene build and the loop's compile-cache load, with room for a
     # loaded machine (8 s was too short with two simulations beside it: no rows yet)
     time.sleep(15)
