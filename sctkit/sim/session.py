@@ -48,7 +48,7 @@ from typing import Any, Protocol
 import mujoco
 import numpy as np
 
-from sctkit.control.impedance import ImpedanceController
+from sctkit.control.impedance import ImpedanceController, pose_error
 from sctkit.control.interpolator import FrameInterpolator
 from sctkit.control.platform import PlatformController
 from sctkit.control.velocity_integration import VelocityIntegrator
@@ -344,19 +344,6 @@ def _model_of(user: Source) -> UserModel:
     """The user model behind a source (a replay's intents are not used: the defaults)."""
     model = getattr(user, "model", None)
     return model if isinstance(model, UserModel) else UserModel()
-
-
-def _rotation_error(goal: Array, xmat: Array) -> Array:
-    """The rotation (axis × angle, world frame) that turns ``xmat`` (MuJoCo's row-major 3×3,
-    flat) to ``goal``: ``log(goal Rᵀ)``."""
-    r = goal @ np.asarray(xmat).reshape(3, 3).T
-    angle = se3.rotation_angle(r)
-    axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    s = se3.norm(axis)
-    if s < 1e-12:
-        return np.zeros(3)
-    out: Array = axis / s * angle
-    return out
 
 
 Leg = tuple[Array, Array, float]
@@ -815,23 +802,26 @@ class Simulation:
         orientation (:meth:`_lift` from the data's posture)."""
         return self._lift(self.data.qpos[self.loop.arm_qpos_index], PARK_RAISE)
 
-    def _scratch(self, q: Array) -> Any:
-        """A scratch copy of the data, its kinematics at the arm's joints ``q``, a free object
-        in the hand moved with it (as its weld would hold it; a held handle stays where it is)."""
-        m = self.model
-        d = self._scratch_data
+    def _held_offset(self) -> tuple[int, Array] | None:
+        """A free object in the hand: its free joint's ``qpos`` address and its pose in the
+        hand body's frame, as its weld holds it (None with the hand empty or on a handle)."""
+        if self.held is None or self.held not in self._free_geoms:
+            return None
+        m, d = self.model, self.data
+        obj = next(iter(self._graspable[self.held][0]))
+        t_hand = se3.make(np.array(d.xpos[self._hand]), np.array(d.xquat[self._hand]))
+        rel = se3.inverse(t_hand) @ se3.make(np.array(d.xpos[obj]), np.array(d.xquat[obj]))
+        return int(m.jnt_qposadr[m.body_jntadr[obj]]), rel
+
+    def _scratch(self, q: Array, held: tuple[int, Array] | None = None) -> Any:
+        """A scratch copy of the data, its kinematics at the arm's joints ``q``; with
+        ``held`` (:meth:`_held_offset`) the object in the hand moved with it."""
+        m, d = self.model, self._scratch_data
         d.qpos[:] = self.data.qpos
-        held = self.held
-        free = held is not None and held in self._free_geoms
-        if held is not None and free:  # the object's pose in the hand, from the simulation's data
-            obj = next(iter(self._graspable[held][0]))
-            src = self.data
-            t_hand = se3.make(np.array(src.xpos[self._hand]), np.array(src.xquat[self._hand]))
-            rel = se3.inverse(t_hand) @ se3.make(np.array(src.xpos[obj]), np.array(src.xquat[obj]))
         d.qpos[self.loop.arm_qpos_index] = q
         mujoco.mj_kinematics(m, d)
-        if free:
-            adr = int(m.jnt_qposadr[m.body_jntadr[obj]])
+        if held is not None:
+            adr, rel = held
             t = se3.make(np.array(d.xpos[self._hand]), np.array(d.xquat[self._hand])) @ rel
             d.qpos[adr : adr + 3] = t[:3, 3]
             d.qpos[adr + 3 : adr + 7] = se3.matrix_to_quat(t[:3, :3])
@@ -841,22 +831,23 @@ class Simulation:
     def _lift(self, q: Array, dz: float) -> Array:
         """The arm's joints holding the hand ``dz`` higher than the joints ``q`` hold it, same
         orientation: damped least squares on MuJoCo's kinematics (a scratch copy of the data,
-        the chair where it is), started from ``q`` (so on its elbow branch), within the joint
-        ranges."""
+        the chair where it is) on the controller's pose error, started from ``q`` (so on its
+        elbow branch), within the joint ranges."""
         m = self.model
         d = self._scratch(q)
         arm_q, arm_v = self.loop.arm_qpos_index, self.loop.arm_dof_index
         lo, hi = m.jnt_range[[int(j) for j in m.dof_jntid[arm_v]]].T
-        goal = d.site_xpos[self._ee].copy()
-        goal[2] += dz
-        rot0 = d.site_xmat[self._ee].reshape(3, 3).copy()
-        jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        goal = np.eye(4)
+        goal[:3, :3] = d.site_xmat[self._ee].reshape(3, 3)
+        goal[:3, 3] = d.site_xpos[self._ee]
+        goal[2, 3] += dz
+        pose, jp, jr = np.eye(4), np.zeros((3, m.nv)), np.zeros((3, m.nv))
         for _ in range(50):
             mujoco.mj_kinematics(m, d)
             mujoco.mj_comPos(m, d)
-            err = np.concatenate(
-                [goal - d.site_xpos[self._ee], _rotation_error(rot0, d.site_xmat[self._ee])]
-            )
+            pose[:3, :3] = d.site_xmat[self._ee].reshape(3, 3)
+            pose[:3, 3] = d.site_xpos[self._ee]
+            err = -pose_error(pose, goal)
             if se3.norm(err) < 1e-6:
                 break
             mujoco.mj_jacSite(m, d, jp, jr, self._ee)
@@ -875,12 +866,13 @@ class Simulation:
         obstacles: list[int] = []
         for inst, (geoms, _, _) in self._free_geoms.items():
             (movers if inst == self.held else obstacles).extend(int(g) for g in geoms)
+        held = self._held_offset()
         least, distmax, ft = 0.2, 0.2, np.zeros(6)
         for s in np.linspace(0.0, 1.0, samples):
-            d = self._scratch(start + s * (goal - start))
+            d = self._scratch(start + s * (goal - start), held)
             for g in movers:
                 for o in obstacles:
-                    least = min(least, mujoco.mj_geomDistance(m, d, int(g), o, distmax, ft))
+                    least = min(least, mujoco.mj_geomDistance(m, d, g, o, distmax, ft))
         return least
 
     def _lifted(self, start: Array, goal: Array, seconds: float) -> list[Leg]:

@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 
 from sctkit.dsl.library import bundled_root
+from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim import session
@@ -48,7 +49,7 @@ def test_the_raised_start_posture_holds_the_hand_higher_by_park_raise() -> None:
     rise = d.site_xpos[ee] - home.site_xpos[ee]
     np.testing.assert_allclose(rise, [0.0, 0.0, PARK_RAISE], atol=1e-4)
     turn = d.site_xmat[ee].reshape(3, 3).T @ home.site_xmat[ee].reshape(3, 3)
-    assert math.degrees(math.acos(min(1.0, (np.trace(turn) - 1) / 2))) < 0.1
+    assert math.degrees(se3.rotation_angle(turn)) < 0.1
     joints = [int(j) for j in m.dof_jntid[sim.loop.arm_dof_index]]
     lo, hi = m.jnt_range[joints].T
     assert np.all(sim._raised_q >= lo) and np.all(sim._raised_q <= hi)
@@ -122,16 +123,17 @@ def test_clearance_is_the_distance_mujoco_finds_and_contacts_below_zero() -> Non
     sim, q0 = _after_drinking()
     m = sim.model
     bottle = {int(g) for g in np.flatnonzero(m.geom_bodyid == m.body("lab_bottle").id)}
+    table = {int(g) for g in np.flatnonzero(m.geom_bodyid == m.body("table").id)}
     signs = []
     for s in np.linspace(0.0, 1.0, 41):
         q = q0 + s * (sim._raised_q - q0)
         clear = sim._clearance(q, q, samples=1)
         d = mujoco.MjData(m)
-        d.qpos[:] = sim._scratch(q).qpos  # the mug moved with the hand
+        d.qpos[:] = sim._scratch(q, sim._held_offset()).qpos  # the mug moved with the hand
         mujoco.mj_forward(m, d)
         touching = any(
             {int(c.geom1), int(c.geom2)} & bottle
-            and not {int(c.geom1), int(c.geom2)} <= bottle | set(m.body("table").geomadr)
+            and not {int(c.geom1), int(c.geom2)} <= bottle | table  # resting on the table
             for c in d.contact[: d.ncon]
         )
         assert touching == (clear < 0.0), (s, clear)
