@@ -765,7 +765,8 @@ class Simulation:
         where a place leaves the hand swept the fingers through the object just put down. With
         an object in the hand it goes through the raised start posture (:data:`PARK_RAISE`).
         A joint-space leg that would pass the arm, the hand or the object in it within
-        :data:`PARK_CLEARANCE` of a free object lifts the hand first (:meth:`_lifted`).
+        :data:`PARK_CLEARANCE` of a free object lifts the hand first, and is left out
+        where no lift clears (:meth:`_lifted`).
         ``back_out=False``: the joint-space move alone."""
         loop = self.loop
         self._rest_platform()
@@ -781,7 +782,8 @@ class Simulation:
             legs = self._lifted(self.data.qpos[loop.arm_qpos_index].copy(), self._home_q, seconds)
         else:  # through the raised start posture, then down into it
             legs = self._lifted(q0, self._raised_q, seconds)
-            legs.append((self._raised_q, self._home_q, PARK_LOWER))
+            if legs:
+                legs.append((self._raised_q, self._home_q, PARK_LOWER))
         for start, goal, duration in legs:
             t0 = next_sct = self.time
             loop.park = Park(t0, duration, start, goal)
@@ -878,17 +880,16 @@ class Simulation:
     def _lifted(self, start: Array, goal: Array, seconds: float) -> list[Leg]:
         """The joint-space leg ``start`` → ``goal`` as it is if it keeps :data:`PARK_CLEARANCE`
         from the free objects, else after the lowest of :data:`PARK_LIFTS` with which both legs
-        do; if none does, the legs that keep the most."""
-        best: list[Leg] = [(start, goal, seconds)]
-        best_clear = self._clearance(start, goal)
+        do; if none does, no leg: the arm stays where it is, short of its start posture, rather
+        than sweep through an object (kitchen seed 16: the chair left beside the table after
+        the fridge, every lift still passed the thumb through the bottle)."""
+        if self._clearance(start, goal) >= PARK_CLEARANCE:
+            return [(start, goal, seconds)]
         for dz in PARK_LIFTS:
-            if best_clear >= PARK_CLEARANCE:
-                break
             up = self._lift(start, dz)
-            clear = min(self._clearance(start, up), self._clearance(up, goal))
-            if clear > best_clear:
-                best, best_clear = [(start, up, PARK_LIFT_TIME), (up, goal, seconds)], clear
-        return best
+            if min(self._clearance(start, up), self._clearance(up, goal)) >= PARK_CLEARANCE:
+                return [(start, up, PARK_LIFT_TIME), (up, goal, seconds)]
+        return []
 
     def _back_out(self, index: int) -> None:
         """The empty hand backs out by :data:`PARK_CLEAR`, then goes to :data:`PARK_RAISE` above

@@ -172,3 +172,20 @@ def test_the_park_after_drinking_lifts_the_hand_over_the_bottle(
     monkeypatch.setattr(session, "PARK_CLEARANCE", -1.0)  # every straight leg is taken
     moved, up_z = bottle_after_park(_after_drinking()[0])
     assert moved > 0.05 or up_z < math.cos(math.radians(5)), (moved, up_z)
+
+
+def test_a_park_with_no_clear_leg_leaves_the_arm_short_of_home(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Where no lift clears the bottle (here: none to try), the park makes no joint-space move:
+    the arm ends where the drink left it, the bottle standing, instead of the straight swing
+    that knocks it over (the previous test)."""
+    monkeypatch.setattr(session, "PARK_LIFTS", ())
+    sim, q0 = _after_drinking()
+    assert sim._lifted(q0, sim._raised_q, 3.0) == []
+    before = sim.scene.object_pose(sim.data, "lab_bottle")
+    sim.park()
+    after = sim.scene.object_pose(sim.data, "lab_bottle")
+    assert float(np.linalg.norm(after[:3, 3] - before[:3, 3])) < 0.01
+    assert float(after[2, 2]) > math.cos(math.radians(5))
+    assert np.abs(sim.data.qpos[sim.loop.arm_qpos_index] - q0).max() < math.radians(2.0)
