@@ -51,6 +51,11 @@ sensors:
   hand_closure:
     kind: ratio
     doc: Closure of the hand's grasp synergy, 0 (open) to 1 (closed).
+  ee_lag:
+    kind: length
+    doc: >-
+      How far the measured EE is from the pose the template commands (X_sct, its position):
+      below a centimetre once the hand has got where a state's constraints put it.
 hand:
   commands: [open, close, hold]
   doc: >-

@@ -14,6 +14,7 @@ parameters:
   # 90deg it is flush with the hinge post; pushed past square it clears the 0.71 m wheelchair
   pass_angle: 95deg
   touch_force: 3N
+  on_line: 1cm           # the hand this near the centre line before the chair follows it
 target: object.handle
 dock: object.dock
 pddl:
@@ -100,8 +101,8 @@ states:
   line_up:
     doc: >-
       The open hand moves off the leaf onto the opening's centre line, palm forward, while
-      the wheelchair still rests: whole-body motion starts with the hand where the chair
-      should follow it.
+      the wheelchair still rests: whole-body motion starts only once the measured hand is
+      on the line, where the chair should follow it.
     robot:
       stiffness: {translation: 800N/m, rotation: 50Nm/rad}
       damping: 0.7
@@ -111,7 +112,11 @@ states:
       - {type: line, frame: object.passage, axis: x, range: [0, 1.25m]}
       - {type: orientation, frame: object.passage, lock: [rx, ry, rz]}
     transitions:
-      - {to: pass, when: {timer: 3s}}
+      # once the hand is on the line: the interpolator brings it there at ~9 cm/s, 5-6 s
+      # from where the leaf leaves it. On a 3 s timer the hand was still 27 cm to the side
+      # when pass began, the chair turned after it, and its front corner (the arm's base)
+      # met the post (kitchen seed 14)
+      - {to: pass, when: {sensor: {name: ee_lag, below: $on_line}}}
   pass:
     doc: >-
       The hand on the opening's centre line, palm forward; x leads it through. The wheelchair

@@ -7,7 +7,9 @@ Each :meth:`SctInterpreter.step` (30 Hz) takes the user command ``u`` and the re
    within that distance of the measured one (:func:`leash`); then applies the active
    constraints in order (Algorithm 2);
 2. evaluates the state's transitions in order; the first whose event fires is taken (at most
-   one per step);
+   one per step). With a measured EE pose the events also read the sensor ``ee_lag``: the
+   distance of the measured EE's position from this step's ``X_sct``, so that a state can
+   wait until the hand has got where its constraints put it;
 3. on entering a state, applies its PDDL effects to the world state (through ``effects``),
    keeps track of objects the hand grasps or lets go, and publishes the state's robot
    parameters.
@@ -19,7 +21,7 @@ A step never raises on bad input: a NaN or missing command or reading holds the 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -239,6 +241,9 @@ class SctInterpreter:
                     problems.append("the step produced a non-finite pose")
         entered = None
         if not problems:
+            if readings.ee is not None:  # the sensor ee_lag: the hand from this step's X_sct
+                lag = se3.norm(readings.ee[:3, 3] - self.x[:3, 3])
+                readings = replace(readings, sensors={**readings.sensors, "ee_lag": lag})
             event_input = EventInput(self.x, self.ctx, readings, self.time_in_state)
             for to, fires in state.transitions:
                 if fires(event_input):

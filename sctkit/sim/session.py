@@ -24,6 +24,7 @@ runs one template on it, the spec's loop at its three rates:
   the load would see), in the EE frame;
 - ``tof``: the rangefinder between the fingers (its cut-off, 2 m, when it sees nothing);
 - ``hand_closure``: the grasp tendon's position over its range, 0 (open) to 1 (closed);
+- ``ee``: the measured EE pose (the interpreter's ``max_lead`` and sensor ``ee_lag`` read it);
 - ``hand``: ``open`` once an *open* command has opened the hand; while closing, ``grasped``
   once at least two of thumb and fingers touch one object (a free object or an articulated
   object's moving part), ``empty`` when the hand closed on nothing. ``grasped`` activates the

@@ -186,3 +186,27 @@ def test_the_leash_shortens_position_and_orientation_by_the_same_fraction() -> N
     np.testing.assert_allclose(r[:, 2], [0.0, 0.0, 1.0], atol=1e-12)  # still about z
     assert np.arctan2(r[1, 0], r[0, 0]) == pytest.approx(np.radians(18.0), abs=1e-12)
     assert leash(x, q, 0.6) is x
+
+
+def test_line_up_waits_for_the_measured_hand_on_the_centre_line() -> None:
+    """open_door's line_up moves the commanded pose onto the opening's centre line at once;
+    the chair may follow the hand (pass) only once the measured hand is there too: the
+    sensor ``ee_lag`` is the measured EE's distance from this step's ``X_sct``, whatever the
+    last step's was. Without a measured pose the state does not leave on its own."""
+    _, run, _ = _setup("open_door", "room_door")
+    it = run.interpreter
+    passage = run.ctx.resolve({"object": "object", "frame": "passage"}, it.x)
+    # the hand where release_handle leaves it: 0.7 m through the opening, 0.55 m to the side
+    hand = passage @ se3.make([0.7, -0.55, 0.0], [1.0, 0.0, 0.0, 0.0])
+    it.x, it.state = hand.copy(), "line_up"
+    step = run.step([0.0, 0.0, 0.0], Readings(hand="open", ee=hand))
+    on_line = se3.inverse(passage) @ step.x
+    np.testing.assert_allclose(on_line[1:3, 3], 0.0, atol=1e-9)  # the command is on the line
+    assert step.entered is None  # the hand, which was where the last command was, is not
+    # the hand on its way: 2 cm short of the line, still in line_up
+    short = step.x.copy()
+    short[:3, 3] += passage[:3, :3] @ [0.0, -0.02, 0.0]
+    assert run.step([0.0, 0.0, 0.0], Readings(hand="open", ee=short)).entered is None
+    assert run.step([0.0, 0.0, 0.0], Readings(hand="open")).entered is None
+    # there: the chair may follow
+    assert run.step([0.0, 0.0, 0.0], Readings(hand="open", ee=step.x)).entered == "pass"

@@ -45,6 +45,9 @@ sensors:
   hand_closure:
     kind: ratio
     doc: Closure of the hand's grasp synergy, 0 (open) to 1 (closed).
+  ee_lag:
+    kind: length
+    doc: How far the measured EE is from the pose the template commands (X_sct, its position).
 hand:
   commands: [open, close, hold]
   doc: >-
