@@ -26,6 +26,10 @@ states:
       damping: 0.7
       elbow: outward
       hand: open
+      # as in push: the open drawer's handle may lie at the arm's full stretch, and a drawer
+      # the fingertips touch before the force event slides in ahead of the hand (kitchen seed
+      # 19: from 18 to 8 cm, out of reach, the chair standing 1.2 m from it)
+      whole_body: {enabled: true, r_x: 0.85, y_min: -0.90, y_max: 0.90}
     input_mappings:
       - {type: linear, frame: base, axes: {x: tx, y: ty, z: tz}, gain: {translation: 8cm/s}}
     active_constraints:

@@ -29,11 +29,12 @@ import mujoco
 import numpy as np
 import pytest
 
+from sctkit.dsl.library import bundled_root
 from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.run import TaskSpec, run_tasks
+from sctkit.sim.run import TaskSpec, load_scenario, run_tasks
 from sctkit.sim.session import FINGER_BODIES, Simulation
 from sctkit.sim.user import USER_MODELS
 
@@ -198,3 +199,19 @@ def test_the_drawer_opened_and_closed_stays_shut(seed: int) -> None:
     yaws = np.unwrap([s.base[2] for s in sim.samples if s.task == 1 and s.state == "drive"])
     assert not yaws.size or float(np.ptp(yaws)) < np.pi / 2
     assert not [e for e in sim.events if e[1] == 1 and e[2] == "selected"], sim.events
+
+
+@pytest.mark.slow
+def test_close_drawer_reaches_a_handle_at_the_arms_full_stretch() -> None:
+    """Kitchen seed 19 (on the machine of 2026-12-21), through close_drawer: the drive left the
+    chair 1.2 m from the open drawer's handle. The fingertips touched the front below the
+    force event's 5 N, the drawer slid in ahead of the hand from 18 to 8 cm, and the arm, at
+    full stretch (elbow 1 degree from straight), never reached it again: timed out. The
+    approach now lets the chair follow the hand beyond r_x, as the push does."""
+    lib = RuntimeLibrary.bundled()
+    _, world_name, specs = load_scenario(bundled_root() / "scenarios" / "kitchen.yaml")
+    (last,) = [k for k, s in enumerate(specs) if s.template == "close_drawer"]
+    world = WorldState.from_world(lib, world_name)
+    sim, results = run_tasks(lib, world, specs[: last + 1], model=USER_MODELS["default"], seed=19)
+    assert all(r.success for r in results), [(r.task, r.reason) for r in results]
+    assert abs(sim.scene.joint_position(sim.data, "kitchen_drawer")) < 0.01
