@@ -36,3 +36,6 @@ platform:
   # Desired base velocity limits (m/s, rad/s).
   max_linear: 0.5
   max_angular: 0.8
+  # The chair backs away by elbow_stiffness (N/rad) times how far the elbow is inside a
+  # state's whole_body.elbow_margin of its joint limit (a source of tau_b besides h1).
+  elbow_stiffness: 300.0

@@ -53,8 +53,10 @@ states:
       elbow: outward
       hand: hold
       # the door swings towards the chair: it backs away once the hand comes within 45 cm of
-      # the arm's base (§2.3.2)
-      whole_body: {enabled: true, x_min: 0.45}
+      # the arm's base (§2.3.2), and while the elbow folds to within 20deg of its limit. That
+      # comes first: at 0.6 m the elbow was at its limit, the door stalled at 15deg, the arm
+      # pulling on the handle turned the chair, and the door was let shut (1 seed in 20)
+      whole_body: {enabled: true, x_min: 0.45, elbow_margin: 20deg}
     input_mappings:
       # the tangent of the circle (§2.6.1): x turns the hand about the hinge, with the door
       - {type: linear, frame: local, feature: object.hinge, axes: {x: rz}, gain: {rotation: 0.3rad/s}}

@@ -89,6 +89,10 @@ class PlatformGains:
     wheel_ki: float = 100.0
     max_linear: float = 0.5
     max_angular: float = 0.8
+    elbow_margin: float = 0.0
+    """The chair backs away while the elbow is within this of a joint limit (rad; 0: never)."""
+    elbow_stiffness: float = 300.0
+    """``K_e`` (N/rad) of that backing away (:func:`sctkit.control.platform.elbow_force`)."""
 
 
 @dataclass(frozen=True)
@@ -164,6 +168,7 @@ def parse_controller_config(data: Any, source: str = "<data>") -> ControllerConf
         wheel_ki=_non_negative(pf, "platform.wheel_ki", d.wheel_ki, source),
         max_linear=_positive(pf, "platform.max_linear", d.max_linear, source),
         max_angular=_positive(pf, "platform.max_angular", d.max_angular, source),
+        elbow_stiffness=_non_negative(pf, "platform.elbow_stiffness", d.elbow_stiffness, source),
     )
     if platform.y_min >= platform.y_max:
         raise ControllerConfigError(f"{source}: platform.y_min must be below platform.y_max")

@@ -14,6 +14,14 @@
 - Commanded platform forces ``τ_b = K_WB diag(h1, h2)``, taken as the 2-vector
   ``τ_b = [K_WB,1 h1, K_WB,2 h2]``: the forward force (from h1) and the rotational torque
   about z (from h2).
+- One more source of ``τ_b`` ("τ_b can be combined from different sources", §2.3.2): the
+  elbow's joint limit. With a margin ``θ_e > 0`` (a state's ``whole_body.elbow_margin``), the
+  chair backs away while the elbow joint is within ``θ_e`` of a limit:
+  ``τ_b,1 −= K_e (θ_e − d)``, ``d`` the elbow's distance to its nearer limit, ``K_e``
+  (``elbow_stiffness``, N/rad). h1 sees only where the hand is; the arm can run out of room
+  at the elbow with the hand well inside the boundaries (a door swinging towards the chair:
+  the hand comes in, the elbow folds to its limit at 0.6 m from the arm's base), and the
+  chair backing away unfolds it.
 - Admittance ``M_adm η̇_d + D_adm η_d = τ_b + τ_b^ext`` (diagonal ``M_adm``, ``D_adm``),
   integrated at the control rate with the exact discretization of the first-order lag
   (``η_d ← η_∞ + (η_d − η_∞) e^{−Δt D/M}``, ``η_∞ = (τ_b + τ_b^ext)/D_adm``; unconditionally
@@ -47,6 +55,7 @@ __all__ = [
     "Odometry",
     "PlatformController",
     "WheelPI",
+    "elbow_force",
     "h1",
     "h2",
     "platform_forces",
@@ -72,6 +81,15 @@ def h2(y_e: float, y_min: float, y_max: float) -> float:
     if y_e < y_min:
         return y_e - y_min
     return 0.0
+
+
+def elbow_force(q: float, lo: float, hi: float, margin: float, stiffness: float) -> float:
+    """The elbow's share of the forward force: ``−K_e (θ_e − d)`` while the elbow joint ``q``
+    is within ``margin`` (``θ_e``) of its nearer limit (``d = min(q − lo, hi − q)``), else 0."""
+    short = margin - min(q - lo, hi - q)
+    if margin <= 0.0 or short <= 0.0:
+        return 0.0
+    return -stiffness * short
 
 
 def platform_forces(ee_in_w: Array, gains: PlatformGains) -> Array:
@@ -249,9 +267,9 @@ class PlatformController:
         for whole-body mode or rest."""
 
     def set_boundaries(self, **bounds: float) -> None:
-        """Override the activation boundaries (``x_min``, ``r_x``, ``y_min``, ``y_max``), as an
-        SCT state's ``whole_body`` parameters do."""
-        unknown = set(bounds) - {"x_min", "r_x", "y_min", "y_max"}
+        """Override the activation boundaries (``x_min``, ``r_x``, ``y_min``, ``y_max``) and the
+        elbow's margin (``elbow_margin``, rad), as an SCT state's ``whole_body`` parameters do."""
+        unknown = set(bounds) - {"x_min", "r_x", "y_min", "y_max", "elbow_margin"}
         if unknown:
             raise ValueError(f"platform: unknown boundary {sorted(unknown)[0]!r}")
         values: dict[str, Any] = {k: float(v) for k, v in bounds.items()}
@@ -290,6 +308,7 @@ class PlatformController:
         wheel_velocities: Array,
         dt: float,
         tau_ext: Array | None = None,
+        elbow: tuple[float, float, float] | None = None,
     ) -> Array:
         """One control tick: the wheel torques ``(u_l, u_r)`` (N m).
 
@@ -298,12 +317,17 @@ class PlatformController:
             wheel_velocities: Measured ``(φ̇_l, φ̇_r)`` (rad/s).
             dt: The tick (s).
             tau_ext: ``τ_b^ext`` (forward force, torque), e.g. from an external force observer.
+            elbow: The elbow joint's position and its limits ``(q, lo, hi)`` (rad), for the
+                gains' ``elbow_margin`` (:func:`elbow_force`); ``None``: not measured.
         """
         if self.command is not None:
             self.tau_b = self.damping * np.clip(self.command, -self.limits, self.limits)
             tau = self.tau_b
         else:
             self.tau_b = platform_forces(ee_in_w, self.gains) if self.enabled else np.zeros(2)
+            if self.enabled and elbow is not None and self.gains.elbow_margin > 0.0:
+                g = self.gains
+                self.tau_b[0] += elbow_force(*elbow, g.elbow_margin, g.elbow_stiffness)
             tau = self.tau_b if tau_ext is None or not self.enabled else self.tau_b + tau_ext
         eta = self.admittance(tau, dt)
         wl, wr = float(wheel_velocities[0]), float(wheel_velocities[1])

@@ -261,6 +261,10 @@ class _Instance:
             for k in ("x_min", "r_x", "y_min", "y_max"):
                 if k in wb:
                     out["whole_body"][k] = r.quantity((*path, "whole_body", k), "length")
+            if "elbow_margin" in wb:
+                out["whole_body"]["elbow_margin"] = r.quantity(
+                    (*path, "whole_body", "elbow_margin"), "angle"
+                )
             lo, hi = out["whole_body"].get("y_min"), out["whole_body"].get("y_max")
             if lo is not None and hi is not None and lo >= hi:
                 self.report.error(

@@ -177,6 +177,7 @@ def _compile(fn: Any) -> Any:
         interpolator._advance,
         platform.h1,
         platform.h2,
+        platform.elbow_force,
         platform.admittance_step,
         platform.pi_step,
         platform.odometry_step,
@@ -200,6 +201,7 @@ def _compile(fn: Any) -> Any:
 _advance = interpolator._advance
 _reference = interpolator._reference
 _h1, _h2 = platform.h1, platform.h2
+_elbow_force = platform.elbow_force
 _admittance_step, _pi_step = platform.admittance_step, platform.pi_step
 _odometry_step = platform.odometry_step
 _wheel_speeds, _chair_twist = platform.wheel_speeds, platform.chair_twist
@@ -277,6 +279,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     )
     wheel_l, wheel_r, sensor_l, sensor_r = ints[7], ints[8], ints[9], ints[10]
     ride_body = ints[11]
+    elbow_q = ints[12]
     riding = ctl[15] != 0.0
     parking = ctl[16] != 0.0
     bias = np.zeros(n)
@@ -466,6 +469,10 @@ def _ticks(  # one compiled loop, its arguments flat for numba
                 tb1 = pparams[4] * min(max(pparams[22], -pparams[6]), pparams[6])
             elif pparams[2] != 0.0:  # whole-body: τ_b = K_WB diag(h1, h2)
                 tb0 = pparams[7] * _h1(ee_x, ee_y, pparams[9], pparams[10])
+                if pparams[25] > 0.0:  # the elbow's joint limit
+                    tb0 += _elbow_force(
+                        qpos[elbow_q], pparams[27], pparams[28], pparams[25], pparams[26]
+                    )
                 tb1 = pparams[8] * _h2(ee_y, pparams[11], pparams[12])
             else:
                 tb0 = 0.0

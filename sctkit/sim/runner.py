@@ -38,7 +38,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from sctkit.control.impedance import ARM_JOINTS, ImpedanceController
+from sctkit.control.impedance import ARM_JOINTS, ELBOW_JOINT, ImpedanceController
 from sctkit.control.interpolator import FrameInterpolator
 from sctkit.control.platform import PlatformController
 from sctkit.control.workspace import WorkspaceBoundaries
@@ -76,6 +76,10 @@ _FREE_QPOS = ("x", "y", "z", "qw", "qx", "qy", "qz")
 _FREE_DOF = ("vx", "vy", "vz", "wx", "wy", "wz")
 _BALL_QPOS = ("qw", "qx", "qy", "qz")
 _BALL_DOF = ("wx", "wy", "wz")
+
+
+ELBOW_INDEX = ARM_JOINTS.index(ELBOW_JOINT)
+"""The elbow among the arm's joints (the platform's ``elbow_margin`` watches its limits)."""
 
 
 class SimulationDiverged(SctError):
@@ -191,7 +195,7 @@ class _FastTicks:
     - ``ints``: sites ``ee``, ``elbow``; bodies: the controller's base, the first arm link
       (whose subtree's gravity the arm carries), ``arm_base`` (W); the grasp tendon and the
       hand's actuator; the wheel actuators (l, r) and the wheel velocity sensors' addresses
-      (l, r); the body a ride is in.
+      (l, r); the body a ride is in; the elbow joint's ``qpos`` address.
     - ``ctl``: elbow task on, its damping ratio, the arm subtree's mass; out: the last target
       (3×4, row-major); riding, parking; ``settled``.
     - ``hand``: on, the velocity, gain and effort of :class:`HandDrive`.
@@ -199,7 +203,8 @@ class _FastTicks:
     - ``pstate``: ``η_d`` (2), ``τ_b`` (2), the PI's integrals (2), odometry x, y, θ, v, ω.
     - ``pparams``: on, command on, enabled; ``D_adm`` (2), limits (2), ``K_WB`` (2),
       ``x_min, r_x, y_min, y_max``, ``M_adm`` (2), wheel radius, track, ``k_p, k_i``, the left
-      wheel's torque range, the command (2), the right wheel's torque range.
+      wheel's torque range, the command (2), the right wheel's torque range; the elbow's
+      margin and ``K_e``, the elbow joint's range (2).
     - ``guard``: ``max_energy``, ``energy_jump``, ``energy_floor``; in/out the last energy;
       out: whether the last torque saturated.
     """
@@ -213,7 +218,7 @@ class _FastTicks:
 
         site, body = mujoco.mjtObj.mjOBJ_SITE, mujoco.mjtObj.mjOBJ_BODY
         first_link = int(m.jnt_bodyid[_id(m, mujoco.mjtObj.mjOBJ_JOINT, prefix + ARM_JOINTS[0])])
-        self.ints = np.zeros(12, dtype=np.int64)
+        self.ints = np.zeros(13, dtype=np.int64)
         self.ints[:5] = (
             ident(site, ctl.ee_site),
             ident(site, ctl.elbow_site),
@@ -224,6 +229,8 @@ class _FastTicks:
         if loop.platform is not None:
             self.ints[7:9] = loop._wheels
             self.ints[9:11] = loop._wheel_sensors
+        self.ints[12] = loop.arm_qpos_index[ELBOW_INDEX]
+        self.elbow_limits = loop.elbow_limits
         self.gravity = np.array(m.opt.gravity, dtype=float)
         self.ctl = np.zeros(18)
         self.ride = np.eye(4)
@@ -241,7 +248,7 @@ class _FastTicks:
             raise RobotModelError("the arm joints must come in MuJoCo's dof order")
         self.hand = np.zeros(4)
         self.pstate = np.zeros(11)
-        self.pparams = np.zeros(25)
+        self.pparams = np.zeros(29)
         self.guard = np.array([loop.max_energy, loop.energy_jump, loop.energy_floor, 0.0, 0.0])
         d = self.data = loop.data
         mj = _fastloop.MJ
@@ -292,6 +299,9 @@ class _FastTicks:
             *cmd,
             lo[1],
             hi[1],
+            gains.elbow_margin,
+            gains.elbow_stiffness,
+            *self.elbow_limits,
         )
         self.pstate[:] = (
             *pc.eta.tolist(),
@@ -393,6 +403,9 @@ class ControlLoop:
         joints = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + n) for n in ARM_JOINTS]
         self.arm_qpos_index = np.array([int(model.jnt_qposadr[j]) for j in joints])
         self.arm_dof_index = np.array([int(model.jnt_dofadr[j]) for j in joints])
+        elbow = joints[ARM_JOINTS.index(ELBOW_JOINT)]
+        self.elbow_limits = (float(model.jnt_range[elbow, 0]), float(model.jnt_range[elbow, 1]))
+        """The elbow joint's range (rad): the platform's ``elbow_margin`` is measured from it."""
         self._warnings = (
             int(mujoco.mjtWarning.mjWARN_BADQPOS),
             int(mujoco.mjtWarning.mjWARN_BADQVEL),
@@ -465,7 +478,10 @@ class ControlLoop:
         if self.platform is not None:
             # site_xpos is from the last mj_step's forward pass: the state of this tick.
             wheel_vel = d.sensordata[self._wheel_sensors]
-            d.ctrl[self._wheels] = self.platform.step(self.ee_in_w(), wheel_vel, self.dt)
+            elbow = (float(d.qpos[self.arm_qpos_index[ELBOW_INDEX]]), *self.elbow_limits)
+            d.ctrl[self._wheels] = self.platform.step(
+                self.ee_in_w(), wheel_vel, self.dt, elbow=elbow
+            )
         qvel = d.qvel.copy()  # MuJoCo resets the data on a blow-up: keep the culprit
         mujoco.mj_step(m, d)
         self.ticks += 1

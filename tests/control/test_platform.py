@@ -17,6 +17,7 @@ from sctkit.control.platform import (
     Odometry,
     PlatformController,
     WheelPI,
+    elbow_force,
     h1,
     h2,
     platform_forces,
@@ -56,6 +57,50 @@ def test_tau_b_is_k_wb_times_h() -> None:
     tau = platform_forces(np.array([0.5, 0.9, 0.3]), gains)
     assert tau == pytest.approx([300.0 * (math.hypot(0.5, 0.9) - R_X), 150.0 * (0.9 - Y_MAX)])
     assert platform_forces(np.array([0.6, 0.0, 0.0]), gains) == pytest.approx([0.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("q_deg", "expected_deg"),
+    [
+        (0.0, 0.0),  # straight: far from both limits
+        (-95.0, 0.0),  # 25 degrees from the limit: outside a 20 degree margin
+        (-100.0, 0.0),  # on the margin (not inside)
+        (-110.0, 10.0),  # 10 degrees inside it
+        (-120.0, 20.0),  # at the limit
+        (115.0, 15.0),  # the other limit alike
+    ],
+)
+def test_the_elbow_backs_the_chair_away_inside_its_margin(
+    q_deg: float, expected_deg: float
+) -> None:
+    lo, hi, margin, k = math.radians(-120.0), math.radians(120.0), math.radians(20.0), 300.0
+    f = elbow_force(math.radians(q_deg), lo, hi, margin, k)
+    assert f == pytest.approx(-k * math.radians(expected_deg), abs=1e-12)
+    assert elbow_force(math.radians(q_deg), lo, hi, 0.0, k) == 0.0  # no margin: off
+
+
+def test_the_elbow_force_adds_to_h1_in_whole_body_mode_only() -> None:
+    """The hand inside every boundary (h1 = 0, h2 = 0) with the elbow 5 degrees from its limit
+    and a 20 degree margin: τ_b = (−K_e 15°, 0), so the chair backs away; without the margin,
+    with whole-body mode off, or with a joystick command, the elbow adds nothing."""
+    lo, hi = math.radians(-120.0), math.radians(120.0)
+    elbow = (math.radians(-115.0), lo, hi)
+    inside = np.array([0.6, 0.1, 0.25])
+    pc = _controller()
+    pc.set_boundaries(elbow_margin=math.radians(20.0))
+    pc.step(inside, np.zeros(2), 1e-3, elbow=elbow)
+    k = pc.gains.elbow_stiffness
+    assert k > 0
+    assert pc.tau_b == pytest.approx([-k * math.radians(15.0), 0.0], abs=1e-9)
+    assert pc.eta[0] < 0.0  # the admittance backs the chair
+    pc.step(inside, np.zeros(2), 1e-3)  # the elbow not measured
+    assert np.array_equal(pc.tau_b, np.zeros(2))
+    plain = _controller()
+    plain.step(inside, np.zeros(2), 1e-3, elbow=elbow)
+    assert np.array_equal(plain.tau_b, np.zeros(2))
+    pc.enabled = False
+    pc.step(inside, np.zeros(2), 1e-3, elbow=elbow)
+    assert np.array_equal(pc.tau_b, np.zeros(2))
 
 
 def _controller(gains: PlatformGains | None = None) -> PlatformController:

@@ -144,6 +144,35 @@ def test_compiled_ticks_equal_the_python_ticks_with_the_platform_driving(
     )
 
 
+def test_compiled_ticks_equal_the_python_ticks_with_the_elbow_backing_the_chair(
+    lib: RuntimeLibrary,
+) -> None:
+    """The hand inside every boundary and an elbow margin that the home posture's elbow is
+    within: the elbow's joint limit alone drives the chair back, alike in both loops."""
+    import math
+
+    py, fast = _pair(lib)
+    from sctkit.sim.runner import ELBOW_INDEX
+
+    q4 = float(py.data.qpos[py.loop.arm_qpos_index[ELBOW_INDEX]])
+    lo, hi = py.loop.elbow_limits
+    margin = min(q4 - lo, hi - q4) + math.radians(10.0)
+    for sim in (py, fast):
+        sim.platform.enabled = True
+        sim.platform.set_boundaries(x_min=-1.0, r_x=2.0, y_min=-1.0, y_max=1.0)
+        sim.platform.set_boundaries(elbow_margin=margin)
+    _drive_both((py, fast), py.ee_pose(), 0.4)
+    assert py.platform.tau_b[0] < -1.0 and py.platform.tau_b[1] == 0.0
+    assert py.platform.eta[0] < -1e-3  # backing
+    _assert_same(py, fast, 1e-7)
+    for a, b in (
+        (fast.platform.eta, py.platform.eta),
+        (fast.platform.tau_b, py.platform.tau_b),
+        (fast.platform.pi.integral, py.platform.pi.integral),
+    ):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-6)
+
+
 def test_compiled_ticks_equal_the_python_ticks_riding_with_the_driven_chair(
     lib: RuntimeLibrary,
 ) -> None:
