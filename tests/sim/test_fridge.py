@@ -47,3 +47,27 @@ def test_the_fridge_door_stays_open_when_the_hand_lets_go() -> None:
     assert turn < np.radians(5.0)  # the chair at rest
     angle = sim.scene.joint_position(sim.data, "fridge")
     assert angle >= let_go - np.radians(3.0)
+
+
+@pytest.mark.slow
+def test_the_swing_backs_the_chair_away_before_the_elbow_runs_out_of_room() -> None:
+    """Kitchen seed 36 (on the machine of 2026-12-21), through open_fridge: as the door swung
+    towards the chair the elbow folded to its limit with the hand 0.6 m out, inside every
+    whole-body boundary; the door stalled at 15 degrees, the arm pulling at the handle spun
+    the chair (yaw 94 -> 129 -> 28 degrees within 2 s) and the door was let shut. With the
+    swing's ``elbow_margin`` the chair backs away as the elbow folds: the door opens and the
+    chair turns by no more than the pull on the opening door turns it."""
+    from sctkit.dsl.library import bundled_root
+    from sctkit.sim.run import load_scenario
+
+    lib = RuntimeLibrary.bundled()
+    assert lib.fsms["open_fridge", "fridge"]["states"]["swing"]["robot"]["whole_body"][
+        "elbow_margin"
+    ] == pytest.approx(np.radians(20.0))
+    _, world_name, specs = load_scenario(bundled_root() / "scenarios" / "kitchen.yaml")
+    (last,) = [k for k, s in enumerate(specs) if s.template == "open_fridge"]
+    world = WorldState.from_world(lib, world_name)
+    sim, results = run_tasks(lib, world, specs[: last + 1], model=USER_MODELS["default"], seed=36)
+    assert all(r.success for r in results), [(r.task, r.reason) for r in results]
+    yaws = np.unwrap([s.base[2] for s in sim.samples if s.task == last and s.state == "swing"])
+    assert yaws.size and float(np.ptp(yaws)) < np.radians(20.0)
