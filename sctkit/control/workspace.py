@@ -43,7 +43,8 @@ def _unit(v: Sequence[float] | Array, what: str) -> Array:
     norm = float(np.linalg.norm(arr))
     if arr.shape != (3,) or not np.isfinite(norm) or norm < 1e-12:
         raise ControllerConfigError(f"workspace boundary: {what} must be a non-zero 3-vector")
-    return arr / norm
+    out: Array = arr / norm
+    return out
 
 
 @dataclass

@@ -279,10 +279,10 @@ class FrameContext:
             hit = memo.get(key)
             if hit is not None and hit[0] is pose and hit[1] is offset:
                 return hit[2]
-            framed = pose.dot(offset)
-            framed.flags.writeable = False  # handed out again: nobody may write into it
-            memo[key] = (pose, offset, framed)
-            return framed
+            shared: Array = pose.dot(offset)
+            shared.flags.writeable = False  # handed out again: nobody may write into it
+            memo[key] = (pose, offset, shared)
+            return shared
         if ref.get("dynamic"):
             return self._dynamic(ref, x)
         raise FrameError(

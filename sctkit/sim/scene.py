@@ -240,7 +240,8 @@ def _inertia(p: _Prim, mass: float) -> Array:
     """Principal moments of the solid primitive about its centre, in its axes."""
     if p.type == "box":
         a, b, c = (2 * s for s in p.size[:3])
-        return mass / 12 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
+        box: Array = mass / 12 * np.array([b * b + c * c, a * a + c * c, a * a + b * b])
+        return box
     if p.type == "cylinder":
         r, h = p.size[0], 2 * p.size[1]
         i = mass * (3 * r * r + h * h) / 12
