@@ -20,6 +20,9 @@ import numpy as np
 
 from sctkit.errors import UsageError
 
+PANELS_PER_ROW = 5
+"""The trajectory figure's 3D panels (one per task) to a row."""
+
 __all__ = ["plot_run"]
 
 
@@ -53,9 +56,10 @@ def _read(folder: Path) -> tuple[list[str], dict[str, Any]]:
 def _state_colours(states: Sequence[str]) -> dict[str, Any]:
     import matplotlib
 
-    cmap = matplotlib.colormaps["tab10"]
     order = list(dict.fromkeys(states))
-    return {s: cmap(i % 10) for i, s in enumerate(order)}
+    n = 10 if len(order) <= 10 else 20
+    cmap = matplotlib.colormaps[f"tab{n}"]
+    return {s: cmap(i % n) for i, s in enumerate(order)}
 
 
 def plot_run(folder: Path) -> list[Path]:
@@ -80,17 +84,23 @@ def plot_run(folder: Path) -> list[Path]:
         except (ValueError, KeyError, TypeError):
             titles = {}
     colours = _state_colours(c["state"])
-    # --- trajectory: one 3D panel per task
+    # --- trajectory: one 3D panel per task, at most PANELS_PER_ROW to a row (the kitchen's
+    # ten in one row made a picture 12 times wider than high)
     n = len(tasks)
-    fig = plt.figure(figsize=(5.0 * n, 4.6))
+    cols = min(n, PANELS_PER_ROW)
+    rows = -(-n // cols)
+    fig = plt.figure(figsize=(5.0 * cols, 4.6 * rows))
     for k, task in enumerate(tasks):
-        ax = fig.add_subplot(1, n, k + 1, projection="3d")
+        ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
         idx = np.flatnonzero(c["task"].astype(int) == task)
         states = [c["state"][i] for i in idx]
+        # colours of this task's states (the kitchen's 30 names cycled through the palette
+        # across the tasks, and two states of one panel shared a colour)
+        panel = _state_colours(states)
         xyz = np.stack([c["ee_x"][idx], c["ee_y"][idx], c["ee_z"][idx]], axis=1)
         for s in dict.fromkeys(states):
             sel = np.array([st == s for st in states])
-            ax.scatter(*xyz[sel].T, s=4, color=colours[s], label=s)
+            ax.scatter(*xyz[sel].T, s=4, color=panel[s], label=s)
         ax.plot(*xyz.T, color="0.6", linewidth=0.5)
         ax.scatter(*xyz[0], marker="o", s=40, color="k")
         ax.set_xlabel("x (m)")

@@ -426,3 +426,26 @@ def test_the_chair_rests_while_the_user_parks_and_reaches_after_a_whole_body_tas
             sim.reach("place", bindings, user=user, inference=TaskInference(lib, world))
         assert not sim.platform.enabled, step
         assert sim.platform.gains == sim._platform_defaults, step
+
+
+def test_sct_plot_lays_many_tasks_out_in_rows(tmp_path: Path) -> None:
+    """Seven tasks: one 3D panel each, five to a row (two rows), not one row seven panels
+    wide; the states of one panel have colours of their own."""
+    import matplotlib.image
+
+    from sctkit.sim.plot import PANELS_PER_ROW, _state_colours
+
+    rows = ["t,task,state,u0,ee_x,ee_y,ee_z,residual"]
+    for task in range(7):
+        for k in range(40):
+            state = ("approach", "grasp", "lift")[k // 14]
+            t = task * 4 + k * 0.1
+            rows.append(f"{t},{task},{state},0.1,{0.5 + k / 100},{task / 10},{0.8 + k / 200},0")
+    (tmp_path / "timeseries.csv").write_text("\n".join(rows) + "\n")
+    result = CliRunner().invoke(cli, ["plot", str(tmp_path)], catch_exceptions=False)
+    assert result.exit_code == 0, result.stderr
+    height, width = matplotlib.image.imread(tmp_path / "trajectory.png").shape[:2]
+    assert PANELS_PER_ROW == 5
+    assert width / height == pytest.approx((5 * 5.0) / (2 * 4.6), rel=0.05)
+    names = [f"s{i}" for i in range(12)]
+    assert len(set(_state_colours(names).values())) == 12
