@@ -101,15 +101,23 @@ states:
   line_up:
     doc: >-
       The open hand moves off the leaf onto the opening's centre line, palm forward, while
-      the wheelchair still rests: whole-body motion starts only once the measured hand is
-      on the line, where the chair should follow it.
+      the wheelchair backs straight off the door frame by 15-20 cm (the hand beyond 0.85 m
+      of the arm's base): the pass then has room to turn the chair onto the centre line
+      before its front corner reaches the posts. Following the hand through starts only once
+      the measured hand is on the line.
     robot:
       stiffness: {translation: 800N/m, rotation: 50Nm/rad}
       damping: 0.7
       elbow: compact
-      whole_body: {enabled: false}
+      # The push leaves the chair with the arm's base level with the posts and up to 10 cm
+      # towards the hinge: 3-6 cm off the dock, 5-6 cm skidded during the push (measured).
+      # Resting there, the leaf or the hinge post grazed the arm's base on 2 kitchen seeds
+      # in 39 while the hand moved across (the chair's 9.5 cm to spare used up)
+      whole_body: {enabled: true, x_min: 0.85, r_x: 0.95, y_min: -0.90, y_max: 0.90}
     active_constraints:
-      - {type: line, frame: object.passage, axis: x, range: [0, 1.25m]}
+      # the command is in the chair's frame, so backing away drags the hand with it along
+      # the line: from 0.6 m past the door plane on it stays (at 0 the chair backed 74 cm)
+      - {type: line, frame: object.passage, axis: x, range: [0.6m, 1.25m]}
       - {type: orientation, frame: object.passage, lock: [rx, ry, rz]}
     transitions:
       # once the hand is on the line: the interpolator brings it there at ~9 cm/s, 5-6 s
@@ -122,12 +130,14 @@ states:
       The hand on the opening's centre line, palm forward; x leads it through. The wheelchair
       follows it out of r_x, turning while it is off the band y_min..y_max: 0.29 m left of the
       arm base, the hand 3.5 cm right of the chair's centre, so the chair's 0.32 m left and
-      0.39 m right (the arm's base) clear the posts alike.
+      0.39 m right (the arm's base) clear the posts alike. r_x is where line_up leaves the
+      hand (0.85 m): the chair comes on as fast as the hand leads it, and turns on the way
+      (at 0.60 it surged 30 cm in 1.6 s and met the post before it had turned).
     robot:
       stiffness: {translation: 800N/m, rotation: 50Nm/rad}
       damping: 0.7
       elbow: compact
-      whole_body: {enabled: true, x_min: 0.20, r_x: 0.60, y_min: 0.25, y_max: 0.32}
+      whole_body: {enabled: true, x_min: 0.20, r_x: 0.85, y_min: 0.25, y_max: 0.32}
     input_mappings:
       - {type: linear, frame: local, feature: object.passage, axes: {x: tx}, gain: {translation: 8cm/s}}
     active_constraints:

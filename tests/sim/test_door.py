@@ -7,7 +7,9 @@ from where the kitchen scenario leaves the chair after the fridge.
 
 from __future__ import annotations
 
+import itertools
 import math
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -242,6 +244,24 @@ def test_the_chair_docks_on_the_centre_line_opens_the_door_and_drives_through() 
     assert local[0, 3] < -0.3  # the chair's centre past the door plane
     assert abs(local[1, 3]) < 0.1  # ... on the opening's centre line
     assert world.holds("passed", "room_door") and world.holds("open", "room_door")
+    # while the hand moves onto the centre line the chair backs straight off the frame, by
+    # 5-30 cm, the hand held 0.6 m or more past the door plane; in the pass it comes on no
+    # faster than the hand leads it (8 cm/s), not in a surge towards the posts
+    inv = se3.inverse(door)
+
+    def along(s: Any) -> float:  # the chair's centre along the door's x (towards the user)
+        return float((inv @ np.array([s.base[0], s.base[1], 0.0, 1.0]))[0])
+
+    lined = [s for s in sim.samples if s.task == 0 and s.state == "line_up"]
+    passing = [s for s in sim.samples if s.task == 0 and s.state == "pass"]
+    assert lined and passing
+    backed = along(lined[-1]) - along(lined[0])
+    assert 0.05 < backed < 0.30, backed
+    turned = math.degrees(abs(math.remainder(lined[-1].base[2] - lined[0].base[2], math.tau)))
+    assert turned < 3.0, turned
+    assert max(float((inv @ s.ee)[0, 3]) for s in lined[len(lined) // 2 :]) < -0.55
+    speeds = [(along(a) - along(b)) / (b.t - a.t) for a, b in itertools.pairwise(passing[::15])]
+    assert max(speeds) < 0.12, speeds
 
 
 def test_the_person_judges_the_door_angle_about_the_hinge_where_it_is_now() -> None:
