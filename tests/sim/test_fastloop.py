@@ -10,6 +10,7 @@ controller). The compiled ticks take the kinematics from MuJoCo instead of pinoc
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 from typing import Any
@@ -22,7 +23,7 @@ from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim import _fastloop
-from sctkit.sim.runner import ControlLoop, SimulationDiverged
+from sctkit.sim.runner import ELBOW_INDEX, ControlLoop, SimulationDiverged
 from sctkit.sim.session import Simulation
 
 pytestmark = pytest.mark.skipif(
@@ -120,18 +121,8 @@ def test_the_controllers_last_terms_are_not_overwritten_by_the_next_compiled_tic
     assert not np.array_equal(sim.controller.last["tau"], kept["tau"])  # the arm moved on
 
 
-def test_compiled_ticks_equal_the_python_ticks_with_the_platform_driving(
-    lib: RuntimeLibrary,
-) -> None:
-    py, fast = _pair(lib)
-    for sim in (py, fast):
-        sim.platform.enabled = True
-        sim.platform.set_boundaries(r_x=0.3, y_max=0.0)  # the EE is beyond both: h1, h2 > 0
-    target = se3.make([0.1, 0.0, 0.0]) @ py.ee_pose()
-    _drive_both((py, fast), target, 0.4)
-    assert abs(py.platform.eta[0]) > 1e-3  # the admittance is driving
-    assert abs(py.data.ctrl[py.loop._wheels]).max() > 0.1
-    _assert_same(py, fast, 1e-7)
+def _assert_same_platform(py: Simulation, fast: Simulation) -> None:
+    """The platform's state after the Python ticks and after the compiled ones."""
     for a, b in (
         (fast.platform.eta, py.platform.eta),
         (fast.platform.tau_b, py.platform.tau_b),
@@ -144,16 +135,27 @@ def test_compiled_ticks_equal_the_python_ticks_with_the_platform_driving(
     )
 
 
+def test_compiled_ticks_equal_the_python_ticks_with_the_platform_driving(
+    lib: RuntimeLibrary,
+) -> None:
+    py, fast = _pair(lib)
+    for sim in (py, fast):
+        sim.platform.enabled = True
+        sim.platform.set_boundaries(r_x=0.3, y_max=0.0)  # the EE is beyond both: h1, h2 > 0
+    target = se3.make([0.1, 0.0, 0.0]) @ py.ee_pose()
+    _drive_both((py, fast), target, 0.4)
+    assert abs(py.platform.eta[0]) > 1e-3  # the admittance is driving
+    assert abs(py.data.ctrl[py.loop._wheels]).max() > 0.1
+    _assert_same(py, fast, 1e-7)
+    _assert_same_platform(py, fast)
+
+
 def test_compiled_ticks_equal_the_python_ticks_with_the_elbow_backing_the_chair(
     lib: RuntimeLibrary,
 ) -> None:
     """The hand inside every boundary and an elbow margin that the home posture's elbow is
     within: the elbow's joint limit alone drives the chair back, alike in both loops."""
-    import math
-
     py, fast = _pair(lib)
-    from sctkit.sim.runner import ELBOW_INDEX
-
     q4 = float(py.data.qpos[py.loop.arm_qpos_index[ELBOW_INDEX]])
     lo, hi = py.loop.elbow_limits
     margin = min(q4 - lo, hi - q4) + math.radians(10.0)
@@ -165,12 +167,7 @@ def test_compiled_ticks_equal_the_python_ticks_with_the_elbow_backing_the_chair(
     assert py.platform.tau_b[0] < -1.0 and py.platform.tau_b[1] == 0.0
     assert py.platform.eta[0] < -1e-3  # backing
     _assert_same(py, fast, 1e-7)
-    for a, b in (
-        (fast.platform.eta, py.platform.eta),
-        (fast.platform.tau_b, py.platform.tau_b),
-        (fast.platform.pi.integral, py.platform.pi.integral),
-    ):
-        np.testing.assert_allclose(a, b, rtol=0, atol=1e-6)
+    _assert_same_platform(py, fast)
 
 
 def test_compiled_ticks_equal_the_python_ticks_riding_with_the_driven_chair(
