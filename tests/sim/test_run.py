@@ -1,9 +1,9 @@
 """``sct run``: a template end to end in MuJoCo with a simulated user, judged from physics.
 
 ``pick`` on three seeds, and the other bundled tasks once each in short chains (pour, place,
-drink, the drawer); the fridge and the door have their own files, the whole kitchen on every
-seed is ``sct bench --only seed_sweep``. Also recording and replay, failure reported with its
-reason, and bad input refused before the simulation.
+drink, the drawer); the fridge and the door have their own files, the whole kitchen on ten
+seeds is ``test_kitchen.py`` (on any number, ``sct bench --only seed_sweep``). Also recording
+and replay, failure reported with its reason, and bad input refused before the simulation.
 """
 
 from __future__ import annotations
