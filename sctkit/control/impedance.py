@@ -65,9 +65,9 @@ __all__ = [
 Array = NDArray[np.float64]
 
 ARM_JOINTS = ("a1", "a2", "a3", "a4", "a5", "a6", "a7")
+"""The arm joints the controller drives."""
 ELBOW_JOINT = "a4"
 """The arm's elbow joint (the ``elbow`` site lies on its axis)."""
-"""The arm joints the controller drives."""
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 

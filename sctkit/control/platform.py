@@ -325,7 +325,7 @@ class PlatformController:
             tau = self.tau_b
         else:
             self.tau_b = platform_forces(ee_in_w, self.gains) if self.enabled else np.zeros(2)
-            if self.enabled and elbow is not None and self.gains.elbow_margin > 0.0:
+            if self.enabled and elbow is not None:
                 g = self.gains
                 self.tau_b[0] += elbow_force(*elbow, g.elbow_margin, g.elbow_stiffness)
             tau = self.tau_b if tau_ext is None or not self.enabled else self.tau_b + tau_ext

@@ -262,7 +262,7 @@ class _Instance:
                 if k in wb:
                     out["whole_body"][k] = r.quantity((*path, "whole_body", k), "length")
             if "elbow_margin" in wb:
-                out["whole_body"]["elbow_margin"] = r.quantity(
+                out["whole_body"]["elbow_margin"] = r.positive(
                     (*path, "whole_body", "elbow_margin"), "angle"
                 )
             lo, hi = out["whole_body"].get("y_min"), out["whole_body"].get("y_max")

@@ -469,10 +469,9 @@ def _ticks(  # one compiled loop, its arguments flat for numba
                 tb1 = pparams[4] * min(max(pparams[22], -pparams[6]), pparams[6])
             elif pparams[2] != 0.0:  # whole-body: τ_b = K_WB diag(h1, h2)
                 tb0 = pparams[7] * _h1(ee_x, ee_y, pparams[9], pparams[10])
-                if pparams[25] > 0.0:  # the elbow's joint limit
-                    tb0 += _elbow_force(
-                        qpos[elbow_q], pparams[27], pparams[28], pparams[25], pparams[26]
-                    )
+                tb0 += _elbow_force(  # 0 without a margin
+                    qpos[elbow_q], pparams[27], pparams[28], pparams[25], pparams[26]
+                )
                 tb1 = pparams[8] * _h2(ee_y, pparams[11], pparams[12])
             else:
                 tb0 = 0.0

@@ -403,7 +403,7 @@ class ControlLoop:
         joints = [_id(model, mujoco.mjtObj.mjOBJ_JOINT, prefix + n) for n in ARM_JOINTS]
         self.arm_qpos_index = np.array([int(model.jnt_qposadr[j]) for j in joints])
         self.arm_dof_index = np.array([int(model.jnt_dofadr[j]) for j in joints])
-        elbow = joints[ARM_JOINTS.index(ELBOW_JOINT)]
+        elbow = joints[ELBOW_INDEX]
         self.elbow_limits = (float(model.jnt_range[elbow, 0]), float(model.jnt_range[elbow, 1]))
         """The elbow joint's range (rad): the platform's ``elbow_margin`` is measured from it."""
         self._warnings = (
