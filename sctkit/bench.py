@@ -77,7 +77,7 @@ def fifty_objects(lib: Any) -> Any:
 def sct_steps(lib: Any, *, min_samples: int = 600) -> dict[str, Any]:
     """Median µs of one SCT step per bundled template, over scripted runs to the end state."""
     from sctkit.runtime.scripted import ScriptedUser
-    from sctkit.testing import start_scripted
+    from sctkit.runtime.staging import start_scripted
 
     per_template: dict[str, float] = {}
     for template, obj in sorted({t: (t, o) for t, o in sorted(lib.fsms)}.values()):
@@ -145,10 +145,10 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     from sctkit.control.interpolator import FrameInterpolator
     from sctkit.runtime.inference import TaskInference
     from sctkit.runtime.scripted import ScriptedUser
+    from sctkit.runtime.staging import start_scripted
     from sctkit.runtime.world_state import WorldState
     from sctkit.sim.runner import ControlLoop
     from sctkit.sim.scene import build_scene
-    from sctkit.testing import start_scripted
 
     world = WorldState.from_world(lib, "kitchen")
     scene = build_scene(lib, world)

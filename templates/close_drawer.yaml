@@ -16,6 +16,8 @@ target: object.handle
 pddl:
   precondition: [free hand, open object]
   effect: [not open object]
+success:
+  - joint: {of: object, below: 1cm}
 start: approach
 end: done
 states:

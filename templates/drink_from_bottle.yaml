@@ -18,6 +18,9 @@ target: mouth
 pddl:
   precondition: [grasped object hand, filled object]
   effect: [drunk object]
+success:
+  - near: {from: object.tip, to: mouth, within: 8cm, for: 0.5s}   # at the mouth, 0.5 s in all
+park_after: true   # drinking leaves the wrist turned half round: go home after it
 start: bring
 end: done
 states:
@@ -58,6 +61,8 @@ states:
         gain: {rotation: $tilt_gain}
     active_constraints:
       - {type: sphere, frame: mouth, feature: object.tip, radius: $sip_distance, inside: true}
+    user:   # tip the top of the vessel 40deg towards the lips, hold, confirm
+      goal: {measure: {lean: {of: object, toward: mouth, from: object.tip}}, to: 40deg, hold: 1.5s}
     transitions:
       - {to: lower, when: {trigger: true}}
   lower:

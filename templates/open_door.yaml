@@ -20,6 +20,12 @@ dock: object.dock
 pddl:
   precondition: [free hand, not open object]
   effect: [open object, passed object]
+success:
+  - joint: {of: object, above: 60deg}
+  - no_contact:   # the hand on the leaf and its handle; on the frame only until it lets go
+      with: object
+      allow: [{robot: hand, on: moving}, {robot: hand, until: let_go}]
+  - passed: {frame: base, plane: object, past: 30cm, width: object.width}   # the chair through
 start: approach
 end: done
 states:

@@ -20,6 +20,8 @@ autostart: {distance: 0.25, residual: 0.05}
 pddl:
   precondition: [free hand, not open object]
   effect: [open object]
+success:
+  - joint: {of: object, above: 15cm}
 start: approach
 end: done
 states:

@@ -14,6 +14,8 @@ target: object.handle
 pddl:
   precondition: [free hand, not open object]
   effect: [open object]
+success:
+  - joint: {of: object, above: 60deg}
 start: approach
 end: done
 states:

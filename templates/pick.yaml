@@ -18,6 +18,9 @@ autostart: {distance: 0.20, residual: 0.05}
 pddl:
   precondition: [free hand, on object surface]
   effect: [grasped object hand, not free hand, not on object surface]
+success:
+  - held: object                      # in the hand at the end ...
+  - lifted: {object: object, by: 3cm}  # ... and clear of where it stood
 start: approach
 end: done
 states:
@@ -76,6 +79,8 @@ states:
       - {type: linear, frame: base, axes: {z: tz}, gain: {translation: $lift_gain}}
     active_constraints:
       - {type: orientation, frame: base, feature: object, lock: [rx, ry], tolerance: 3deg}
+    user:   # the simulated person raises the hand 8 cm, holds still, confirms
+      goal: {measure: {height: ee}, by: 8cm, hold: 0.5s}
     transitions:
       - {to: done, when: {trigger: true}}
   done: {}

@@ -13,6 +13,8 @@ target: surface.top
 pddl:
   precondition: [grasped object hand]
   effect: [on object surface, free hand, not grasped object hand]
+success:
+  - at_rest: {object: object, on: surface.top}   # out of the hand, upright, still, on the top
 start: carry
 end: done
 states:
@@ -27,6 +29,8 @@ states:
       - {type: linear, frame: base, axes: {x: tx, y: ty, z: tz}, gain: {translation: 8cm/s}}
     active_constraints:
       - {type: orientation, frame: base, feature: object, lock: [rx, ry], tolerance: 3deg}
+    user:   # over the spot it was picked from, then down: sideways first while far
+      aim: [{spot: object, weight: 5}, {height: object}]
     transitions:
       # force along EE z, which is up in the side grasp (robot/edan.yaml)
       - {to: open_hand, when: {force: {axis: z, above: $contact_force}}}

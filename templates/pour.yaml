@@ -19,6 +19,8 @@ target: target.opening
 pddl:
   precondition: [grasped object hand, filled object, not filled target]
   effect: [filled target]
+success:
+  - stream: {from: object.tip, into: target.opening, for: 1s}   # landing inside the rim, 1 s in all
 start: approach
 end: done
 states:
@@ -38,6 +40,8 @@ states:
     active_constraints:
       - {type: cone, frame: target.opening, axis: z, half_angle: 35deg, feature: object.tip}
       - {type: orientation, frame: base, feature: object, lock: [rx, ry], tolerance: 3deg}
+    user:   # the upright tip beside and above the rim, so the bottle clears it when tilting
+      aim: [{ring: {of: object.tip, around: target.opening, radius: 12cm, above: 20cm}}]
     transitions:
       - to: tilt
         when: {distance: {from: object.tip, to: target.opening, below: $pour_distance}}
@@ -62,6 +66,16 @@ states:
     active_constraints:
       # 25 cm: the upright bottle's body must clear the rim beside the opening when tilting starts
       - {type: sphere, frame: target.opening, feature: object.tip, radius: 25cm, inside: true}
+    user:
+      # lean the bottle 95deg towards the opening and pour for 2 s, the stream kept on the
+      # opening by the tip's height: 1 cm of miss weighs as much as 11deg of lean
+      goal:
+        measure: {lean: {of: object, toward: target.opening}}
+        to: 95deg
+        hold: 2s
+        steer:
+          - {lean: {of: object, toward: target.opening}, weight: -1}
+          - {stream_miss: {from: object.tip, into: target.opening}, weight: 20}
     transitions:
       - {to: upright, when: {trigger: true}}
   upright:

@@ -18,6 +18,8 @@ autostart: false
 pddl:
   precondition: [grasped object hand]
   effect: [on object surface, free hand, not grasped object hand]
+success:
+  - at_rest: {object: object, on: surface.top}   # out of the hand, upright, still, on the top
 start: settle
 end: done
 states:
@@ -32,6 +34,8 @@ states:
       - {type: linear, frame: base, axes: {z: tz}, gain: {translation: 2cm/s}}
     active_constraints:
       - {type: orientation, frame: base, feature: object, lock: [rx, ry], tolerance: 3deg}
+    user:   # over the spot it was picked from, then down: sideways first while far
+      aim: [{spot: object, weight: 5}, {height: object}]
     transitions:
       - to: open_hand
         when: {any: [{force: {axis: z, above: $contact_force}}, {trigger: true}]}

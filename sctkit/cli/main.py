@@ -417,8 +417,8 @@ def step(
     """
     from sctkit.runtime import se3
     from sctkit.runtime.input_file import read_input_file
+    from sctkit.runtime.staging import start_scripted
     from sctkit.runtime.world_state import WorldState
-    from sctkit.testing import start_scripted
 
     lib, name = _runtime_library(world, library)
     ws = WorldState.from_world(lib, name)

@@ -79,6 +79,8 @@ CODES: dict[str, str] = {
     "E-sensor": "an event that refers to a sensor the robot does not have",
     "E-path": "a file path outside the library or to a missing file",
     "W-effect": "a PDDL effect of the template that no state applies",
+    "W-success": "a template that declares no success checks (its runs end 'done', never 'ok')",
+    "E-goal": "a simulated person's goal in a state the trigger does not leave",
 }
 
 

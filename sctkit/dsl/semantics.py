@@ -43,6 +43,8 @@ class RobotInfo:
     """sensor -> kind of quantity."""
     hand_commands: frozenset[str]
     elbow_targets: frozenset[str]
+    parts: frozenset[str] = frozenset({"robot"})
+    """Robot parts success checks may name (``robot``, the whole of it, always)."""
 
 
 @dataclass
@@ -213,6 +215,7 @@ def _robot(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
     sensors: dict[str, str] = {}
     commands: set[str] = set()
     elbows: set[str] = set()
+    parts: set[str] = {"robot"}
     for _name, doc in _user_last(lib, lib.definitions["robot"]):
         data = doc.data
         if doc.path not in lib.invalid:
@@ -229,6 +232,7 @@ def _robot(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
         if isinstance(hand_commands, list):
             commands.update(c for c in hand_commands if isinstance(c, str))
         elbows.update(_mapping(data.get("elbow_targets")))
+        parts.update(_mapping(data.get("parts")))
     from sctkit.dsl.units import UNITS
 
     rl.robot = RobotInfo(
@@ -237,6 +241,7 @@ def _robot(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
         sensors={k: (v if v in UNITS else "") for k, v in sensors.items()},
         hand_commands=frozenset(commands),
         elbow_targets=frozenset(elbows),
+        parts=frozenset(parts),
     )
 
 

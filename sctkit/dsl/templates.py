@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,6 +42,10 @@ DEFAULT_GAIN = {"translation": 0.10, "rotation": 0.50}
 """Velocities at full input when a mapping gives none: 10 cm/s and 0.5 rad/s."""
 DEFAULT_AUTOSTART = {"distance": 0.15, "residual": 0.05}
 """Task inference starts a task within 15 cm of its target and residual 0.05 (§2.5)."""
+AT_REST_DEFAULTS = {"within": 0.01, "upright": math.radians(10.0), "speed": 0.05}
+"""An ``at_rest`` check's defaults: 1 cm from the surface's height, 10° from upright, 5 cm/s."""
+GOAL_HOLD = 0.5
+"""Seconds a simulated person holds still at a goal before pressing the trigger."""
 
 
 def _lit_json(text: str) -> dict[str, Any]:
@@ -581,6 +586,254 @@ class _Instance:
             return {kind: [self.event((*p, i)) for i in range(len(value))]}
         return {kind: value}  # hand, trigger
 
+    # -- success checks and the simulated person's goals ---------------------------------
+    def _binding(self, path: Path_) -> str | None:
+        """A bound object's name (``object`` or an argument), or None after reporting it."""
+        name = str(get_path(self.doc.data, path))
+        if name not in self.bindings:
+            self.report.error(
+                "E-reference",
+                f"unknown name '{name}'",
+                self.doc.mark(path),
+                did_you_mean(name, self.bindings),
+            )
+            return None
+        return name
+
+    def _joint_kind(self, path: Path_) -> str | None:
+        """The joint type (``prismatic`` or ``revolute``) of the articulated binding at
+        ``path``, reporting a binding whose objects have no joint (None then)."""
+        of = self._binding(path)
+        if of is None:
+            return None
+        cands = self._candidates(of)
+        if not cands:  # no objects yet: what the class itself says
+            cls = self.rl.classes.get(self.bindings[of])
+            cands = [cls] if cls is not None else []
+        jointless = [o for o in cands if o.joint is None]
+        for o in jointless:
+            self.report.error("E-reference", f"{self._who(o)} has no joint", self.doc.mark(path))
+        if jointless:
+            return None
+        types = {o.joint.value.get("type") for o in cands if o.joint is not None}
+        return "prismatic" if types == {"prismatic"} else "revolute"
+
+    def _object_frame(self, path: Path_) -> dict[str, Any] | None:
+        """A frame of a bound object (not a robot frame), or None after reporting."""
+        ref = self.frame(path)
+        if ref is not None and "robot" in ref:
+            self.report.error(
+                "E-reference",
+                f"'{ref['robot']}' is a robot frame; this needs a frame of a bound object",
+                self.doc.mark(path),
+                "write 'object.<frame>' or '<argument>.<frame>'",
+            )
+            return None
+        return ref
+
+    def _robot_frame(self, path: Path_) -> dict[str, Any] | None:
+        ref = self.frame(path)
+        if ref is not None and "robot" not in ref:
+            self.report.error(
+                "E-reference",
+                f"'{get_path(self.doc.data, path)}' is not a robot frame",
+                self.doc.mark(path),
+                did_you_mean(str(get_path(self.doc.data, path)), self.rl.robot.frames)
+                or "name a frame of the robot file, e.g. 'base'",
+            )
+            return None
+        return ref
+
+    def _part(self, path: Path_) -> str | None:
+        name = str(get_path(self.doc.data, path))
+        if name not in self.rl.robot.parts:
+            self.report.error(
+                "E-reference",
+                f"the robot has no part '{name}'",
+                self.doc.mark(path),
+                did_you_mean(name, self.rl.robot.parts)
+                or f"parts: {', '.join(sorted(self.rl.robot.parts))}",
+            )
+            return None
+        return name
+
+    def _optional(self, path: Path_, kind: str, default: float) -> float | None:
+        if get_path(self.doc.data, path) is None:
+            return default
+        return self.read.positive(path, kind)
+
+    def _radius_of(self, ref: Mapping[str, Any] | None, mark: Mark) -> None:
+        """Every object the stream's opening can belong to has a ``radius`` attribute."""
+        if ref is None:
+            return
+        for o in self._candidates(str(ref["object"])):
+            attr = o.attributes.get("radius")
+            if (
+                attr is None
+                or isinstance(attr.value, bool)
+                or not isinstance(attr.value, int | float)
+            ):
+                self.report.error(
+                    "E-attribute",
+                    f"{self._who(o)} has no numeric 'radius' for the stream to land within",
+                    mark,
+                    "give the check 'within: <length>'",
+                )
+
+    def success_check(self, path: Path_) -> dict[str, Any]:
+        data = get_path(self.doc.data, path)
+        ((kind, value),) = data.items()
+        p = (*path, kind)
+        r = self.read
+        if kind == "held":
+            return {"held": self._binding(p)}
+        if kind == "lifted":
+            return {
+                "lifted": {
+                    "object": self._binding((*p, "object")),
+                    "by": r.positive((*p, "by"), "length"),
+                }
+            }
+        if kind == "at_rest":
+            return {
+                "at_rest": {
+                    "object": self._binding((*p, "object")),
+                    "on": self.frame((*p, "on")),
+                    "within": self._optional((*p, "within"), "length", AT_REST_DEFAULTS["within"]),
+                    "upright": self._optional(
+                        (*p, "upright"), "angle", AT_REST_DEFAULTS["upright"]
+                    ),
+                    "speed": self._optional((*p, "speed"), "velocity", AT_REST_DEFAULTS["speed"]),
+                }
+            }
+        if kind == "joint":
+            jkind = self._joint_kind((*p, "of"))
+            out: dict[str, Any] = {"of": value["of"], "type": jkind}
+            if jkind is not None:
+                unit = "length" if jkind == "prismatic" else "angle"
+                out.update(self._threshold(p, unit))
+            out["for"] = self._optional((*p, "for"), "duration", 0.0) if "for" in value else None
+            return {"joint": out}
+        if kind == "near":
+            return {
+                "near": {
+                    "from": self.frame((*p, "from")),
+                    "to": self.frame((*p, "to")),
+                    "within": r.positive((*p, "within"), "length"),
+                    "for": r.positive((*p, "for"), "duration"),
+                }
+            }
+        if kind == "stream":
+            into = self._object_frame((*p, "into"))
+            if "within" not in value:
+                self._radius_of(into, self.doc.mark((*p, "into")))
+            return {
+                "stream": {
+                    "from": self._object_frame((*p, "from")),
+                    "into": into,
+                    "within": r.positive((*p, "within"), "length") if "within" in value else None,
+                    "tilt": self._optional((*p, "tilt"), "angle", math.pi / 2),
+                    "for": r.positive((*p, "for"), "duration"),
+                }
+            }
+        if kind == "passed":
+            return {
+                "passed": {
+                    "frame": self._robot_frame((*p, "frame")),
+                    "plane": self._object_frame((*p, "plane")),
+                    "past": r.positive((*p, "past"), "length"),
+                    "width": r.positive((*p, "width"), "length"),
+                }
+            }
+        # no_contact
+        allow = []
+        for i, a in enumerate(value.get("allow") or []):
+            allow.append(
+                {
+                    "robot": self._part((*p, "allow", i, "robot")),
+                    "on": a.get("on", "any"),
+                    "until": a.get("until"),
+                }
+            )
+        return {
+            "no_contact": {
+                "with": self._binding((*p, "with")),
+                "robot": self._part((*p, "robot")) if "robot" in value else "robot",
+                "allow": allow,
+            }
+        }
+
+    def measure(self, path: Path_) -> tuple[dict[str, Any], str]:
+        """A compiled measure, and the kind of quantity it gives (``length`` or ``angle``)."""
+        data = get_path(self.doc.data, path)
+        ((kind, value),) = ((k, v) for k, v in data.items() if k != "weight")
+        p = (*path, kind)
+        if kind == "height":
+            return {"height": self.frame(p)}, "length"
+        if kind == "distance":
+            return {
+                "distance": {"from": self.frame((*p, "from")), "to": self.frame((*p, "to"))}
+            }, "length"
+        if kind == "lean":
+            return {
+                "lean": {
+                    "of": self._binding((*p, "of")),
+                    "toward": self.frame((*p, "toward")),
+                    "from": self.frame((*p, "from")) if "from" in value else None,
+                }
+            }, "angle"
+        if kind == "stream_miss":
+            return {
+                "stream_miss": {
+                    "from": self._object_frame((*p, "from")),
+                    "into": self._object_frame((*p, "into")),
+                }
+            }, "length"
+        if kind == "ring":
+            return {
+                "ring": {
+                    "of": self.frame((*p, "of")),
+                    "around": self.frame((*p, "around")),
+                    "radius": self.read.positive((*p, "radius"), "length", allow_zero=True),
+                    "above": self.read.quantity((*p, "above"), "length"),
+                }
+            }, "length"
+        return {"spot": self._binding(p)}, "length"  # spot
+
+    def cost(self, path: Path_) -> list[dict[str, Any]]:
+        terms = []
+        for i, term in enumerate(get_path(self.doc.data, path) or []):
+            weight = term.get("weight", 1.0)
+            if not math.isfinite(float(weight)):
+                self.report.error(
+                    "E-value",
+                    f"a weight must be finite, got {weight}",
+                    self.doc.mark((*path, i, "weight")),
+                )
+            terms.append({"measure": self.measure((*path, i))[0], "weight": float(weight)})
+        return terms
+
+    def user(self, path: Path_, data: Mapping[str, Any]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        goal = data.get("goal")
+        if goal is not None:
+            g = (*path, "goal")
+            measure, unit = self.measure((*g, "measure"))
+            keys = [k for k in ("by", "to") if k in goal]
+            compiled: dict[str, Any] = {"measure": measure}
+            if len(keys) != 1:
+                self.report.error(
+                    "E-required", "give exactly one of 'by' or 'to'", self.doc.mark(g)
+                )
+            else:
+                compiled[keys[0]] = self.read.quantity((*g, keys[0]), unit)
+            compiled["hold"] = self._optional((*g, "hold"), "duration", GOAL_HOLD)
+            compiled["steer"] = self.cost((*g, "steer")) if "steer" in goal else None
+            out["goal"] = compiled
+        if "aim" in data:
+            out["aim"] = self.cost((*path, "aim"))
+        return out
+
     # -- the whole template -------------------------------------------------------------
     def state(self, name: str) -> dict[str, Any]:
         path: Path_ = ("states", name)
@@ -606,6 +859,17 @@ class _Instance:
             lead = self.read.positive((*path, "max_lead"), "length")
             if lead is not None:
                 out["max_lead"] = lead
+        if "user" in data:
+            out["user"] = self.user((*path, "user"), data["user"])
+            if "goal" in data["user"] and not any(
+                _has_event(t.get("when"), "trigger") for t in data.get("transitions") or []
+            ):
+                self.report.error(
+                    "E-goal",
+                    f"state '{name}' has a goal but no transition on the trigger",
+                    self.doc.mark((*path, "user", "goal"), key=True),
+                    "a goal ends by pressing the trigger: add a transition 'when: {trigger: true}'",
+                )
         return out
 
     def compile(self) -> dict[str, Any]:
@@ -644,6 +908,12 @@ class _Instance:
             else {"object": "object", "frame": None, "pose": IDENTITY_POSE},
             **({"dock": self.dock()} if "dock" in data else {}),
             "autostart": autostart,
+            "success": (
+                [self.success_check(("success", i)) for i in range(len(data["success"]))]
+                if "success" in data
+                else None
+            ),
+            "park_after": bool(data.get("park_after", False)),
             "start": data["start"],
             "end": data["end"],
             "states": {name: self.state(name) for name in data["states"]},
@@ -736,6 +1006,14 @@ def _structure(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
                     doc.mark(("states", s), key=True),
                     "add a transition that leads towards the end state",
                 )
+    if "success" not in data:
+        report.warning(
+            "W-success",
+            f"template '{data['template']}' declares no success",
+            doc.mark(("template",), key=True),
+            "sct run reports its tasks 'done (no success criterion declared)', never 'ok'; "
+            "add a 'success:' list of physical checks (docs/dsl.md)",
+        )
     # PDDL: precondition, effect, and state effects
     declared = set()
     for key in ("precondition", "effect"):
@@ -762,6 +1040,16 @@ def _structure(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
                 mark,
                 "add it to the 'effects' of the state where it becomes true",
             )
+
+
+def _has_event(event: Any, kind: str) -> bool:
+    """Whether an event (as written) is, or contains in ``any``/``all``, one of ``kind``."""
+    if not isinstance(event, dict):
+        return False
+    return any(
+        k == kind or (k in ("any", "all") and any(_has_event(e, kind) for e in v or []))
+        for k, v in event.items()
+    )
 
 
 def _reach(start: str, edges: dict[str, list[str]]) -> set[str]:

@@ -10,7 +10,7 @@ by name; the compiled JSON values are shared, so treat them as read-only.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 from types import MappingProxyType
 from typing import Any
@@ -66,6 +66,8 @@ class RuntimeLibrary:
     """World -> its document as written (quantities still with units)."""
     domain: DomainSpec
     """The PDDL domain (:func:`sctkit.compile.artefacts.domain_spec`)."""
+    robot_parts: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    """Robot part -> the robot model's bodies it is made of (each with those below it)."""
 
     @classmethod
     def from_resolved(cls, rl: ResolvedLibrary) -> RuntimeLibrary:
@@ -82,7 +84,11 @@ class RuntimeLibrary:
                 pose = pose_si(spec)
                 if pose is not None:
                     robot_frames[name] = _frozen(se3.make(pose["xyz"], pose["quat"]))
+        parts = ((robot.data.get("parts") or {}) if robot else {}).items()
         return cls(
+            robot_parts=MappingProxyType(
+                {n: tuple(spec.get("bodies") or ()) for n, spec in sorted(parts)}
+            ),
             vocabulary=rl.vocabulary_name,
             fsms=MappingProxyType(fsms),
             objects=MappingProxyType(

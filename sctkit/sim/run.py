@@ -34,10 +34,10 @@ from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.input_file import InputRow
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.staging import needs_held_object
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim.session import DOCK_X, DOCK_Y, Replay, Simulation, TaskResult
 from sctkit.sim.user import SimulatedUser, UserModel
-from sctkit.testing import needs_held_object
 
 __all__ = ["ARM_REACH", "TaskSpec", "load_scenario", "plan_tasks", "run_tasks"]
 
@@ -46,11 +46,6 @@ ARM_REACH = 1.15
 arm's length. The wheelchair drives to a target beyond it (:meth:`Simulation.dock`), which
 puts the target 0.8 m ahead of the arm's base: a target more than ``sqrt(1.15² - 0.8²)`` above
 or below the arm's base is out of reach from anywhere."""
-
-
-PARK_AFTER = frozenset({"drink_from_mug", "drink_from_bottle"})
-"""Templates after which the arm is parked (:meth:`Simulation.park`) even with the object in
-the hand: they leave the wrist turned half round, a posture no other task starts well from."""
 
 
 @dataclass(frozen=True)
@@ -161,8 +156,8 @@ def _check_sequence(
     in the hand starts with it there, as :func:`run_tasks` does). A task list that cannot run
     as given is refused before the simulation: ``close_drawer`` alone, with the drawer shut,
     used to reach for a minute and then fail on task inference's "not open kitchen_drawer"."""
+    from sctkit.runtime.staging import put_in_hand
     from sctkit.runtime.world_state import format_fact
-    from sctkit.testing import put_in_hand
 
     w = world.copy()
     for i, (spec, bindings) in enumerate(zip(specs, all_bindings, strict=True)):
@@ -239,7 +234,7 @@ def run_tasks(
     world state (what task inference would offer now, as a user would go on); one that is not
     possible any more is reported as failed, with why, without running.
     """
-    from sctkit.testing import put_in_hand
+    from sctkit.runtime.staging import put_in_hand
 
     all_bindings = plan_tasks(lib, world, specs) if bindings is None else bindings
     sim = sim or Simulation(lib, world)
@@ -266,13 +261,13 @@ def run_tasks(
                 template: str = spec.template,
                 bindings: Mapping[str, str] = task_bindings,
             ) -> None:
-                result = TaskResult(label, template, bindings, False, why)
+                result = TaskResult(label, template, bindings, "failed", why)
                 sim.results.append(result)
                 results.append(result)
                 if progress is not None:
                     progress(f"{label}: {outcome} ({why})", True)
 
-            if any(not r.success for r in results):
+            if any(r.failed for r in results):
                 why_not = _not_possible(inference, spec.template, task_bindings)
                 if why_not:
                     failed(why_not, "not run")
@@ -284,14 +279,16 @@ def run_tasks(
                 if t_ee_obj is None:  # put_in_hand attaches it at the first grasp
                     raise UsageError(f"'{spec.object}' has no grasp to hold it by")
                 sim.put_in_hand(spec.object, t_ee_obj)
-            # the home button between tasks: with the hand free, or after drinking (the hand
-            # turned half round in front of the face); a held object rides along
-            after_drink = bool(results) and results[-1].template in PARK_AFTER
+            # the home button between tasks: with the hand free, or after a task whose template
+            # asks for it (park_after: drinking leaves the wrist turned half round); a held
+            # object rides along
             free = sim.held is None and not needs_held_object(lib, spec.template)
-            if results and (free or after_drink):
+            if results and (free or _parks_after(lib, world, results[-1])):
                 sim.park()
+            # where each free object stands before a task picks it up: putting it down later,
+            # the simulated person aims there (the 'spot' measure)
             so = sim.scene.objects.get(spec.object)
-            if spec.template == "pick" and so is not None:
+            if so is not None and so.kind == "free" and sim.held != spec.object:
                 spots[spec.object] = sim.scene.object_pose(sim.data, spec.object)[:3, 3].copy()
             started, why = sim.reach(
                 spec.template, task_bindings, user=user, inference=inference, timeout=timeout
@@ -310,15 +307,22 @@ def run_tasks(
                 task_bindings,
                 user=user,
                 timeout=timeout,
-                place_spot=spots.get(spec.object),
+                spots={b: spots[i] for b, i in task_bindings.items() if i in spots},
                 progress=tick,
             )
             results.append(result)
             if progress is not None:
-                progress(f"{label}: {'ok' if result.success else 'FAILED'} ({result.reason})", True)
+                word = {"ok": "ok", "done": "done"}.get(result.outcome, "FAILED")
+                progress(f"{label}: {word} ({result.reason})", True)
     finally:
         inference.close()
     return sim, results
+
+
+def _parks_after(lib: RuntimeLibrary, world: WorldState, result: TaskResult) -> bool:
+    """Whether the template of a task that ran asks for the arm home after it."""
+    cls = world.object(result.bindings["object"]).object
+    return bool(lib.fsm(result.template, cls).get("park_after"))
 
 
 def _not_possible(inference: TaskInference, template: str, bindings: Mapping[str, str]) -> str:

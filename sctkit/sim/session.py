@@ -53,6 +53,7 @@ from sctkit.control.impedance import ImpedanceController, pose_error
 from sctkit.control.interpolator import FrameInterpolator
 from sctkit.control.platform import PlatformController
 from sctkit.control.velocity_integration import VelocityIntegrator
+from sctkit.run.success import Success
 from sctkit.runtime import se3
 from sctkit.runtime.events import Readings
 from sctkit.runtime.input_file import InputRow
@@ -61,7 +62,7 @@ from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.se3 import Array
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.criteria import Criterion, criterion_for
+from sctkit.sim.plant_view import PlantView
 from sctkit.sim.runner import ControlLoop, HandDrive, Park, Ride, SimulationDiverged
 from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, Scene, SceneError, build_scene
 from sctkit.sim.user import Intent, IntentModel, UserModel
@@ -241,7 +242,8 @@ class TaskResult:
     """``template(object)``."""
     template: str
     bindings: Mapping[str, str]
-    success: bool
+    outcome: str
+    """``ok``, ``failed``, or ``done``: its end state reached with no success declared."""
     reason: str
     """Why it failed, or what the physics showed when it succeeded."""
     duration: float = 0.0
@@ -256,10 +258,20 @@ class TaskResult:
     states: list[tuple[float, str]] = field(default_factory=list)
     """``(time, state)`` on every state entered."""
 
+    @property
+    def success(self) -> bool:
+        """Whether the world shows the task done (``outcome`` ``ok``)."""
+        return self.outcome == "ok"
+
+    @property
+    def failed(self) -> bool:
+        return self.outcome == "failed"
+
     def row(self) -> dict[str, Any]:
         """The table row (JSON-ready)."""
         return {
             "task": self.task,
+            "outcome": self.outcome,
             "success": self.success,
             "duration_s": round(self.duration, 3),
             "path_m": round(self.path_length, 3),
@@ -478,6 +490,8 @@ class Simulation:
         observers in the :class:`Status` (``u`` and the trigger) whatever the device."""
         self.observers: list[Observer] = []
         """Called at every SCT step of :meth:`reach` and :meth:`run_task` (:data:`Observer`)."""
+        self.plant_view = PlantView(self, dict(lib.robot_parts))
+        """The plant as success checks read it."""
 
     def _notify(self, status: Status) -> None:
         for observer in self.observers:
@@ -1394,7 +1408,7 @@ class Simulation:
         *,
         user: Source,
         timeout: float = 60.0,
-        place_spot: Array | None = None,
+        spots: Mapping[str, Array] | None = None,
         progress: Callable[[float], None] | None = None,
     ) -> TaskResult:
         """Run ``template`` on ``bindings`` until it ends, fails or times out.
@@ -1404,7 +1418,8 @@ class Simulation:
             bindings: ``object`` and each argument -> world instance.
             user: The simulated user, or a :class:`Replay` of recorded rows.
             timeout: Simulated seconds after which the task counts as failed.
-            place_spot: Where a ``place`` should put the object (world xyz of its origin).
+            spots: Binding -> where the bound object stood when it was last picked up (world
+                xyz of its origin): the simulated person's ``spot`` measure.
             progress: Called with the task's elapsed simulated time, about once a second.
         """
         index = len(self.results)
@@ -1413,16 +1428,13 @@ class Simulation:
         run.start(t_base_world @ ee)
         t_base0 = t_base
         it = run.interpreter
-        criterion: Criterion = criterion_for(template, self, run)
-        spot_base = None
-        if place_spot is not None:
-            spot_base = (t_base_world @ np.append(place_spot, 1.0))[:3]
+        success = Success(run.fsm.get("success"), self.plant_view, run.bindings)
+        spots_base = {b: (t_base_world @ np.append(p, 1.0))[:3] for b, p in (spots or {}).items()}
         model = _model_of(user)
         intent = IntentModel(
             it,
-            template,
             joints=self._joint_frames(run, t_base_world),
-            place_spot=spot_base,
+            spots=spots_base,
             slow_down=model.slow_down,
             min_speed=model.min_speed,
         )
@@ -1473,7 +1485,7 @@ class Simulation:
                     max_res = max(max_res, res)
                     pen = self._sample(index, it.state, u, trigger, target, ee, t_base, res)
                     max_pen = max(max_pen, pen)
-                    criterion.update(now - t0)
+                    success.update(dt_sct, it.state)
                     if self.observers:
                         self._notify(
                             Status(
@@ -1505,14 +1517,14 @@ class Simulation:
             reason = str(exc)
         self.wall += _time.perf_counter() - wall0
         self.cpu += _time.thread_time() - cpu0
-        success = False
+        outcome = "failed"
         if finished:
-            success, reason = criterion.result()
+            outcome, reason = success.result()
         result = TaskResult(
             task=f"{template}({bindings['object']})",
             template=template,
             bindings=dict(bindings),
-            success=success,
+            outcome=outcome,
             reason=reason,
             duration=self.time - t0,
             path_length=path,

@@ -22,11 +22,12 @@ close to the threshold. The cost of an event:
 - ``hand``, ``sensor``, ``force``, ``timer`` alone: nothing to push, ``u* = 0`` (the robot or
   the world acts), except where a *goal* says otherwise.
 
-States left only by the trigger, and ``place``'s carry (left by the contact force), need to know
-what the person is after; :data:`GOALS` holds it: a measure of the pose to raise to a value
-(the object 8 cm up before confirming a pick; the bottle leaning 95° towards the mug, the
-stream aimed into it by the tip's height, for 2 s of pouring; the mug's top tipped 40° towards
-the mouth), after which the person holds still, waits ``hold`` seconds and presses the trigger.
+What the events alone do not say, the template's state says in its ``user:`` block
+(:mod:`sctkit.run.measures`): a *goal*, in a state left by the trigger, is a measure of the pose
+to raise by (or to) a value, after which the person holds still ``hold`` seconds and presses
+the trigger (optionally steering by another cost than the measure); an *aim* is a cost the
+person lowers instead of the event's distance (putting an object back where it was picked up,
+sideways first; bringing a bottle's tip beside and above a rim before tilting).
 
 **The hand** (:class:`UserModel`): the intent reaches the input device late and imperfect:
 a reaction delay, a first-order low-pass of the given bandwidth, white noise, a tremor (a
@@ -55,17 +56,15 @@ from typing import Any
 import numpy as np
 
 from sctkit.errors import UsageError
+from sctkit.run import measures
+from sctkit.run.measures import Measure
 from sctkit.runtime import se3
 from sctkit.runtime.events import distance
-from sctkit.runtime.frames import FrameContext
 from sctkit.runtime.interpreter import CompiledState, SctInterpreter
 from sctkit.runtime.scripted import _steps_to_end
 from sctkit.runtime.se3 import Array
-from sctkit.sim import stream
 
 __all__ = [
-    "AIMS",
-    "GOALS",
     "USER_MODELS",
     "Goal",
     "Intent",
@@ -173,144 +172,29 @@ def parse_user_model(text: str) -> UserModel:
 # --- goals of states the events alone do not explain ---------------------------------------
 
 
-def _height(x: Array, ctx: FrameContext) -> float:
-    return float(x[2, 3])
-
-
-def _object_tilt(x: Array, ctx: FrameContext) -> float:
-    """Angle (rad) between the held object's z axis and the base's."""
-    z = ctx.object_pose("object", x)[:3, 2]
-    return math.acos(max(-1.0, min(1.0, float(z[2]))))
-
-
-def _lean(z: Array, d: Array, x: Array, ctx: FrameContext) -> float:
-    """The angle (rad) of the held object's z axis ``z`` from the base's, in the vertical plane
-    through the horizontal direction ``d``: positive leaning along ``d``; with no direction
-    (``d`` ~ 0: right above or below) the unsigned :func:`_object_tilt`."""
-    n = float(np.hypot(d[0], d[1]))
-    if n < 1e-9:
-        return _object_tilt(x, ctx)
-    return math.atan2(float(z[:2] @ d) / n, float(z[2]))
-
-
-def _tilt_to_mouth(edge: str) -> Callable[[Array, FrameContext], float]:
-    """The angle (rad) a held vessel leans towards the mouth: of its z axis from the base's, in
-    the vertical plane through the horizontal direction from its drinking ``edge`` to the mouth;
-    negative when it leans away from the face.
-
-    A person drinking tips the top of the cup towards their lips. :func:`_object_tilt` has no
-    sign, and its gradient at the upright mug (the 0.3-1 deg left over from the bring) tilted
-    the mug whichever way it already leant: away from the face on 8 of 10 kitchen seeds."""
-
-    def measure(x: Array, ctx: FrameContext) -> float:
-        z = ctx.object_pose("object", x)[:3, 2]
-        p = ctx.resolve({"object": "object", "frame": edge}, x)[:3, 3]
-        return _lean(z, ctx.resolve({"robot": "mouth"}, x)[:2, 3] - p[:2], x, ctx)
-
-    return measure
-
-
-POUR_BESIDE = 0.12
-"""Horizontal distance (m) of the bottle's tip from the opening's axis when tilting starts, on
-the side the bottle comes from: the bottle and the fingers around it clear the rim."""
-POUR_HIGH = 0.20
-"""Height (m) of the upright bottle's tip above the rim when tilting starts: its bottom clears
-the table (the 25 cm bottle beside the 10 cm mug)."""
-
-
-def _tip_to_opening(x: Array, ctx: FrameContext) -> Array:
-    tip = ctx.resolve({"object": "object", "frame": "tip"}, x)[:3, 3]
-    opening = ctx.resolve({"object": "target", "frame": "opening"}, x)[:3, 3]
-    out: Array = tip - opening
-    return out
-
-
-def _beside(d: Array, horizontal: float, height: float) -> float:
-    """Distance of the tip offset ``d`` from the point ``horizontal`` from the axis (on the
-    tip's side) and ``height`` above the rim."""
-    h = float(np.hypot(d[0], d[1]))
-    return float(np.hypot(h - horizontal, d[2] - height))
-
-
-def _pour_aim(x: Array, ctx: FrameContext) -> float:
-    """The upright bottle's tip :data:`POUR_BESIDE` from the opening's axis and
-    :data:`POUR_HIGH` above its rim, ready to tilt."""
-    return _beside(_tip_to_opening(x, ctx), POUR_BESIDE, POUR_HIGH)
-
-
-def _tilt_to_opening(x: Array, ctx: FrameContext) -> float:
-    """The angle (rad) the held bottle leans towards the target's opening: of its z axis from
-    the base's, in the vertical plane through the horizontal direction from the bottle's own
-    frame (its bottom, which swings away as it tilts) to the opening; negative when it leans
-    away.
-
-    :func:`_object_tilt` has no sign: tilting the bottle away from the mug raised it as well,
-    and from the arm's home pose (the tip 5 cm beyond the opening, 12 cm beside it) the person
-    tilted it away, the hand swinging out over the table beyond the arm's reach (``sct run
-    pour --object lab_bottle`` timed out in 'tilt' at 81-88 degrees)."""
-    pose = ctx.object_pose("object", x)
-    z = pose[:3, 2]
-    opening = ctx.resolve({"object": "target", "frame": "opening"}, x)[:3, 3]
-    return _lean(z, opening[:2] - pose[:2, 3], x, ctx)
-
-
-POUR_AIM_WEIGHT = 20.0
-"""rad per m: what a centimetre of the stream's landing from the opening's axis is worth to the
-person against the bottle's lean (1 cm as much as 11 degrees). At 3 the lean took 95 % of their
-effort and the tip rose 2 mm in 2 s; at 20 about half goes to the height (the third input)."""
-
-
-def _pour_steer(x: Array, ctx: FrameContext) -> float:
-    """Tilting, the person leans the bottle towards the opening and keeps the stream on it: the
-    cost decreases with the lean and grows with how far from the opening's axis the stream
-    would land (:func:`sctkit.sim.stream.miss`, as though it already flowed: they see where
-    it will go). Tilting turns the bottle about its tip, so only the tip's height (the third
-    input) moves the landing: higher throws further.
-
-    The person used to lower the tip towards the rim as the bottle swung up, as though they
-    could bring it in over the rim; in 'tilt' they cannot, and the lower tip's stream fell
-    short: 3.5-4.3 cm from the axis of a 4 cm rim, from home and after a pick alike."""
-    offset = _tip_to_opening(x, ctx)
-    landing = stream.miss(offset)
-    if landing is None:  # the tip below the rim: up
-        landing = 1.0 - float(offset[2])
-    return -_tilt_to_opening(x, ctx) + POUR_AIM_WEIGHT * landing
-
-
-AIMS: Mapping[tuple[str, str], Callable[[Array, FrameContext], float]] = {
-    ("pour", "approach"): _pour_aim,
-}
-"""(template, state) -> the cost a person minimises there instead of the event's distance,
-where the event alone (the tip within 10 cm of the opening) admits poses that collide."""
-
-
 @dataclass(frozen=True)
 class Goal:
     """Raise ``measure`` by ``target`` from its value on entering the state (``relative``) or
-    to ``target``; then hold still ``hold`` seconds and press the trigger (``trigger``)."""
+    to ``target``; then hold still ``hold`` seconds and press the trigger."""
 
-    measure: Callable[[Array, FrameContext], float]
+    measure: Measure
     target: float
     hold: float = 0.5
     relative: bool = True
-    trigger: bool = True
-    steer: Callable[[Array, FrameContext], float] | None = None
+    steer: Measure | None = None
     """The cost whose gradient gives the direction (default: ``-measure``)."""
 
-
-GOALS: Mapping[tuple[str, str], Goal] = {
-    ("pick", "lift"): Goal(_height, 0.08, hold=0.5),
-    ("pour", "tilt"): Goal(
-        _tilt_to_opening, math.radians(95), hold=2.0, relative=False, steer=_pour_steer
-    ),
-    ("drink_from_mug", "sip"): Goal(
-        _tilt_to_mouth("opening"), math.radians(40), hold=1.5, relative=False
-    ),
-    ("drink_from_bottle", "sip"): Goal(
-        _tilt_to_mouth("tip"), math.radians(40), hold=1.5, relative=False
-    ),
-}
-"""(template, state) -> what the person is after there, for states ended by the trigger."""
+    @classmethod
+    def from_spec(cls, spec: Mapping[str, Any], spots: Mapping[str, Array]) -> Goal:
+        """A goal of a compiled state's ``user.goal``."""
+        steer = spec.get("steer")
+        return cls(
+            measures.measure(spec["measure"], spots),
+            float(spec["by"] if "by" in spec else spec["to"]),
+            hold=float(spec["hold"]),
+            relative="by" in spec,
+            steer=None if steer is None else measures.cost(steer, spots),
+        )
 
 
 @dataclass(frozen=True)
@@ -330,27 +214,26 @@ class IntentModel:
 
     Args:
         interpreter: The running template's interpreter (read, never stepped here).
-        template: Its name (to look up :data:`GOALS`).
         joints: Binding -> ``(kind, origin, axis)`` of a grasped articulated object: its joint
             frame's origin and axis in the base frame (``prismatic`` or ``revolute``).
-        place_spot: Where ``place`` should put the object down (base frame xyz of the
-            object's origin), e.g. where it was picked up; straight down when ``None``.
+        spots: Binding -> where the bound object stood when it was last picked up (base frame
+            xyz of its origin), for the ``spot`` measure (putting it back there).
     """
 
     def __init__(
         self,
         interpreter: SctInterpreter,
-        template: str,
         *,
         joints: Mapping[str, tuple[str, Array, Array]] | None = None,
-        place_spot: Array | None = None,
+        spots: Mapping[str, Array] | None = None,
         slow_down: float = 0.05,
         min_speed: float = 0.3,
     ) -> None:
         self.it = interpreter
-        self.template = template
         self.joints = dict(joints or {})
-        self.place_spot = None if place_spot is None else np.asarray(place_spot, float)
+        self.spots = {b: np.asarray(p, float) for b, p in (spots or {}).items()}
+        self._user: dict[str, tuple[Goal | None, Measure | None]] = {}
+        """State -> its declared goal and aim, built on first entering it."""
         self.slow_down, self.min_speed = slow_down, min_speed
         self.to_end = _steps_to_end(interpreter.fsm)
         self._start_p = np.array(interpreter.x[:3, 3], dtype=float)
@@ -464,17 +347,17 @@ class IntentModel:
             if implied is not None:
                 self.joint_offsets[binding] = q - implied
 
-    def _place_cost(self) -> Callable[[Array], float]:
-        spot = self.place_spot
-
-        def cost(x: Array) -> float:
-            # over the spot, lowering it: mostly sideways while far from the spot (the weight
-            # 5), then down; smooth, so the one-step differences never straddle a switch
-            p = self.it.ctx.object_pose("object", x)[:3, 3]
-            horizontal = 0.0 if spot is None else float(np.hypot(*(p[:2] - spot[:2])))
-            return 5.0 * horizontal + float(p[2])
-
-        return cost
+    def _declared(self, name: str) -> tuple[Goal | None, Measure | None]:
+        """The goal and the aim the state's ``user:`` declares (each ``None`` if not)."""
+        found = self._user.get(name)
+        if found is None:
+            spec = self.it.fsm["states"][name].get("user") or {}
+            goal, aim = spec.get("goal"), spec.get("aim")
+            found = self._user[name] = (
+                None if goal is None else Goal.from_spec(goal, self.spots),
+                None if aim is None else measures.cost(aim, self.spots),
+            )
+        return found
 
     # -- the intent ---------------------------------------------------------------------------
     def _direction(
@@ -506,14 +389,9 @@ class IntentModel:
         spec = it.fsm["states"][it.state]["transitions"]
         best = min(spec, key=lambda t: self.to_end.get(t["to"], 10**6))
         event = best["when"]
-        goal = GOALS.get((self.template, it.state))
+        goal, aim = self._declared(it.state)
         if goal is not None and _has(event, "trigger"):
             return self._pursue_goal(goal, state, time)
-        if self.template in ("place", "release") and state.mappings and _has(event, "force"):
-            cost = self._place_cost()
-            c0 = cost(it.x)
-            return Intent(self._direction(state, cost, c0), why=f"putting it down ({c0:.3f})")
-        aim = AIMS.get((self.template, it.state))
         if aim is not None and state.mappings:
             ctx = it.ctx
 
@@ -546,7 +424,7 @@ class IntentModel:
             waited = time - self._reached_at
             return Intent(
                 np.zeros(n),
-                trigger=goal.trigger and waited >= goal.hold,
+                trigger=waited >= goal.hold,
                 why=f"holding ({waited:.1f} s)",
             )
 

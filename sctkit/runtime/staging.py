@@ -1,0 +1,73 @@
+"""Staging a task without physics: its bindings, an object put in the hand, a started run.
+
+Used by ``sct run`` (a task that needs its object in the hand when none is held), ``sct step``
+and the benchmarks; no MuJoCo here.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sctkit.runtime import se3
+from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.task import TaskRun
+from sctkit.runtime.world_state import WorldState
+
+__all__ = ["needs_held_object", "put_in_hand", "start_scripted", "task_bindings"]
+
+
+def task_bindings(
+    lib: RuntimeLibrary, world: WorldState, template: str, obj: str
+) -> dict[str, str]:
+    """``object`` -> ``obj``, and each argument -> the first other instance of its class."""
+    out = {"object": obj}
+    for name, cls in lib.templates[template].parameters[1:]:
+        choices = [o.name for o in world.objects_of(cls) if o.name != obj]
+        if not choices:
+            raise ValueError(f"the world has no {cls} for {template}'s argument '{name}'")
+        out[name] = choices[0]
+    return out
+
+
+def needs_held_object(lib: RuntimeLibrary, template: str) -> bool:
+    """Whether the template's precondition has the hand holding its object."""
+    return any(
+        lit.predicate == "grasped" and lit.positive and lit.args[0] == "object"
+        for lit in lib.templates[template].precondition
+    )
+
+
+def put_in_hand(lib: RuntimeLibrary, world: WorldState, obj: str, hand: str) -> None:
+    """Put ``obj`` in the hand at its first grasp, as a pick would have left it."""
+    data = lib.objects[world.object(obj).object]
+    grasp = next(iter(data["grasps"].values()))
+    t_obj_grasp = se3.from_json(data["frames"][grasp["frame"]])
+    world.attach(obj, hand, se3.inverse(t_obj_grasp))
+    world.apply({"predicate": "grasped", "args": [obj, hand], "positive": True})
+    world.apply({"predicate": "free", "args": [hand], "positive": False})
+    for fact in [f for f in world.facts_about(obj) if f[0] == "on"]:
+        world.remove_fact(fact)
+
+
+def start_scripted(lib: RuntimeLibrary, template: str, obj: str, world: WorldState) -> TaskRun:
+    """A started :class:`TaskRun` in ``world``: a held object for tasks that need one, else
+    the EE 15 cm back from the task's target along the approach axis (EE x)."""
+    bindings = task_bindings(lib, world, template, obj)
+    held = needs_held_object(lib, template)
+    if held:
+        put_in_hand(lib, world, obj, bindings["hand"])
+    run = TaskRun(lib, world, template, bindings)
+    x0: Any
+    if held:
+        pose = world.pose_in_base(obj)
+        if pose is None:
+            raise ValueError(f"'{obj}' has no pose in the world")
+        x0 = pose @ se3.inverse(run.ctx.held["object"])
+    else:
+        target = run.ctx.resolve(run.fsm["target"], np.eye(4))
+        x0 = target.copy()
+        x0[:3, 3] -= 0.15 * target[:3, 0]
+    run.start(x0)
+    return run
