@@ -5,6 +5,7 @@ browser tests of the editor and the tablet view, and where their screenshots go.
 from __future__ import annotations
 
 import os
+import shutil
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -22,6 +23,27 @@ def bundled() -> sctkit.CheckResult:
     result = sctkit.check()
     assert result.ok, "\n".join(d.format() for d in result.report)
     return result
+
+
+@pytest.fixture
+def library_copy(tmp_path: Path) -> Path:
+    """A copy of the bundled library in tmp_path (no file of the repository is ever written)."""
+    from sctkit.dsl.library import bundled_root
+
+    root = tmp_path / "lib"
+    src = bundled_root()
+    for sub in ("object_db", "domains", "robot", "worlds", "templates"):
+        shutil.copytree(src / sub, root / sub)
+    return root
+
+
+def runtime_library(root: Path) -> Any:
+    """The :class:`~sctkit.runtime.library.RuntimeLibrary` of a library folder (checked clean)."""
+    from sctkit.runtime.library import RuntimeLibrary
+
+    result = sctkit.check([root])
+    assert not result.report.errors, "\n".join(d.format() for d in result.report)
+    return RuntimeLibrary.from_resolved(result.resolved)
 
 
 @pytest.fixture(scope="session")

@@ -14,11 +14,27 @@ import click
 
 from sctkit.errors import UsageError
 
+OUTCOME_WORDS = {"ok": "yes", "failed": "NO", "done": "done"}
+"""How the table shows a task's outcome (``done``: no success criterion declared)."""
+
+
+def summary(rows: list[dict[str, Any]], planned: int) -> str:
+    """``9/10 tasks succeeded`` and, where there are any, the tasks done without a declared
+    success and those that failed, counted apart."""
+    counts = {k: sum(r["outcome"] == k for r in rows) for k in OUTCOME_WORDS}
+    out = f"{counts['ok']}/{planned} tasks succeeded"
+    if counts["done"]:
+        out += f", {counts['done']} done (no success criterion declared)"
+    failed = planned - counts["ok"] - counts["done"]
+    if failed and counts["done"]:
+        out += f", {failed} failed"
+    return out
+
 
 def _table(rows: list[dict[str, Any]]) -> str:
     cols = [
         ("task", "task"),
-        ("success", "ok"),
+        ("outcome", "ok"),
         ("duration_s", "time s"),
         ("path_m", "path m"),
         ("effort_s", "effort s"),
@@ -28,7 +44,7 @@ def _table(rows: list[dict[str, Any]]) -> str:
     ]
     cells = [[h for _, h in cols]]
     for r in rows:
-        cells.append([("yes" if r[k] else "NO") if k == "success" else str(r[k]) for k, _ in cols])
+        cells.append([OUTCOME_WORDS[r[k]] if k == "outcome" else str(r[k]) for k, _ in cols])
     widths = [max(len(c[i]) for c in cells) for i in range(len(cols) - 1)]
     lines = []
     for c in cells:
@@ -214,12 +230,20 @@ def run_command(
     rtf = sim.time / sim.wall if sim.wall > 0 else float("nan")
     if fmt == "json":
         click.echo(
-            json.dumps({**meta_out, "results": table, "real_time_factor": round(rtf, 2)}, indent=2)
+            json.dumps(
+                {
+                    **meta_out,
+                    "results": table,
+                    "outcomes": {k: sum(r["outcome"] == k for r in table) for k in OUTCOME_WORDS},
+                    "real_time_factor": round(rtf, 2),
+                },
+                indent=2,
+            )
         )
     else:
         click.echo(_table(table))
         click.echo(
-            f"{sum(r['success'] for r in table)}/{len(specs)} tasks succeeded; "
+            f"{summary(table, len(specs))}; "
             f"{sim.time:.1f} s simulated in {sim.wall:.1f} s ({rtf:.1f}x real time)"
             + (f"; recorded in {record}" if record else ""),
             err=True,
@@ -227,5 +251,5 @@ def run_command(
     if interrupted:
         click.echo("sct run: interrupted; the recording holds the run so far", err=True)
         return 130
-    ok = len(table) == len(specs) and all(r["success"] for r in table)
+    ok = len(table) == len(specs) and not any(r["outcome"] == "failed" for r in table)
     return 0 if ok else 1

@@ -78,7 +78,7 @@ def plot_run(folder: Path) -> list[Path]:
         try:
             results = json.loads(summary.read_text(encoding="utf-8")).get("results", [])
             titles = {
-                i: f"{r['task']}: {'ok' if r['success'] else 'failed'}"
+                i: f"{r['task']}: {r.get('outcome', 'ok' if r['success'] else 'failed')}"
                 for i, r in enumerate(results)
             }
         except (ValueError, KeyError, TypeError):

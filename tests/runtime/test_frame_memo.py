@@ -98,7 +98,7 @@ def test_the_simulated_persons_gradient_is_the_same_with_and_without_the_kept_fr
 
     run = start_scripted(LIB, template, obj, WorldState.from_world(LIB, "kitchen"))
     user = ScriptedUser(run.interpreter)
-    intent = IntentModel(run.interpreter, template)
+    intent = IntentModel(run.interpreter)
     compared = 0
     for k in range(3000):
         with_kept = intent.intent(k / 30.0).u

@@ -15,11 +15,11 @@ import mujoco
 import numpy as np
 import pytest
 
+from sctkit.run.success import NoContact, Success
 from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.criteria import _Door, criterion_for
 from sctkit.sim.run import TaskSpec, run_tasks
 from sctkit.sim.session import Simulation
 from sctkit.sim.user import USER_MODELS
@@ -45,6 +45,16 @@ def _door_world(yaw_deg: float = 0.0) -> tuple[Simulation, TaskRun]:
     return sim, run
 
 
+def _success(sim: Simulation, run: TaskRun) -> Success:
+    """open_door's declared success checks, on this simulation."""
+    return Success(run.fsm["success"], sim.plant_view, run.bindings)
+
+
+def _at(sim: Simulation, t: float) -> None:
+    """The clock at ``t`` (contacts name the time they happened)."""
+    sim.data.time = t
+
+
 def _open(sim: Simulation, degrees: float) -> None:
     adr = sim.scene.objects["room_door"].qpos_adr
     assert adr is not None
@@ -64,48 +74,50 @@ def _put_chair(sim: Simulation, x: float, y: float, yaw_deg: float) -> None:
 
 def test_through_the_open_door_without_touching_it_succeeds() -> None:
     sim, run = _door_world()
-    criterion = criterion_for("open_door", sim, run)
+    criterion = _success(sim, run)
     _open(sim, 100.0)
     _put_chair(sim, -3.70, 0.60, 180.0)  # 0.5 m past the door plane, on its centre line
-    criterion.update(1.0)
-    ok, why = criterion.result()
-    assert ok, why
-    assert why == "open 100°, the wheelchair through the door frame without collision"
+    criterion.update(1 / 30, "approach")
+    outcome, why = criterion.result()
+    assert outcome == "ok", why
+    assert why.startswith("open 100°, no contact with 'room_door'")
+    assert why.endswith("the robot's 'base' through 'room_door'")
 
 
 def test_a_chair_that_stays_before_the_door_did_not_pass() -> None:
     sim, run = _door_world()
-    criterion = criterion_for("open_door", sim, run)
+    criterion = _success(sim, run)
     _open(sim, 100.0)
-    criterion.update(1.0)
-    ok, why = criterion.result()
-    assert not ok
-    assert why.endswith("but the wheelchair did not pass through the door frame")
+    criterion.update(1 / 30, "approach")
+    outcome, why = criterion.result()
+    assert outcome == "failed"
+    assert "the robot's 'base' did not get 30.0 cm past 'room_door' between its sides" in why
 
 
 def test_past_the_door_plane_beside_the_opening_is_not_through() -> None:
     sim, run = _door_world()
-    criterion = criterion_for("open_door", sim, run)
+    criterion = _success(sim, run)
     _open(sim, 100.0)
     _put_chair(sim, -3.70, -0.60, 180.0)  # around the frame, 1.2 m to the side
-    criterion.update(1.0)
-    assert not criterion.result()[0]
+    criterion.update(1 / 30, "approach")
+    assert criterion.result().outcome == "failed"
 
 
 def test_a_wheel_against_the_door_post_is_a_collision_named_in_the_reason() -> None:
     sim, run = _door_world()
-    criterion = criterion_for("open_door", sim, run)
+    criterion = _success(sim, run)
     _open(sim, 100.0)
     # 0.18 m right of the centre line: the right armrest and rear wheel (0.30 and 0.32 m right
     # of the centre) in the hinge post (0.45-0.50 m right of the centre line)
     _put_chair(sim, -3.40, 0.78, 180.0)
-    criterion.update(2.5)
+    _at(sim, 2.5)
+    criterion.update(1 / 30, "approach")
     _put_chair(sim, -3.70, 0.60, 180.0)  # and on through the opening
-    criterion.update(3.0)
-    ok, why = criterion.result()
-    assert not ok
-    assert "but the robot collided with the door: " in why
-    what = why.split("collided with the door: ", 1)[1]
+    criterion.update(1 / 30, "approach")
+    outcome, why = criterion.result()
+    assert outcome == "failed"
+    assert "the robot collided with 'room_door': " in why
+    what = why.split("collided with 'room_door': ", 1)[1]
     part, _, rest = what.partition(" touched ")
     assert rest == "room_door/carcass_1 at 2.5 s (state 'approach')"
     assert part in ("armrest_right", "a geom of wheel_right")  # the chair's right side
@@ -143,12 +155,11 @@ def test_on_the_passage_line_the_chair_clears_the_posts_and_the_open_leaf_by_9_c
 
 def test_the_hand_may_touch_the_leaf_and_the_frame_until_it_let_go_and_moved_off() -> None:
     sim, run = _door_world()
-    criterion = criterion_for("open_door", sim, run)
-    assert isinstance(criterion, _Door)
+    (criterion,) = (c for c in _success(sim, run).checks if isinstance(c, NoContact))
     m, d = sim.model, sim.data
     leaf = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "room_door/leaf"))
     palm = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "palm"))
-    criterion.update(0.0)
+    criterion.update(1 / 30, "approach")
     assert criterion.collision is None  # nothing touches the closed door yet
     # the chair forward until the palm (arm in its home posture) is in the closed leaf: the
     # criterion reads contacts only, so a teleported palm is as good as a pushing one
@@ -159,17 +170,21 @@ def test_the_hand_may_touch_the_leaf_and_the_frame_until_it_let_go_and_moved_off
     pairs = {frozenset((int(c.geom1), int(c.geom2))) for c in d.contact[: d.ncon]}
     assert frozenset((palm, leaf)) in pairs, "the palm could not be put against the leaf"
     sim.held = "room_door"  # holding it (the grasp weld is not needed to read contacts)
-    criterion.update(1.0)
+    _at(sim, 1.0)
+    criterion.update(1 / 30, "approach")
     assert criterion.collision is None  # the hand at work on the door: allowed
     sim.held = None  # let go, the palm still on the leaf: opening the hand takes a moment
-    criterion.update(1.5)
+    _at(sim, 1.5)
+    criterion.update(1 / 30, "approach")
     assert criterion.collision is None
     d.qpos[adr] += 0.3  # the chair backs off: the hand is off the door
     mujoco.mj_forward(m, d)
-    criterion.update(2.0)
+    _at(sim, 2.0)
+    criterion.update(1 / 30, "approach")
     d.qpos[adr] -= 0.3  # ... and back onto the leaf: still the hand's work (it holds it open)
     mujoco.mj_forward(m, d)
-    criterion.update(2.5)
+    _at(sim, 2.5)
+    criterion.update(1 / 30, "approach")
     assert criterion.collision is None
     # the palm into a door post: the frame only the hand at work may touch; by now a collision
     post = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "room_door/carcass_1"))
@@ -177,7 +192,8 @@ def test_the_hand_may_touch_the_leaf_and_the_frame_until_it_let_go_and_moved_off
     mujoco.mj_forward(m, d)
     pairs = {frozenset((int(c.geom1), int(c.geom2))) for c in d.contact[: d.ncon]}
     assert frozenset((palm, post)) in pairs, "the palm could not be put into the post"
-    criterion.update(3.0)
+    _at(sim, 3.0)
+    criterion.update(1 / 30, "approach")
     assert criterion.collision is not None
     assert criterion.collision.endswith(" touched room_door/carcass_1 at 3.0 s (state 'approach')")
 
@@ -280,7 +296,7 @@ def test_the_person_judges_the_door_angle_about_the_hinge_where_it_is_now() -> N
     handle_w = t_world_b0 @ run.ctx.resolve({"object": "object", "frame": "handle"}, np.eye(4))
     run.start(b0_world @ handle_w)
     frames = sim._joint_frames(run, b0_world)
-    intent = IntentModel(run.interpreter, "open_door", joints=frames)
+    intent = IntentModel(run.interpreter, joints=frames)
     turned = se3.make(hinge_w[:3, 3]) @ _rot_z(hinge_w[:3, 2], 0.7) @ se3.make(-hinge_w[:3, 3])
     x_w = turned @ handle_w  # the handle 0.7 rad open, in the world
     t_world_b = t_world_b0 @ _pose(0.6, 0.05, 10.0)

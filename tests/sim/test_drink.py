@@ -1,13 +1,14 @@
 """``drink_from_mug``: the rim is at the mouth while the user sips, and the mug tips towards it.
 
-At the 8 cm the sip was offered from (the edge of the criterion's mouth region, ``MOUTH_RADIUS``)
-the compliant sip let the held mug sag 1-1.6 cm below the command, and the rim stayed 8.1-8.8 cm
-from the mouth for the whole sip on all ten kitchen seeds. What the criterion counted came from
-the ``lower`` state swinging the rim past the mouth as it set the mug upright, which it did only
-when the simulated user had tilted the mug *away* from the face (the unsigned tilt goal followed
-whichever way the mug already leant): seeds 7 and 8, tilted towards the mouth, failed with 0.4 s.
-The fast tests check the two causes without physics: where the sip holds the rim, and which way
-the user tips the mug; the slow one the kitchen up to drinking on seed 7.
+At the 8 cm the sip was offered from (the edge of the success check's mouth region, its
+``near.within``) the compliant sip let the held mug sag 1-1.6 cm below the command, and the rim
+stayed 8.1-8.8 cm from the mouth for the whole sip on all ten kitchen seeds. What the criterion
+counted came from the ``lower`` state swinging the rim past the mouth as it set the mug upright,
+which it did only when the simulated user had tilted the mug *away* from the face (the unsigned
+tilt goal followed whichever way the mug already leant): seeds 7 and 8, tilted towards the
+mouth, failed with 0.4 s. The fast tests check the two causes without physics: where the sip
+holds the rim, and which way the user tips the mug; the slow one the kitchen up to drinking on
+seed 7.
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.criteria import MOUTH_RADIUS
 from sctkit.sim.run import TaskSpec, run_tasks
 from sctkit.sim.user import USER_MODELS, IntentModel
 from sctkit.testing import start_scripted
@@ -43,7 +43,7 @@ def _lean(run: TaskRun, x: np.ndarray) -> float:
 def _at_sip(lib: RuntimeLibrary, lean_deg: float) -> TaskRun:
     """A drink_from_mug run in ``sip``: the mug upright but for ``lean_deg`` towards the mouth,
     turned to mouth_facing, its rim 1 cm inside where the sip is offered, on the mouth's axis."""
-    run = start_scripted(lib, "drink_from_mug", "red_mug")
+    run = start_scripted(lib, "drink_from_mug", "red_mug", WorldState.from_world(lib, "kitchen"))
     sip = float(run.fsm["states"]["sip"]["active_constraints"][0]["radius"])
     mouth = lib.robot_frames["mouth_facing"]
     opening = se3.from_json(lib.objects["red_mug"]["frames"]["opening"])
@@ -78,7 +78,8 @@ def test_the_sip_holds_the_rim_inside_the_mouth_region_with_room_for_the_sag(
     offered = float(to_sip["when"]["distance"]["below"])
     (sphere,) = fsm["states"]["sip"]["active_constraints"]
     assert sphere["type"] == "sphere" and sphere["inside"]
-    assert max(offered, float(sphere["radius"])) + SAG <= MOUTH_RADIUS
+    (near,) = (c["near"] for c in fsm["success"] if "near" in c)
+    assert max(offered, float(sphere["radius"])) + SAG <= near["within"]
 
 
 @pytest.mark.parametrize("lean_deg", [-1.0, -0.3, 0.3, 1.0])
@@ -89,7 +90,7 @@ def test_the_user_tips_the_mug_towards_the_mouth(lean_deg: float) -> None:
     run = _at_sip(lib, lean_deg)
     it = run.interpreter
     assert _lean(run, it.x) == pytest.approx(math.radians(lean_deg), abs=1e-6)
-    intent = IntentModel(it, "drink_from_mug")
+    intent = IntentModel(it)
     for _ in range(30):  # 1 s of the ideal user's intent
         it.step(intent.intent(it.time).u)
     assert it.state == "sip"
@@ -100,17 +101,17 @@ def test_the_user_tips_the_mug_towards_the_mouth(lean_deg: float) -> None:
 def test_the_kitchen_drinks_on_seed_7(monkeypatch: pytest.MonkeyPatch) -> None:
     """The kitchen up to drinking on seed 7 (0.4 s at the mouth before): the rim at the mouth,
     as the criterion measures it, for most of the sip itself."""
-    from sctkit.sim import criteria
+    from sctkit.run.success import Near
 
-    steps: list[tuple[str, float]] = []  # (state, rim to mouth) of every SCT step
-    update = criteria._Drink.update
+    steps: list[tuple[str, float]] = []  # (state, time at the mouth) of every SCT step
+    update = Near.update
 
-    def recording(self: criteria._Drink, t: float) -> None:
-        before = self.sipped
-        update(self, t)
-        steps.append((self.run.interpreter.state, self.sipped - before))
+    def recording(self: Near, dt: float, state: str) -> None:
+        before = self.near_for
+        update(self, dt, state)
+        steps.append((state, self.near_for - before))
 
-    monkeypatch.setattr(criteria._Drink, "update", recording)
+    monkeypatch.setattr(Near, "update", recording)
     lib = RuntimeLibrary.bundled()
     world = WorldState.from_world(lib, "kitchen")
     specs = [

@@ -22,6 +22,7 @@ from sctkit.cli.main import cli
 from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
+from sctkit.runtime.world_state import WorldState
 from sctkit.sim import stream
 from sctkit.sim.user import IntentModel
 from sctkit.testing import start_scripted
@@ -57,7 +58,7 @@ def _lean(run: TaskRun, x: np.ndarray) -> float:
 def _in_tilt(lib: RuntimeLibrary, beside: np.ndarray, high: float, lean_deg: float) -> TaskRun:
     """A pour run in 'tilt': the bottle's tip ``beside`` (horizontal, m) from the opening's axis
     and ``high`` above it, the bottle leaning ``lean_deg`` about its tip towards the opening."""
-    run = start_scripted(lib, "pour", "lab_bottle")
+    run = start_scripted(lib, "pour", "lab_bottle", WorldState.from_world(lib, "kitchen"))
     x = run.interpreter.x
     tip_in_obj = se3.from_json(lib.objects["lab_bottle"]["frames"]["tip"])
     obj = run.ctx.object_pose("object", x).copy()
@@ -76,7 +77,7 @@ def _in_tilt(lib: RuntimeLibrary, beside: np.ndarray, high: float, lean_deg: flo
 
 def _intend(run: TaskRun, seconds: float) -> None:
     it = run.interpreter
-    intent = IntentModel(it, "pour")  # its hold timer restarts: the goal is not reached here
+    intent = IntentModel(it)  # its hold timer restarts: the goal is not reached here
     for _ in range(round(seconds * 30)):  # the ideal user's intent at the SCT's 30 Hz
         it.step(intent.intent(it.time).u)
     assert it.state == "tilt"

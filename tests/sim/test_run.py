@@ -85,28 +85,6 @@ def test_a_user_who_gives_no_input_fails_with_the_reason() -> None:
     assert "not started by task inference after 2 s of reaching" in out
 
 
-def test_a_task_that_does_not_get_done_is_reported_failed() -> None:
-    """Reaching the end state is not success: a pick whose lift is confirmed at once, with the
-    mug barely raised, fails on the physics."""
-    lib = RuntimeLibrary.bundled()
-    world = WorldState.from_world(lib, "kitchen")
-    model = parse_user_model("ideal")
-    from sctkit.sim import user as user_module
-
-    goal = user_module.GOALS[("pick", "lift")]
-    patched = dict(user_module.GOALS)
-    patched[("pick", "lift")] = type(goal)(goal.measure, 0.0, hold=0.0)
-    original = user_module.GOALS
-    user_module.GOALS = patched  # type: ignore[misc]
-    try:
-        _, results = run_tasks(lib, world, [TaskSpec("pick", "red_mug")], model=model)
-    finally:
-        user_module.GOALS = original  # type: ignore[misc]
-    (r,) = results
-    assert not r.success
-    assert r.reason.startswith("lifted only")
-
-
 @pytest.mark.parametrize(
     ("args", "message"),
     [
