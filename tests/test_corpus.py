@@ -203,12 +203,31 @@ class Outcome:
     """The traceback if ``check`` raised (it must never do so on bad input)."""
 
 
+QUIET = "W-success"
+"""Most cases' templates declare no success checks, which is not what they are about: this
+warning counts only in the cases that expect it (a success block in every case would move the
+line of every expectation below it)."""
+
+
+def _expects_quiet(path: str) -> bool:
+    """Whether the case at ``path`` (a file or a folder) expects :data:`QUIET`."""
+    p = Path(path)
+    for f in p.rglob("*") if p.is_dir() else [p]:
+        try:
+            if QUIET in f.read_text(errors="replace"):
+                return True
+        except OSError:  # a dangling symlink, a folder
+            continue
+    return False
+
+
 def run_check(path: str) -> Outcome:
     """``check([path])`` through the library API, as plain values."""
     try:
         result = check([Path(path)])
     except Exception:
         return Outcome((), traceback.format_exc())
+    keep_quiet = _expects_quiet(path)
     seen = tuple(
         Seen(
             d.code,
@@ -221,6 +240,7 @@ def run_check(path: str) -> Outcome:
             d.format(),
         )
         for d in result.report
+        if d.code != QUIET or keep_quiet
     )
     return Outcome(seen, None)
 
@@ -522,10 +542,11 @@ def test_cli_text(case: Case, cli_runs: dict[tuple[str, ...], Any]) -> None:
     lines = run.stdout.splitlines()
     for line in lines:
         assert _LINE.match(line), f"not 'file:line:col: severity[CODE]: message': {line!r}"
+    quiet = _expects_quiet(str(case.path))
     got = {
         (m["code"], _where(case, m["file"], REPO), int(m["line"]))
         for m in map(_LINE.match, lines)
-        if m
+        if m and (m["code"] != QUIET or quiet)
     }
     assert got == {(e.code, e.file, e.line) for e in case.expected}, run.stdout
     assert re.search(r"^checked \d+ files?: ", run.stderr, re.M), run.stderr

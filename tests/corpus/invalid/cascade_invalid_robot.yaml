@@ -60,3 +60,10 @@ elbow_targets:
   compact:
     xyz: [0.05, -0.36, 0.95]
     doc: Elbow tucked in within the wheelchair's width, to pass through doors (§2.3.1).
+parts:
+  hand:
+    bodies: [hand]
+    doc: The palm and the three fingers, what works at an object (grasps, pushes, holds).
+  arm:
+    bodies: [arm_base]
+    doc: The arm from its base on the chair to the hand, the hand included.
