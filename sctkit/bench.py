@@ -12,7 +12,7 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -48,20 +48,24 @@ def validate_cold(runs: int = 7) -> dict[str, Any]:
     }
 
 
-def fifty_objects(lib: Any) -> Any:
-    """The kitchen world with 43 more instances of the bundled objects: 50 objects."""
-    from sctkit.runtime import se3
-    from sctkit.runtime.world_state import WorldState
-
-    ws = WorldState.from_world(lib, "kitchen")
-    extra = [
+def fifty_objects(
+    lib: Any,
+    world: str = "kitchen",
+    extra: Sequence[tuple[str, int]] = (
         ("red_mug", 15),
         ("lab_bottle", 15),
         ("table", 5),
         ("kitchen_drawer", 4),
         ("fridge", 2),
         ("room_door", 2),
-    ]
+    ),
+) -> Any:
+    """A world with more instances of its objects (``extra``: object, how many): by default the
+    kitchen's 7 and 43 more, 50 objects."""
+    from sctkit.runtime import se3
+    from sctkit.runtime.world_state import WorldState
+
+    ws = WorldState.from_world(lib, world)
     i = 0
     for obj, n in extra:
         for _ in range(n):
@@ -72,6 +76,12 @@ def fifty_objects(lib: Any) -> Any:
         if not any(f[0] == "on" for f in ws.facts_about(graspable.name)):
             ws.add_fact(("on", graspable.name, tables[k % len(tables)]))
     return ws
+
+
+def _is_free(lib: Any, obj: str) -> bool:
+    """Whether a database object is graspable (a free body in the scene)."""
+    cls = lib.objects[obj]["class"]
+    return bool(lib.is_subclass(cls, "_graspable"))
 
 
 def sct_steps(lib: Any, *, min_samples: int = 600) -> dict[str, Any]:
@@ -108,6 +118,7 @@ def inference_cycle(lib: Any, *, cycles: int = 400) -> dict[str, Any]:
     from sctkit.runtime.inference import TaskInference
 
     ws = fifty_objects(lib)
+    moved_obj = next(o.name for o in ws.objects.values() if _is_free(lib, o.object))
     ti = TaskInference(lib, ws)
     x = se3.make([0.75, -0.3, 0.8])
     ti.cycle(x)
@@ -115,7 +126,7 @@ def inference_cycle(lib: Any, *, cycles: int = 400) -> dict[str, Any]:
     moved: list[float] = []
     for k in range(cycles):
         if k % 2:
-            ws.move("red_mug", se3.make([0.85, -0.10 + 1e-4 * k, 0.75]))
+            ws.move(moved_obj, se3.make([0.85, -0.10 + 1e-4 * k, 0.75]))
         t0 = time.perf_counter()
         ti.cycle(x)
         (moved if k % 2 else steady).append(time.perf_counter() - t0)
@@ -130,7 +141,14 @@ def inference_cycle(lib: Any, *, cycles: int = 400) -> dict[str, Any]:
     }
 
 
-def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
+def control_loop(
+    lib: Any,
+    *,
+    ticks: int = 3000,
+    world_name: str = "kitchen",
+    task: str = "pick",
+    obj: str = "red_mug",
+) -> dict[str, Any]:
     """Bare ``mj_step`` of the kitchen scene, the 1 kHz control tick (interpolator + impedance
     controller, without ``mj_step``) side by side, their ratio, and the real-time factor of
     plant + control + SCT step (30 Hz) + task inference (10 Hz) on one core. The controller
@@ -150,7 +168,7 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     from sctkit.sim.runner import ControlLoop
     from sctkit.sim.scene import build_scene
 
-    world = WorldState.from_world(lib, "kitchen")
+    world = WorldState.from_world(lib, world_name)
     scene = build_scene(lib, world)
     m, d = scene.model, scene.make_data("home")
     bare = []
@@ -206,10 +224,10 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     inference = TaskInference(lib, world)
     # the steady state: the first SCT step and inference cycle of a process pay one-time
     # costs (~40 ms: lazy imports, first calls), which a 3 s run would count 13 times over
-    warm = start_scripted(lib, "pick", "red_mug", world)
+    warm = start_scripted(lib, task, obj, world)
     warm.step(*ScriptedUser(warm.interpreter).command())
     inference.cycle(warm.interpreter.x)
-    run = start_scripted(lib, "pick", "red_mug", world)
+    run = start_scripted(lib, task, obj, world)
     user = ScriptedUser(run.interpreter)
     dt = m.opt.timestep
     t_start, cpu_start = time.perf_counter(), time.thread_time()
@@ -229,7 +247,7 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     tick_us = statistics.median(tick) * 1e6
     ratio = tick_us / step_us
     return {
-        "scene": "kitchen",
+        "scene": world_name,
         "nq": int(m.nq),
         "nv": int(m.nv),
         "mj_step_us": round(step_us, 2),
@@ -254,7 +272,9 @@ def control_loop(lib: Any, *, ticks: int = 3000) -> dict[str, Any]:
     }
 
 
-def full_task(lib: Any) -> dict[str, Any]:
+def full_task(
+    lib: Any, *, world_name: str = "kitchen", task: str = "pick", obj: str = "red_mug"
+) -> dict[str, Any]:
     """The closed-loop real-time factor of a whole ``pick`` with everything in the loop:
     reach in direct control, task inference (10 Hz), the SCT interpreter and simulated user
     (30 Hz), interpolator, controller and plant (1 kHz)."""
@@ -262,13 +282,13 @@ def full_task(lib: Any) -> dict[str, Any]:
     from sctkit.sim.run import TaskSpec, run_tasks
     from sctkit.sim.user import USER_MODELS
 
-    world = WorldState.from_world(lib, "kitchen")
+    world = WorldState.from_world(lib, world_name)
     sim, results = run_tasks(
-        lib, world, [TaskSpec("pick", "red_mug")], model=USER_MODELS["default"], seed=0
+        lib, world, [TaskSpec(task, obj)], model=USER_MODELS["default"], seed=0
     )
     rtf = sim.time / sim.wall
     return {
-        "task": "pick(red_mug)",
+        "task": f"{task}({obj})",
         "success": results[0].success,
         "simulated_s": round(sim.time, 2),
         "wall_s": round(sim.wall, 2),
@@ -322,7 +342,9 @@ def seed_sweep(
     }
 
 
-def editor_update(*, updates: int = 40) -> dict[str, Any]:
+def editor_update(
+    *, updates: int = 40, template: str = "open_drawer", state: str = "approach"
+) -> dict[str, Any]:
     """``sct edit``: server-side update after a parameter change (re-validate, re-compile and
     redraw the selected state in the viser scene), median over ``updates`` changes of the cone's
     half angle of a copy of ``open_drawer``, each to a value not used before (issue 6: ≤ 50 ms)."""
@@ -335,12 +357,12 @@ def editor_update(*, updates: int = 40) -> dict[str, Any]:
     from sctkit.edit.server import EditorServer
 
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "open_drawer.yaml"
-        shutil.copy(bundled_root() / "templates" / "open_drawer.yaml", path)
+        path = Path(tmp) / f"{template}.yaml"
+        shutil.copy(bundled_root() / "templates" / f"{template}.yaml", path)
         model = EditorModel(path)
         server = EditorServer(model, port=0, scene=False, log=lambda _: None)
         try:
-            key = ("states", "approach", "active_constraints", 0, "half_angle")
+            key = ("states", state, "active_constraints", 0, "half_angle")
             param = Parameter(key, "half_angle", "20deg")
             times = []
             for k in range(updates):
@@ -355,7 +377,7 @@ def editor_update(*, updates: int = 40) -> dict[str, Any]:
             model.close()
     median = statistics.median(times) * 1e3
     return {
-        "template": "open_drawer",
+        "template": template,
         "updates": updates,
         "median_ms": round(median, 2),
         "max_ms": round(max(times) * 1e3, 2),

@@ -468,7 +468,7 @@ class EditorServer:
                 lib = RuntimeLibrary.from_resolved(self.model.validation.resolved)
             except Exception:
                 lib = RuntimeLibrary.bundled()
-            world = WorldState.from_world(lib, self.model.world or "kitchen")
+            world = WorldState.from_world(lib, self.model.world or next(iter(lib.worlds)))
             built = build_scene(lib, world)
             mdl, data = built.model, built.make_data("home")
             mujoco.mj_forward(mdl, data)

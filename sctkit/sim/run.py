@@ -57,7 +57,7 @@ class TaskSpec:
     arguments: Mapping[str, str] = field(default_factory=dict)
 
 
-def load_scenario(path: Path) -> tuple[str, str, list[TaskSpec]]:
+def load_scenario(path: Path, default_world: str = "kitchen") -> tuple[str, str, list[TaskSpec]]:
     """``(name, world, tasks)`` of a scenario file.
 
     Raises:
@@ -86,7 +86,7 @@ def load_scenario(path: Path) -> tuple[str, str, list[TaskSpec]]:
         args = {k: v for k, v in entry.items() if k not in ("task", "object")}
         tasks.append(TaskSpec(entry["task"], entry["object"], args))
     name = str(data.get("scenario", path.stem))
-    return name, str(data.get("world", "kitchen")), tasks
+    return name, str(data.get("world", default_world)), tasks
 
 
 def _bindings(lib: RuntimeLibrary, world: WorldState, spec: TaskSpec) -> dict[str, str]:
