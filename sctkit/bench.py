@@ -84,16 +84,17 @@ def _is_free(lib: Any, obj: str) -> bool:
     return bool(lib.is_subclass(cls, "_graspable"))
 
 
-def sct_steps(lib: Any, *, min_samples: int = 600) -> dict[str, Any]:
+def sct_steps(lib: Any, *, min_samples: int = 600, world: str = "kitchen") -> dict[str, Any]:
     """Median µs of one SCT step per bundled template, over scripted runs to the end state."""
     from sctkit.runtime.scripted import ScriptedUser
     from sctkit.runtime.staging import start_scripted
+    from sctkit.runtime.world_state import WorldState
 
     per_template: dict[str, float] = {}
     for template, obj in sorted({t: (t, o) for t, o in sorted(lib.fsms)}.values()):
         samples: list[float] = []
         while len(samples) < min_samples:
-            run = start_scripted(lib, template, obj)
+            run = start_scripted(lib, template, obj, WorldState.from_world(lib, world))
             user = ScriptedUser(run.interpreter)
             for _ in range(3000):
                 u, readings = user.command()

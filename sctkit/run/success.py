@@ -412,7 +412,7 @@ class Success:
         that does not is the reason of ``failed``), ``done`` when none is declared."""
         if not self.declared:
             return Outcome("done", NO_CRITERION)
-        said = []
+        said: list[str] = []
         for c in self.checks:
             ok, why = c.result()
             if not ok:
