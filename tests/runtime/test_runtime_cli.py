@@ -117,7 +117,8 @@ def test_the_seed_sweep_counts_each_task_and_says_why_one_failed(
         for s in specs:
             task = f"{s.template}({s.object})"
             ok = not (seed == 1 and task == "place(lab_bottle)")
-            results.append(TaskResult(task, s.template, {}, ok, "ok" if ok else "fell over"))
+            outcome = "ok" if ok else "failed"
+            results.append(TaskResult(task, s.template, {}, outcome, "ok" if ok else "fell over"))
         return SimpleNamespace(time=10.0, wall=2.0), results
 
     monkeypatch.setattr(sim_run, "run_tasks", fake_run_tasks)

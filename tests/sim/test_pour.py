@@ -128,4 +128,4 @@ def test_pour_runs_from_home_with_the_bottle_in_the_hand() -> None:
         cli, ["run", "pour", "--object", "lab_bottle"], catch_exceptions=False
     )
     assert result.exit_code == 0, result.stdout + result.stderr
-    assert "poured over 'red_mug'" in result.stdout
+    assert "poured into 'red_mug'" in result.stdout

@@ -206,7 +206,7 @@ def test_pick_then_place_puts_the_mug_back_standing(tmp_path: Path) -> None:
     results = json.loads(out)["results"]
     assert [r["task"] for r in results] == ["pick(red_mug)", "place(red_mug)"]
     assert all(r["success"] for r in results)
-    assert results[1]["reason"].startswith("standing on 'table'")
+    assert results[1]["reason"].startswith("standing on the top of 'table'")
 
 
 @pytest.mark.parametrize(
@@ -254,7 +254,7 @@ def test_pick_then_pour_fills_the_mug_from_the_bottle() -> None:
     specs = [TaskSpec("pick", "lab_bottle"), TaskSpec("pour", "lab_bottle", {"target": "red_mug"})]
     sim, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=0)
     assert [r.success for r in results] == [True, True], [r.reason for r in results]
-    assert results[1].reason.startswith("poured over 'red_mug'")
+    assert results[1].reason.startswith("poured into 'red_mug'")
     assert world.holds("filled", "red_mug")  # the template's effect reached the world state
     mug = sim.scene.object_pose(sim.data, "red_mug")
     assert mug0 is not None and np.allclose(mug[:3, 3], mug0[:3, 3], atol=0.01)
