@@ -279,9 +279,9 @@ def full_task(
     """The closed-loop real-time factor of a whole ``pick`` with everything in the loop:
     reach in direct control, task inference (10 Hz), the SCT interpreter and simulated user
     (30 Hz), interpolator, controller and plant (1 kHz)."""
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import TaskSpec, run_tasks
     from sctkit.runtime.world_state import WorldState
-    from sctkit.sim.run import TaskSpec, run_tasks
-    from sctkit.sim.user import USER_MODELS
 
     world = WorldState.from_world(lib, world_name)
     sim, results = run_tasks(
@@ -313,9 +313,9 @@ def seed_sweep(
     each failure with its seed and reason (what to trace next). A task that cannot run after
     a failure (its precondition does not hold) counts as failed."""
     from sctkit.dsl.library import bundled_root
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import load_scenario, run_tasks
     from sctkit.runtime.world_state import WorldState
-    from sctkit.sim.run import load_scenario, run_tasks
-    from sctkit.sim.user import USER_MODELS
 
     _, world_name, specs = load_scenario(bundled_root() / "scenarios" / f"{scenario}.yaml")
     wins: dict[str, int] = {f"{s.template}({s.object})": 0 for s in specs}

@@ -108,7 +108,7 @@ def fitts_command(
 ) -> int:
     """Run the test, print the table (or JSON), write the recording; the exit code (0 all
     goals reached, 1 some failed)."""
-    from sctkit.sim.user import parse_user_model
+    from sctkit.run.person import parse_user_model
 
     interface = interface or DEFAULT_INTERFACE
     if interface not in INTERFACES:
@@ -138,11 +138,11 @@ def fitts_command(
         click.echo(f"sct fitts: warning: {interface} interface: {warning}", err=True)
 
     from sctkit.fitts.trial import DWELL, K_TRANS, FittsTrial
+    from sctkit.run.person import SimulatedUser
+    from sctkit.run.simulation import Simulation
     from sctkit.runtime.interpreter import SCT_RATE_HZ
     from sctkit.runtime.library import RuntimeLibrary
     from sctkit.runtime.world_state import WorldState
-    from sctkit.sim.session import Simulation
-    from sctkit.sim.user import SimulatedUser
 
     lib = RuntimeLibrary.bundled()
     sim = Simulation(lib, WorldState(lib, name="fitts"))

@@ -568,7 +568,7 @@ def plot(folder: Path) -> None:
     """Draw the figures of a recorded run (sct run --record FOLDER) as PNG into FOLDER:
     trajectory.png (the EE path in 3D coloured by state) and timeseries.png (input, state,
     residuals)."""
-    from sctkit.sim.plot import plot_run
+    from sctkit.run.plot import plot_run
 
     for path in plot_run(folder):
         click.echo(f"wrote {path}", err=True)

@@ -96,10 +96,10 @@ def run_command(
     runtime_library: Callable[[str, Path | None], tuple[Any, str]],
 ) -> int:
     """Run, print the table, write the recording; the exit code (0 ok, 1 a task failed)."""
+    from sctkit.run.person import parse_user_model
+    from sctkit.run.scenario import TaskSpec, load_scenario, plan_tasks, run_tasks
     from sctkit.runtime.input_file import open_input_file
     from sctkit.runtime.world_state import WorldState
-    from sctkit.sim.run import TaskSpec, load_scenario, plan_tasks, run_tasks
-    from sctkit.sim.user import parse_user_model
 
     if scenario is not None:
         if task or obj:
@@ -166,7 +166,7 @@ def run_command(
         "user": user_model if replay is None else f"replay of {replay}",
         "seed": seed,
     }
-    from sctkit.sim.session import Simulation
+    from sctkit.run.simulation import Simulation
 
     sim = Simulation(lib, ws)
     if gui:  # the tablet view of §2.1.2, fed by the simulation's observer hook
@@ -214,7 +214,7 @@ def run_command(
         results = list(sim.results)
     finally:
         if record is not None:
-            from sctkit.sim.record import write_recording
+            from sctkit.run.record import write_recording
 
             n_inputs = max((len(s.u) for s in sim.samples), default=3)
             write_recording(

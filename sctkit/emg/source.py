@@ -13,8 +13,8 @@ threshold.
 z from the sEMG decoder, the trigger from sEMG too. Training is the same; the muscles still
 show the activity of working the joystick, which the z GP learnt to read as zero.
 
-:class:`SemgUser` puts the interface behind a :class:`~sctkit.sim.user.SimulatedUser`, as a
-``Source`` of :mod:`sctkit.sim.session` (``sct run --user semg|hybrid``).
+:class:`SemgUser` puts the interface behind a :class:`~sctkit.run.person.SimulatedUser`, as a
+``Source`` of :mod:`sctkit.run.simulation` (``sct run --user semg|hybrid``).
 
 Training takes a few seconds; decoders are cached per ``(n_channels, seed)`` in the process.
 """
@@ -34,7 +34,7 @@ from sctkit.emg.training import TrainingResult, train
 from sctkit.errors import UsageError
 
 if TYPE_CHECKING:
-    from sctkit.sim.user import SimulatedUser, UserModel
+    from sctkit.run.person import SimulatedUser, UserModel
 
 __all__ = ["DecodeStatus", "SemgInterface", "SemgUser", "trained"]
 
@@ -124,7 +124,7 @@ class SemgInterface:
 
 
 class SemgUser:
-    """A Source for sctkit.sim.session (see its `Source` protocol): a SimulatedUser whose
+    """A Source for sctkit.run.simulation (see its `Source` protocol): a SimulatedUser whose
     output drives the muscles of a SemgInterface.
 
     The simulated user's hand (delay, low-pass, noise, tremor, wrong-direction episodes)

@@ -1,7 +1,7 @@
 """The input device of a Fitts' law test: what reaches the robot of the person's command.
 
 An :class:`Interface` maps the simulated user's command ``u ∈ [−1, 1]³`` (what the person's
-hand or muscles mean, :class:`~sctkit.sim.user.SimulatedUser`) and trigger to what the robot
+hand or muscles mean, :class:`~sctkit.run.person.SimulatedUser`) and trigger to what the robot
 receives, once per SCT step::
 
     (u', trigger') = decode(u, trigger, time)

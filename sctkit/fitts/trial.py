@@ -1,12 +1,12 @@
 """The Fitts' law test run through direct control on the simulated robot (spec §1.3, §2.3.4).
 
-The loop runs at the rates of ``sct run`` (:mod:`sctkit.sim.session`):
+The loop runs at the rates of ``sct run`` (:mod:`sctkit.run.simulation`):
 
 - **30 Hz, the person and the interface.** The person sees the measured EE position ``p``
   (base frame) and pushes towards the target's centre ``g``: the ideal command is
   ``u* = (g − p)/‖g − p‖ · clip(‖g − p‖ / slow_down, min_speed, 1)`` (zero within 2 mm), the
   pacing of the user model (as in :meth:`Simulation.reach`). The
-  :class:`~sctkit.sim.user.SimulatedUser` turns it into ``u`` (reaction delay, bandwidth,
+  :class:`~sctkit.run.person.SimulatedUser` turns it into ``u`` (reaction delay, bandwidth,
   noise, tremor, wrong-direction episodes); the :class:`~sctkit.fitts.interface.Interface`
   turns ``u`` into what the robot receives, ``u'``.
 - **Direct control** (velocity integration, :class:`VelocityIntegrator`, translation mode, no
@@ -41,12 +41,12 @@ from sctkit.control.velocity_integration import VelocityIntegrator
 from sctkit.fitts.analysis import GoalResult
 from sctkit.fitts.interface import Interface
 from sctkit.fitts.layout import DEFAULT_WIDTH, Goal
+from sctkit.run.person import Intent, SimulatedUser
+from sctkit.run.simulation import Simulation
 from sctkit.runtime import se3
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.se3 import Array
 from sctkit.sim.runner import SimulationDiverged
-from sctkit.sim.session import Simulation
-from sctkit.sim.user import Intent, SimulatedUser
 
 __all__ = ["DWELL", "GOAL_TIMEOUT", "K_TRANS", "FittsStep", "FittsTrial"]
 

@@ -1,7 +1,7 @@
 """A simulated person who starts a task from the tablet view with the 2-DoF + trigger input.
 
-:class:`TabletUser` is a :class:`~sctkit.sim.session.Source` in front of a
-:class:`~sctkit.sim.user.SimulatedUser`. It passes the user's reach through until, ``after``
+:class:`TabletUser` is a :class:`~sctkit.run.simulation.Source` in front of a
+:class:`~sctkit.run.person.SimulatedUser`. It passes the user's reach through until, ``after``
 seconds into a reach, the person chooses the task on the tablet instead (§2.1.2):
 
 1. **switch**: one press of the head switch (:func:`~sctkit.gui.tablet.head_switch`) makes the
@@ -18,7 +18,7 @@ seconds into a reach, the person chooses the task on the tablet instead (§2.1.2
 
 Every deflection and press goes through the wrapped user (its reaction delay, low-pass,
 noise, tremor, wrong-direction episodes, trigger delay and hold), out of :meth:`command` into
-the simulation, and from its :class:`~sctkit.sim.session.Status` into
+the simulation, and from its :class:`~sctkit.run.simulation.Status` into
 :meth:`TabletModel.navigate <sctkit.gui.tablet.TabletModel.navigate>`: the selection is made by
 the tablet's navigation, never here. While the device is not the robot, what reaches a running
 task is no input at all (``nothing`` of Fig. 5 A).
@@ -31,8 +31,8 @@ from typing import Any
 import numpy as np
 
 from sctkit.gui.tablet import RELEASE, TABS, TabletModel, head_switch
+from sctkit.run.person import Intent
 from sctkit.runtime.se3 import Array
-from sctkit.sim.user import Intent
 
 __all__ = ["FLICK", "LOOK", "TabletUser"]
 

@@ -1,8 +1,8 @@
 """The tablet view of §2.1.2 (Fig. 5), served beside a simulation (``sct run --gui``).
 
 :class:`TabletModel` is the view's content, updated from the simulation's observer hook
-(:attr:`sctkit.sim.session.Simulation.observers`, one call per 30 Hz SCT step with a
-:class:`~sctkit.sim.session.Status`), and testable without a browser. Its panels:
+(:attr:`sctkit.run.simulation.Simulation.observers`, one call per 30 Hz SCT step with a
+:class:`~sctkit.run.simulation.Status`), and testable without a browser. Its panels:
 
 - **A** the device the user controls, cycled by the head switch (:func:`head_switch`): robot
   control (the arm in translation or rotation, or the SCT while a task runs), the tablet,
@@ -19,7 +19,7 @@
 It is operated with the 2-DoF + trigger input as the spec describes (:meth:`TabletModel.
 navigate`), while the head switch has made the tablet the controlled device
 (``Simulation.device == "tablet"``; the arm then rests and the simulation's ``u`` and trigger
-reach the tablet in each :class:`~sctkit.sim.session.Status`): y moves the highlight through the
+reach the tablet in each :class:`~sctkit.run.simulation.Status`): y moves the highlight through the
 task list, x switches the tab of D, and the trigger selects the highlighted task. The rule, per
 axis of the larger deflection ``d = max(|x|, |y|)``, is that of a joystick flicked by a person:
 
@@ -146,7 +146,7 @@ class TabletModel:
     # --- from the simulation -----------------------------------------------------------
 
     def update(self, sim: Any, status: Any) -> None:
-        """Take one :class:`~sctkit.sim.session.Status` of the simulation."""
+        """Take one :class:`~sctkit.run.simulation.Status` of the simulation."""
         self.time = float(status.time)
         self.phase, self.mode, self.state = str(status.phase), str(status.mode), str(status.state)
         self.template, self.bindings = str(status.template), dict(status.bindings)

@@ -3,7 +3,7 @@
 A measure is a number the person reads off the pose they see: the commanded (or predicted) EE
 pose ``x`` in the base frame, and the frames of the running task (a
 :class:`~sctkit.runtime.frames.FrameContext`). A cost is a weighted sum of measures; the
-person pushes the inputs the way that lowers it (:class:`sctkit.sim.user.IntentModel`). The
+person pushes the inputs the way that lowers it (:class:`sctkit.run.person.IntentModel`). The
 vocabulary (``schemas/template.schema.json#/$defs/measure``):
 
 ===========  ===================================================================================

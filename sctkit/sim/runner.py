@@ -157,7 +157,7 @@ class Park(NamedTuple):
 class Ride(NamedTuple):
     """Riding with the chair: the interpolator reset at every tick to ``pose``, a pose in the
     frame of body ``body`` (the chair), so the hand moves with the chair instead of lagging
-    behind it in the world (:meth:`sctkit.sim.session.Simulation._ride`)."""
+    behind it in the world (:meth:`sctkit.run.simulation.Simulation._ride`)."""
 
     body: int
     pose: Array

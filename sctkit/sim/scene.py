@@ -16,11 +16,11 @@ in SI units, :func:`sctkit.compile.artefacts.object_json`):
 * **graspables** (``_graspable`` in the lineage: mug, bottle) get a free joint, contacts
   with torsional friction (``condim`` 4), and an inactive weld equality ``grasp/<instance>``
   to the robot's ``hand`` body. The fingers close on the object by contact; once they touch
-  it, the simulation (:mod:`sctkit.sim.session`) activates the weld at the relative pose of
+  it, the simulation (:mod:`sctkit.run.simulation`) activates the weld at the relative pose of
   that moment, so a grasp holds without tuning finger friction against a 1 kHz solver. It is
   the simulation's model of a firm power grasp, not a claim about the real hand's friction.
   While welded, a free object does not collide with the robot (the fingers are locked where
-  they closed, :data:`sctkit.sim.session.HELD_CONTACT_BITS`). An articulated object's moving
+  they closed, :data:`sctkit.run.simulation.HELD_CONTACT_BITS`). An articulated object's moving
   part (the handle is on it) gets the same weld, its contacts with the hand kept.
 * **articulated objects** (a ``joint``: drawer, fridge, door) get a static carcass and a moving
   part on a slide (prismatic) or hinge (revolute) joint at ``joint.frame``, along/about its

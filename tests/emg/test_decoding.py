@@ -168,7 +168,7 @@ def test_hybrid_takes_x_y_from_the_joystick_and_z_from_semg() -> None:
 
 
 def test_semg_user_is_a_source_for_the_simulation() -> None:
-    from sctkit.sim.user import USER_MODELS, Intent, SimulatedUser
+    from sctkit.run.person import USER_MODELS, Intent, SimulatedUser
 
     iface = SemgInterface(seed=0)
     for n in (2, 3):

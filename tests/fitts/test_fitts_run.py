@@ -94,10 +94,10 @@ def test_text_output_with_the_joystick() -> None:
 
 def test_a_goal_not_reached_fails_and_the_next_starts_where_the_layout_says() -> None:
     from sctkit.fitts.interface import Joystick
+    from sctkit.run.person import USER_MODELS, SimulatedUser
+    from sctkit.run.simulation import Simulation
     from sctkit.runtime.library import RuntimeLibrary
     from sctkit.runtime.world_state import WorldState
-    from sctkit.sim.session import Simulation
-    from sctkit.sim.user import USER_MODELS, SimulatedUser
 
     lib = RuntimeLibrary.bundled()
     sim = Simulation(lib, WorldState(lib, name="fitts"))

@@ -64,7 +64,7 @@ def test_every_goal_is_in_the_comfortable_workspace() -> None:
         assert points[:, axis].min() >= lo and points[:, axis].max() <= hi
     arm_base = np.array([0.20, -0.32, 0.70])  # robot/edan.xml
     reach = np.linalg.norm(points - arm_base, axis=1)
-    assert reach.max() < 1.15 and reach.min() > 0.6  # ARM_REACH of sctkit.sim.run
+    assert reach.max() < 1.15 and reach.min() > 0.6  # ARM_REACH of sctkit.run.scenario
 
 
 def test_the_z_bins_are_equal_and_each_holds_every_distance() -> None:

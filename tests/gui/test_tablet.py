@@ -10,17 +10,17 @@ import numpy as np
 import pytest
 
 from sctkit.gui.tablet import TabletModel, TabletServer, TaskRow
+from sctkit.run.person import Intent
 from sctkit.runtime import se3
 from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.user import Intent
 
 TIMEOUT_MS = 30_000
 
 
 class Status:
-    """The fields of sctkit.sim.session.Status the tablet reads."""
+    """The fields of sctkit.run.simulation.Status the tablet reads."""
 
     def __init__(self, inference: Any, phase: str = "reach", state: str = "reach") -> None:
         self.time, self.phase, self.task, self.template = 1.0, phase, 0, "pick"
@@ -82,9 +82,9 @@ def test_two_dofs_and_the_trigger_select_any_offered_task(kitchen: tuple[WorldSt
 def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) -> None:
     """A short run with a user who gives no input (nothing starts by itself): the task is
     chosen on the page with the 2-DoF buttons and the trigger, and the simulation starts it."""
-    from sctkit.sim.run import TaskSpec, run_tasks
-    from sctkit.sim.session import Simulation
-    from sctkit.sim.user import USER_MODELS
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import TaskSpec, run_tasks
+    from sctkit.run.simulation import Simulation
 
     lib = RuntimeLibrary.bundled()
     world = WorldState.from_world(lib, "kitchen")
@@ -211,7 +211,7 @@ def _person_selects(kitchen: tuple[WorldState, Any], model: str, seed: int) -> A
     """A simulated person on the tablet, in a loop that stands for the simulation's reach: the
     person's (u, trigger) go to the tablet only through the status, as in ``Simulation``."""
     from sctkit.gui.person import TabletUser
-    from sctkit.sim.user import USER_MODELS, SimulatedUser
+    from sctkit.run.person import USER_MODELS, SimulatedUser
 
     world, result = kitchen
     m, sim = TabletModel(), DeviceSim(world)
@@ -245,7 +245,7 @@ def test_the_person_cannot_select_without_the_tablets_navigation(
 ) -> None:
     """The person only moves the input: with a tablet that never sees it, nothing is selected."""
     from sctkit.gui.person import TabletUser
-    from sctkit.sim.user import USER_MODELS, SimulatedUser
+    from sctkit.run.person import USER_MODELS, SimulatedUser
 
     world, result = kitchen
     m, sim = TabletModel(), DeviceSim(world)
@@ -266,8 +266,8 @@ def test_the_2dof_input_selects_a_task_during_a_run(browser: Any, artefacts: Pat
     the tablet with the head switch, flicks y down to it and pulls the trigger; the page shows
     the highlight move and the task start, and the person switches back to the robot."""
     from sctkit.gui.person import TabletUser
-    from sctkit.sim.session import Simulation
-    from sctkit.sim.user import USER_MODELS, SimulatedUser
+    from sctkit.run.person import USER_MODELS, SimulatedUser
+    from sctkit.run.simulation import Simulation
 
     lib = RuntimeLibrary.bundled()
     world = WorldState.from_world(lib, "kitchen")

@@ -94,7 +94,7 @@ def test_a_scripted_run_is_the_same_with_and_without_the_kept_frames(
 def test_the_simulated_persons_gradient_is_the_same_with_and_without_the_kept_frames(
     template: str, obj: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from sctkit.sim.user import IntentModel
+    from sctkit.run.person import IntentModel
 
     run = start_scripted(LIB, template, obj, WorldState.from_world(LIB, "kitchen"))
     user = ScriptedUser(run.interpreter)

@@ -106,9 +106,9 @@ def test_the_seed_sweep_counts_each_task_and_says_why_one_failed(
     from types import SimpleNamespace
 
     from sctkit import bench
+    from sctkit.run import scenario as sim_run
+    from sctkit.run.simulation import TaskResult
     from sctkit.runtime.library import RuntimeLibrary
-    from sctkit.sim import run as sim_run
-    from sctkit.sim.session import TaskResult
 
     def fake_run_tasks(
         lib: object, world: object, specs: list[Any], *, model: object, seed: int

@@ -15,14 +15,14 @@ import mujoco
 import numpy as np
 import pytest
 
+from sctkit.run.person import USER_MODELS
+from sctkit.run.scenario import TaskSpec, run_tasks
+from sctkit.run.simulation import Simulation
 from sctkit.run.success import NoContact, Success
 from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.run import TaskSpec, run_tasks
-from sctkit.sim.session import Simulation
-from sctkit.sim.user import USER_MODELS
 
 BINDINGS = {"object": "room_door", "hand": "edan_hand"}
 
@@ -284,7 +284,7 @@ def test_the_person_judges_the_door_angle_about_the_hinge_where_it_is_now() -> N
     """The simulated person's angle of the door, from a hand pose on the handle's arc, after
     the chair has driven 0.6 m forward and turned 10 degrees: about the hinge where it is in
     the base frame now (``observe(..., base_motion)``), not where it was at the start."""
-    from sctkit.sim.user import IntentModel
+    from sctkit.run.person import IntentModel
 
     sim, run = _door_world()
     t_world_b0 = sim.base_pose()
@@ -327,8 +327,9 @@ def test_the_person_docks_on_the_door_line_and_the_chair_comes_to_rest_on_its_he
     when the person let go at the first step inside the tolerance), and within 10 cm of the
     dock (the chair has 9.5 cm to spare either side in the frame; the lateral error is the
     part of docking left to improve: 6-9 cm on these seeds)."""
-    from sctkit.sim.session import TURN_TOLERANCE, _yaw
-    from sctkit.sim.user import SimulatedUser
+    from sctkit.run.driving import TURN_TOLERANCE
+    from sctkit.run.person import SimulatedUser
+    from sctkit.sim.plant import _yaw
 
     lib = RuntimeLibrary.bundled()
     world = WorldState.from_world(lib, "kitchen", T_world_base=_pose(-1.40, 0.20, 120.0))

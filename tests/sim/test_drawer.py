@@ -30,13 +30,14 @@ import numpy as np
 import pytest
 
 from sctkit.dsl.library import bundled_root
+from sctkit.run.person import USER_MODELS
+from sctkit.run.scenario import TaskSpec, load_scenario, run_tasks
+from sctkit.run.simulation import Simulation
 from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.run import TaskSpec, load_scenario, run_tasks
-from sctkit.sim.session import FINGER_BODIES, Simulation
-from sctkit.sim.user import USER_MODELS
+from sctkit.sim.plant import FINGER_BODIES
 
 BINDINGS = {"object": "kitchen_drawer", "hand": "edan_hand"}
 BAR_PARTS = ("handle", "handle_post_0", "handle_post_1")

@@ -18,12 +18,12 @@ import math
 import numpy as np
 import pytest
 
+from sctkit.run.person import USER_MODELS, IntentModel
+from sctkit.run.scenario import TaskSpec, run_tasks
 from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.run import TaskSpec, run_tasks
-from sctkit.sim.user import USER_MODELS, IntentModel
 from sctkit.testing import start_scripted
 
 SAG = 0.02
@@ -134,7 +134,7 @@ def test_the_bottle_keeps_its_grasp_from_drinking_to_setting_it_down() -> None:
     drunk from and carried home (12 degrees); set down leaning, it fell over as the hand
     opened, on 9 of 10 seeds. Now the bottle turns less than 2 degrees in the hand from the
     pick's lift to the release, and stands on the table."""
-    from sctkit.sim.session import Simulation, Status
+    from sctkit.run.simulation import Simulation, Status
 
     lib = RuntimeLibrary.bundled()
     world = WorldState.from_world(lib, "kitchen")

@@ -19,12 +19,12 @@ import mujoco
 import numpy as np
 import pytest
 
+from sctkit.run.simulation import Simulation
 from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim import _fastloop
 from sctkit.sim.runner import ELBOW_INDEX, ControlLoop, SimulationDiverged
-from sctkit.sim.session import Simulation
 
 pytestmark = pytest.mark.skipif(
     not _fastloop.AVAILABLE, reason="numba is not installed (or SCTKIT_NO_JIT is set)"
@@ -187,7 +187,7 @@ def test_compiled_ticks_equal_the_python_ticks_riding_with_the_driven_chair(
             k += 1
             if sim is py:  # the statement: Simulation._ride, tick by tick
                 while sim.time < t0 + k / 30.0 - 1e-9:
-                    sim._ride(x_cmd, ["drive"])
+                    sim.driving._ride(x_cmd, ["drive"])
             else:
                 sim.advance(t0 + k / 30.0, ride=Ride(base, x_cmd))
     assert np.linalg.norm(py.base_pose()[:2, 3] - fast.base_pose()[:2, 3]) < 1e-6

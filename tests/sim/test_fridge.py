@@ -18,10 +18,10 @@ import itertools
 import numpy as np
 import pytest
 
+from sctkit.run.person import USER_MODELS
+from sctkit.run.scenario import TaskSpec, run_tasks
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.run import TaskSpec, run_tasks
-from sctkit.sim.user import USER_MODELS
 
 
 @pytest.mark.slow
@@ -58,7 +58,7 @@ def test_the_swing_backs_the_chair_away_before_the_elbow_runs_out_of_room() -> N
     swing's ``elbow_margin`` the chair backs away as the elbow folds: the door opens and the
     chair turns by no more than the pull on the opening door turns it."""
     from sctkit.dsl.library import bundled_root
-    from sctkit.sim.run import load_scenario
+    from sctkit.run.scenario import load_scenario
 
     lib = RuntimeLibrary.bundled()
     assert lib.fsms["open_fridge", "fridge"]["states"]["swing"]["robot"]["whole_body"][

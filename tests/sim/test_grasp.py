@@ -13,9 +13,10 @@ import math
 import mujoco
 import numpy as np
 
+from sctkit.run.simulation import Simulation
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.session import HELD_CONTACT_BITS, Simulation
+from sctkit.sim.plant import HELD_CONTACT_BITS
 from sctkit.testing import put_in_hand
 
 

@@ -16,7 +16,7 @@ from click.testing import CliRunner
 
 from sctkit.cli.main import cli
 from sctkit.dsl.library import bundled_root
-from sctkit.sim.run import load_scenario
+from sctkit.run.scenario import load_scenario
 
 SEEDS = range(10)
 

@@ -24,13 +24,14 @@ import numpy as np
 import pytest
 
 from sctkit.dsl.library import bundled_root
+from sctkit.run import park as session
+from sctkit.run.park import PARK_CLEARANCE, PARK_RAISE
+from sctkit.run.person import USER_MODELS
+from sctkit.run.scenario import load_scenario, run_tasks
+from sctkit.run.simulation import Simulation
 from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim import session
-from sctkit.sim.run import load_scenario, run_tasks
-from sctkit.sim.session import PARK_CLEARANCE, PARK_RAISE, Simulation
-from sctkit.sim.user import USER_MODELS
 from sctkit.testing import put_in_hand
 
 
@@ -43,7 +44,7 @@ def test_the_raised_start_posture_holds_the_hand_higher_by_park_raise() -> None:
     m, home = sim.model, sim.data
     d = mujoco.MjData(m)
     d.qpos[:] = home.qpos
-    d.qpos[sim.loop.arm_qpos_index] = sim._raised_q
+    d.qpos[sim.loop.arm_qpos_index] = sim.parking._raised_q
     mujoco.mj_kinematics(m, d)
     ee = m.site(sim.controller.ee_site).id
     rise = d.site_xpos[ee] - home.site_xpos[ee]
@@ -52,7 +53,7 @@ def test_the_raised_start_posture_holds_the_hand_higher_by_park_raise() -> None:
     assert math.degrees(se3.rotation_angle(turn)) < 0.1
     joints = [int(j) for j in m.dof_jntid[sim.loop.arm_dof_index]]
     lo, hi = m.jnt_range[joints].T
-    assert np.all(sim._raised_q >= lo) and np.all(sim._raised_q <= hi)
+    assert np.all(sim.parking._raised_q >= lo) and np.all(sim.parking._raised_q <= hi)
 
 
 @pytest.mark.slow
@@ -126,10 +127,12 @@ def test_clearance_is_the_distance_mujoco_finds_and_contacts_below_zero() -> Non
     table = {int(g) for g in np.flatnonzero(m.geom_bodyid == m.body("table").id)}
     signs = []
     for s in np.linspace(0.0, 1.0, 41):
-        q = q0 + s * (sim._raised_q - q0)
-        clear = sim._clearance(q, q, samples=1)
+        q = q0 + s * (sim.parking._raised_q - q0)
+        clear = sim.parking._clearance(q, q, samples=1)
         d = mujoco.MjData(m)
-        d.qpos[:] = sim._scratch(q, sim._held_offset()).qpos  # the mug moved with the hand
+        d.qpos[:] = sim.parking._scratch(
+            q, sim.parking._held_offset()
+        ).qpos  # the mug moved with the hand
         mujoco.mj_forward(m, d)
         touching = any(
             {int(c.geom1), int(c.geom2)} & bottle
@@ -149,15 +152,15 @@ def test_the_park_after_drinking_lifts_the_hand_over_the_bottle(
     stands where it was through the park. With the lift disabled the same park knocks the
     bottle over (what the park did before)."""
     sim, q0 = _after_drinking()
-    assert sim._clearance(q0, sim._raised_q) < PARK_CLEARANCE
-    legs = sim._lifted(q0, sim._raised_q, 3.0)
+    assert sim.parking._clearance(q0, sim.parking._raised_q) < PARK_CLEARANCE
+    legs = sim.parking._lifted(q0, sim.parking._raised_q, 3.0)
     assert len(legs) == 2
     up = legs[0][1]
     assert np.sign(up[3]) == np.sign(q0[3])  # the elbow stays on its branch while lifting
-    assert all(sim._clearance(a, b) >= PARK_CLEARANCE for a, b, _ in legs)
-    d = sim._scratch(up)
+    assert all(sim.parking._clearance(a, b) >= PARK_CLEARANCE for a, b, _ in legs)
+    d = sim.parking._scratch(up)
     lifted = d.site_xpos[sim._ee].copy()
-    d = sim._scratch(q0)
+    d = sim.parking._scratch(q0)
     assert lifted[2] - d.site_xpos[sim._ee][2] >= session.PARK_LIFTS[0] - 1e-4
 
     def bottle_after_park(sim: Simulation) -> tuple[float, float]:
@@ -182,7 +185,7 @@ def test_a_park_with_no_clear_leg_leaves_the_arm_short_of_home(
     that knocks it over (the previous test)."""
     monkeypatch.setattr(session, "PARK_LIFTS", ())
     sim, q0 = _after_drinking()
-    assert sim._lifted(q0, sim._raised_q, 3.0) == []
+    assert sim.parking._lifted(q0, sim.parking._raised_q, 3.0) == []
     before = sim.scene.object_pose(sim.data, "lab_bottle")
     sim.park()
     after = sim.scene.object_pose(sim.data, "lab_bottle")

@@ -20,11 +20,11 @@ from click.testing import CliRunner
 
 from sctkit.cli.main import cli
 from sctkit.run import stream
+from sctkit.run.person import IntentModel
 from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.user import IntentModel
 from sctkit.testing import start_scripted
 
 

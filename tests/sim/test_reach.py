@@ -16,11 +16,12 @@ import numpy as np
 import pytest
 
 from sctkit.control.velocity_integration import VelocityIntegrator
+from sctkit.run import episode as session
+from sctkit.run.episode import TURNED, turn_intent
+from sctkit.run.person import USER_MODELS, Intent, SimulatedUser
+from sctkit.run.simulation import SELECT_AFTER
 from sctkit.runtime import se3
 from sctkit.runtime.interpreter import SCT_RATE_HZ
-from sctkit.sim import session
-from sctkit.sim.session import SELECT_AFTER, TURNED, turn_intent
-from sctkit.sim.user import USER_MODELS, Intent, SimulatedUser
 
 
 def _turned_for(seed: int, start: float, seconds: float = 20.0) -> float:

@@ -19,10 +19,10 @@ from click.testing import CliRunner
 
 from sctkit.cli.main import cli
 from sctkit.dsl.library import bundled_root
+from sctkit.run.person import USER_MODELS, Intent, SimulatedUser, parse_user_model
+from sctkit.run.scenario import TaskSpec, run_tasks
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.run import TaskSpec, run_tasks
-from sctkit.sim.user import USER_MODELS, Intent, SimulatedUser, parse_user_model
 
 
 def _run(*args: str) -> tuple[int, str, str]:
@@ -346,7 +346,7 @@ def test_a_recording_folder_that_cannot_be_written_is_refused_before_the_run(
 
 
 def test_park_brings_the_arm_back_to_its_start_posture_and_control_resumes_there() -> None:
-    from sctkit.sim.session import Simulation
+    from sctkit.run.simulation import Simulation
 
     lib = RuntimeLibrary.bundled()
     sim = Simulation(lib, WorldState.from_world(lib, "kitchen"))
@@ -387,8 +387,8 @@ def test_the_chair_rests_while_the_user_parks_and_reaches_after_a_whole_body_tas
     """A task that ended in a whole-body state leaves the platform following the hand; the
     park and the reach for the next task put it back at rest (it turned the chair 45 degrees
     off the door's dock while the hand reached for the handle)."""
+    from sctkit.run.simulation import Simulation
     from sctkit.runtime.inference import TaskInference
-    from sctkit.sim.session import Simulation
 
     lib = RuntimeLibrary.bundled()
     world = WorldState.from_world(lib, "kitchen")
@@ -411,7 +411,7 @@ def test_sct_plot_lays_many_tasks_out_in_rows(tmp_path: Path) -> None:
     wide; the states of one panel have colours of their own."""
     import matplotlib.image
 
-    from sctkit.sim.plot import PANELS_PER_ROW, _state_colours
+    from sctkit.run.plot import PANELS_PER_ROW, _state_colours
 
     rows = ["t,task,state,u0,ee_x,ee_y,ee_z,residual"]
     for task in range(7):

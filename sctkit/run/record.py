@@ -27,8 +27,8 @@ from typing import Any
 
 from sctkit.compile.artefacts import write_artefacts
 from sctkit.errors import UsageError
+from sctkit.run.simulation import Sample, TaskResult
 from sctkit.runtime import se3
-from sctkit.sim.session import Sample, TaskResult
 
 __all__ = ["write_recording"]
 

@@ -30,14 +30,15 @@ import numpy as np
 import yaml
 
 from sctkit.errors import UsageError
+from sctkit.run.driving import DOCK_X, DOCK_Y
+from sctkit.run.person import SimulatedUser, UserModel
+from sctkit.run.simulation import Replay, Simulation, TaskResult
 from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.input_file import InputRow
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.staging import needs_held_object
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.session import DOCK_X, DOCK_Y, Replay, Simulation, TaskResult
-from sctkit.sim.user import SimulatedUser, UserModel
 
 __all__ = ["ARM_REACH", "TaskSpec", "load_scenario", "plan_tasks", "run_tasks"]
 

@@ -14,7 +14,7 @@ from sctkit.runtime.se3 import Array
 from sctkit.sim.scene import SceneError
 
 if TYPE_CHECKING:
-    from sctkit.sim.session import Simulation
+    from sctkit.run.simulation import Simulation
 
 __all__ = ["PlantView"]
 

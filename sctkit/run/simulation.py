@@ -1,0 +1,565 @@
+"""A template run end to end in simulation: world → scene → SCT → controller → MuJoCo → events.
+
+:class:`Simulation` holds one MuJoCo scene of a world, the arm's impedance controller, the frame
+interpolator and the 1 kHz :class:`~sctkit.sim.runner.ControlLoop`; :meth:`Simulation.run_task`
+runs one template on it, the spec's loop at its three rates:
+
+- **30 Hz, the SCT step.** The sensors are read (below); the world state learns the chair's
+  pose (odometry: the base body's pose) and the free objects' poses; the user (a
+  :class:`~sctkit.run.person.SimulatedUser` following an :class:`~sctkit.run.person.IntentModel`,
+  or the rows of a replay file) gives ``u`` and the trigger; the interpreter steps and its
+  ``X_sct`` (base frame) becomes, in the world, the interpolator's new target. On entering a
+  state its ``robot`` parameters are applied: stiffness and damping ratio of the impedance,
+  the elbow target of the null-space task, the hand command.
+- **10 Hz, task inference**, while the user reaches for a task (:meth:`Simulation.reach`): a
+  cycle on the commanded EE pose, until it starts the task. Once a template runs, nothing
+  here reads the inference's proposals (no tablet view yet), so it is not cycled then.
+- **1 kHz, the control tick**: interpolator → impedance controller → ``mj_step`` with the
+  divergence guard (:class:`~sctkit.sim.runner.SimulationDiverged` ends the run with a report).
+
+**Sensors → readings** (:class:`~sctkit.runtime.events.Readings`):
+
+- ``force``: the external force on the hand, estimated from the contacts of the hand's bodies
+  and of the object it holds with everything else (the wrench an F/T sensor compensated for
+  the load would see), in the EE frame;
+- ``tof``: the rangefinder between the fingers (its cut-off, 2 m, when it sees nothing);
+- ``hand_closure``: the grasp tendon's position over its range, 0 (open) to 1 (closed);
+- ``ee``: the measured EE pose (the interpreter's ``max_lead`` and sensor ``ee_lag`` read it);
+- ``hand``: ``open`` once an *open* command has opened the hand; while closing, ``grasped``
+  once at least two of thumb and fingers touch one object (a free object or an articulated
+  object's moving part), ``empty`` when the hand closed on nothing. ``grasped`` activates the
+  object's grasp weld (``grasp/<instance>``, :mod:`sctkit.sim.scene`) at the relative pose of
+  that moment; an *open* command releases it. A free object held so leaves the robot's
+  contacts and the fingers are locked round it (:data:`HELD_CONTACT_BITS`, ``hand_lock``).
+- ``joints``: the joint position of each bound articulated object.
+
+A task ends when its end state is reached (then its success is judged from physics by
+:mod:`sctkit.sim.criteria`), when ``timeout`` simulated seconds pass (failed: where it was
+stuck), when the replay rows run out, or when the simulation diverges.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Callable, Mapping
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from sctkit.control.velocity_integration import VelocityIntegrator
+from sctkit.run.driving import (
+    Driver,
+)
+from sctkit.run.episode import (
+    REACH_SPEED,
+    Observer,
+    Replay,
+    ReplayEnded,
+    Sample,
+    Source,
+    Status,
+    TaskResult,
+    _model_of,
+    turn_intent,
+)
+from sctkit.run.park import (
+    PARK_TIME,
+    ArmPark,
+)
+from sctkit.run.person import Intent, IntentModel
+from sctkit.run.plant_view import PlantView
+from sctkit.run.success import Success
+from sctkit.runtime import se3
+from sctkit.runtime.interpreter import SCT_RATE_HZ
+from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.se3 import Array
+from sctkit.runtime.task import TaskRun
+from sctkit.runtime.world_state import WorldState
+from sctkit.sim.plant import (
+    MOVING_FRAME,
+    Plant,
+    _yaw,
+)
+from sctkit.sim.runner import SimulationDiverged
+
+__all__ = [
+    "Observer",
+    "Replay",
+    "ReplayEnded",
+    "Sample",
+    "Simulation",
+    "Source",
+    "Status",
+    "TaskResult",
+]
+
+INFERENCE_RATE_HZ = 10.0
+
+REACH_BACK = 0.10
+"""The reach aims this far (m) back from the task's target along its approach axis (x): the
+open fingers reach 8.5 cm past the palm, which stops 2 cm short of a graspable; the arm does
+not reach much closer to the chair with the palm forward."""
+
+SELECT_AFTER = 2.0
+"""Seconds at the aim, hand turned, without an automatic start, after which the simulated
+person selects the task on the tablet (a task whose first state's constraints are not met at
+the aim, or one task inference ranks below another)."""
+
+
+class Simulation(Plant):
+    """A :class:`~sctkit.sim.plant.Plant` driven through an episode: reaching for tasks, driving
+    the chair, parking the arm, running templates with a simulated person, recording.
+
+    Args:
+        lib: The runtime library.
+        world: The world state (its instances are placed in the scene; it is updated as the
+            simulation runs).
+        keyframe: The robot's start posture.
+    """
+
+    def __init__(self, lib: RuntimeLibrary, world: WorldState, *, keyframe: str = "home") -> None:
+        super().__init__(lib, world, keyframe=keyframe)
+        self.samples: list[Sample] = []
+        self.results: list[TaskResult] = []
+        self.events: list[tuple[float, int, str]] = []
+        """``(time, task index, state entered)``."""
+        self.wall = 0.0
+        """Wall-clock seconds spent in :meth:`reach` and :meth:`run_task`."""
+        self.cpu = 0.0
+        """This thread's CPU seconds in the same calls: :attr:`wall` less the time the
+        operating system gave the core to other processes (a shared machine's)."""
+        self.selected_task: str | None = None
+        """A task id chosen by the user on the tablet view: reaching for it starts it at once."""
+        self.device: str = "robot"
+        """The device the user's input controls, cycled by the head switch (§2.1.2): ``robot``,
+        ``tablet``, ``wheelchair`` or ``nothing``; set by an observer (the tablet view) or a
+        scripted user. While reaching, only ``robot`` moves the arm; the input reaches the
+        observers in the :class:`Status` (``u`` and the trigger) whatever the device."""
+        self.observers: list[Observer] = []
+        """Called at every SCT step of :meth:`reach` and :meth:`run_task` (:data:`Observer`)."""
+        self.plant_view = PlantView(self, dict(lib.robot_parts))
+        """The plant as success checks read it."""
+        self.parking = ArmPark(self)
+        """The home button between tasks."""
+        self.driving = Driver(self)
+        """Docking and driving the chair."""
+
+    # ------------------------------------------------------------------ parking and driving
+    def park(self, seconds: float = PARK_TIME, *, back_out: bool = True) -> None:
+        """:meth:`ArmPark.park <sctkit.run.park.ArmPark.park>`."""
+        self.parking.park(seconds, back_out=back_out)
+
+    def dock(self, target: Array) -> tuple[float, float, float] | None:
+        """:meth:`Driver.dock <sctkit.run.driving.Driver.dock>`."""
+        return self.driving.dock(target)
+
+    def stand(self, pose: Array) -> list[tuple[float, float, float]]:
+        """:meth:`Driver.stand <sctkit.run.driving.Driver.stand>`."""
+        return self.driving.stand(pose)
+
+    def _drive(
+        self, run: TaskRun, dock: tuple[float, float, float], **kwargs: Any
+    ) -> tuple[bool, str]:
+        return self.driving._drive(run, dock, **kwargs)
+
+    def _notify(self, status: Status) -> None:
+        for observer in self.observers:
+            observer(self, status)
+
+    def _sync_world(self, run: TaskRun) -> tuple[Array, Array, Array]:
+        """The chair's and the free objects' poses into the world state and the task's frames.
+
+        Returns:
+            ``T_world_base``, its inverse, and the measured EE pose in the world: what the
+            rest of the step needs, read once.
+        """
+        world = self.world
+        t_base = self.base_pose()
+        # on floats: the chair moved by more than 1e-6 in any entry (three numpy calls cost more)
+        now, known = t_base.tolist(), world.T_world_base.tolist()
+        if any(
+            abs(a - b) > 1e-6
+            for ra, rb in zip(now, known, strict=True)
+            for a, b in zip(ra, rb, strict=True)
+        ):
+            world.move_base(t_base)
+        t_base_world = se3.inverse(t_base)
+        ctx = run.ctx
+        ee = self.ee_pose()
+        ee_base: Array | None = None  # the EE in the base frame, for a held object only
+        for binding, inst in run.bindings.items():
+            so = self.scene.objects.get(inst)
+            if so is None:
+                continue
+            if so.kind != "free":
+                # fixed in the world, so moving in the base frame as the chair drives; an
+                # articulated object's handle moves with its joint
+                origin = world.object(inst).pose
+                if origin is not None:
+                    ctx.objects[binding] = t_base_world @ origin
+                moving = self._moving.get(inst)
+                if moving is not None and binding in ctx.frames:
+                    body, t_moving_handle, t_obj_world = moving
+                    t_world_moving = se3.make(self.data.xpos[body], self.data.xquat[body])
+                    frames = ctx.frames[binding] = dict(ctx.frames[binding])
+                    handle = frames[MOVING_FRAME] = t_obj_world @ t_world_moving @ t_moving_handle
+                    # the world model sees the handle where it is (task inference measures
+                    # the distance to it there); a change under 1 mm is not news
+                    seen = world.object(inst).frames.get(MOVING_FRAME)
+                    if seen is None or se3.norm(seen[:3, 3] - handle[:3, 3]) > 1e-3:
+                        world.move_frame(inst, MOVING_FRAME, handle)
+                continue
+            pose = t_base_world @ self.scene.object_pose(self.data, inst)
+            if binding in ctx.held:
+                if self.held == inst:  # the grasp as it is, not as the commanded pose implied
+                    if ee_base is None:
+                        ee_base = t_base_world @ ee
+                    ctx.held[binding] = se3.inverse(ee_base) @ pose
+                continue
+            ctx.objects[binding] = pose
+        return t_base, t_base_world, ee
+
+    def _sample(
+        self,
+        task: int,
+        state: str,
+        u: Array,
+        trigger: bool,
+        x_sct: Array,
+        ee: Array,
+        t_base: Array,
+        residual: float = 0.0,
+    ) -> float:
+        """Record one SCT step; returns the boundary penetration of this instant."""
+        penetration = self._penetration()
+        tau = self.controller.last.get("tau")
+        self.samples.append(
+            Sample(
+                t=self.time,
+                task=task,
+                state=state,
+                u=np.array(u, float),
+                trigger=trigger,
+                x_sct=x_sct,
+                ee=ee,
+                tau=np.zeros(7) if tau is None else tau.copy(),
+                base=np.array([t_base[0, 3], t_base[1, 3], _yaw(t_base)]),
+                residual=residual,
+                penetration=penetration,
+            )
+        )
+        return penetration
+
+    def reach(
+        self,
+        template: str,
+        bindings: Mapping[str, str],
+        *,
+        user: Source,
+        inference: Any,
+        timeout: float = 30.0,
+    ) -> tuple[bool, str]:
+        """Direct control towards the task's target until task inference starts it.
+
+        The spec's loop: the user moves the hand freely (velocity integration, §2.3.4, in
+        translation) and task inference, at 10 Hz, auto-starts the task once the EE is within
+        its autostart distance and residual. The simulated user aims :data:`REACH_BACK` in
+        front of the target along its approach axis, backing out along that axis first, and at
+        the aim turns the hand to the target's orientation if it is not started by then (task
+        inference runs all along, but the person is heading for the task only on the last leg,
+        so an autostart counts only there). Returns ``(started, why not)``; a task
+        the inference does not offer automatically skips the reach.
+        """
+        task = next(
+            (
+                t
+                for t in inference.tasks
+                if t.template == template and dict(t.bindings) == dict(bindings)
+            ),
+            None,
+        )
+        target_ref = task.fsm.get("target", {}) if task is not None else {}
+        self._rest_platform()  # while the user drives and reaches
+        if task is None or task.autostart is None or target_ref.get("object") != "object":
+            # started by hand from the task list: a task offered only by hand, or one whose
+            # target is not on its object (place's surface.top, drink's mouth) and so gives
+            # no pose to reach for
+            return True, ""
+        wall0, cpu0 = _time.perf_counter(), _time.thread_time()
+        try:
+            return self._reach(
+                task,
+                TaskRun(self.lib, self.world, template, bindings),
+                user=user,
+                inference=inference,
+                timeout=timeout,
+            )
+        except SimulationDiverged as exc:
+            return False, str(exc)
+        finally:
+            self.wall += _time.perf_counter() - wall0
+            self.cpu += _time.thread_time() - cpu0
+
+    def _reach(
+        self, task: Any, run: TaskRun, *, user: Source, inference: Any, timeout: float
+    ) -> tuple[bool, str]:
+        model = _model_of(user)
+        _, t_base_world, ee = self._sync_world(run)
+        x = t_base_world @ ee
+        target = run.ctx.resolve(run.fsm["target"], x)
+        on_line = "dock" in run.fsm  # the template says where the chair stands (a door's)
+        if on_line:
+            stops = self.stand(self.base_pose() @ run.ctx.resolve(run.fsm["dock"], x))
+        else:
+            dock = self.dock(self.base_pose() @ target)
+            stops = [] if dock is None else [dock]
+        for k, stop in enumerate(stops):
+            last = on_line and k == len(stops) - 1  # a passage's dock itself
+            driven, why = self._drive(
+                run, stop, user=user, timeout=timeout, on_line=on_line, careful=last
+            )
+            if not driven:
+                return False, why
+        if stops:
+            _, t_base_world, ee = self._sync_world(run)
+            x = t_base_world @ ee
+            target = run.ctx.resolve(run.fsm["target"], x)
+        approach = target[:3, 0]
+        aim = target[:3, 3] - REACH_BACK * approach
+        # first back out along the approach axis to the plane of the aim, then slide across in
+        # it: a hand ahead of the object never sweeps through it
+        waypoints = [x[:3, 3] + float((aim - x[:3, 3]) @ approach) * approach, aim]
+        # at the aim the hand turns as the task's first state holds it (its constraints on the
+        # aim): close_drawer's open hand a quarter turn from the handle's frame, 85 degrees
+        # off it, so that task inference (residual 0.148 there) can start it
+        held = target.copy()
+        held[:3, 3] = aim
+        try:
+            for c in run.interpreter.states[str(run.fsm["start"])].constraints:
+                held = c.apply(held, run.ctx)
+        except (ValueError, ArithmeticError, LookupError):
+            held = target  # a constraint that cannot be evaluated there: the target's own
+        target = target.copy()
+        target[:3, :3] = held[:3, :3]
+        vi = VelocityIntegrator(x, k_trans=REACH_SPEED)
+        index = len(self.results)
+        self.events.append((self.time, index, "reach"))
+        t0 = self.time
+        dt_sct = 1.0 / SCT_RATE_HZ
+        next_sct = next_inf = t0
+        x_cmd = x
+        n_inputs = run.interpreter.n_inputs
+        r = None
+        aimed_since: float | None = None
+        turning = True  # at the aim: until within TURNED[0], and again beyond TURNED[1]
+        while True:
+            now = self.time
+            if now >= next_inf - 1e-9:
+                next_inf += 1.0 / INFERENCE_RATE_HZ
+                r = inference.cycle(x_cmd)
+                if self.selected_task == task.id:  # chosen on the tablet (sctkit.gui)
+                    return True, ""
+                lined_up = len(waypoints) == 1  # on the last leg, behind the target
+                if lined_up and r.autostart is not None and r.autostart.id == task.id:
+                    return True, ""
+            if now >= next_sct - 1e-9:
+                next_sct += dt_sct
+                t_base, _, ee = self._sync_world(run)
+                gap = waypoints[0] - x_cmd[:3, 3]
+                dist = se3.norm(gap)
+                if dist < 0.02 and len(waypoints) > 1:
+                    waypoints.pop(0)
+                    gap = waypoints[0] - x_cmd[:3, 3]
+                    dist = se3.norm(gap)
+                # at the aim and still not started: the hand is turned away from the target;
+                # the person switches to rotation (the head switch of §2.1.2) and turns it
+                at_aim = len(waypoints) == 1 and dist < 0.01
+                turn, still = turn_intent(target, x_cmd, turning, model.min_speed)
+                if at_aim:
+                    turning = still
+                if at_aim and not turning and r is not None:
+                    # at the aim, turned, and still not started automatically: the person
+                    # picks it from the tablet's task list (selectable even when it is not
+                    # the most likely, §2.1.2) once it is offered
+                    aimed_since = now if aimed_since is None else aimed_since
+                    if now - aimed_since >= SELECT_AFTER and r.status(task.id).applicable:
+                        self.events.append((now, index, "selected"))
+                        return True, ""
+                else:
+                    aimed_since = None
+                mode = "rotation" if at_aim and turning else "translation"
+                if mode == "rotation":
+                    ideal = turn
+                elif dist > 2e-3:
+                    speed = min(1.0, max(model.min_speed, dist / model.slow_down))
+                    ideal = gap / dist * speed
+                else:
+                    ideal = np.zeros(3)
+                try:
+                    u, trigger = user.command(Intent(ideal[:n_inputs]), now - t0)
+                except ReplayEnded:
+                    return False, "the replay ended while reaching"
+                uu = np.zeros(3)
+                if self.device == "robot":  # another device (the tablet): the arm rests
+                    uu[: len(u)] = u
+                x_cmd = vi.step(uu, mode, None, dt_sct).pose
+                self.interpolator.set_target(t_base @ x_cmd, now)
+                self._sample(index, "reach", u, False, t_base @ x_cmd, ee, t_base)
+                if self.observers:
+                    self._notify(
+                        Status(
+                            now,
+                            "reach",
+                            index,
+                            run.template,
+                            run.bindings,
+                            "reach",
+                            mode,
+                            np.asarray(u, float),
+                            bool(trigger),
+                            r,
+                        )
+                    )
+                if now - t0 >= timeout:
+                    st = inference.cycle(x_cmd).status(task.id)
+                    return False, (
+                        f"not started by task inference after {timeout:g} s of reaching: "
+                        + "; ".join(st.why_not)
+                    )
+            self.advance(min(next_inf, next_sct))
+
+    def run_task(
+        self,
+        template: str,
+        bindings: Mapping[str, str],
+        *,
+        user: Source,
+        timeout: float = 60.0,
+        spots: Mapping[str, Array] | None = None,
+        progress: Callable[[float], None] | None = None,
+    ) -> TaskResult:
+        """Run ``template`` on ``bindings`` until it ends, fails or times out.
+
+        Args:
+            template: The template's name.
+            bindings: ``object`` and each argument -> world instance.
+            user: The simulated user, or a :class:`Replay` of recorded rows.
+            timeout: Simulated seconds after which the task counts as failed.
+            spots: Binding -> where the bound object stood when it was last picked up (world
+                xyz of its origin): the simulated person's ``spot`` measure.
+            progress: Called with the task's elapsed simulated time, about once a second.
+        """
+        index = len(self.results)
+        run = TaskRun(self.lib, self.world, template, bindings)
+        t_base, t_base_world, ee = self._sync_world(run)
+        run.start(t_base_world @ ee)
+        t_base0 = t_base
+        it = run.interpreter
+        success = Success(run.fsm.get("success"), self.plant_view, run.bindings)
+        spots_base = {b: (t_base_world @ np.append(p, 1.0))[:3] for b, p in (spots or {}).items()}
+        model = _model_of(user)
+        intent = IntentModel(
+            it,
+            joints=self._joint_frames(run, t_base_world),
+            spots=spots_base,
+            slow_down=model.slow_down,
+            min_speed=model.min_speed,
+        )
+        self._rest_platform()  # unless a state asks for whole-body motion
+        self._apply_robot(it.robot_parameters)
+        self.events.append((self.time, index, it.state))
+        states = [(0.0, it.state)]
+        t0 = self.time
+        dt_sct = 1.0 / SCT_RATE_HZ
+        next_sct = t0
+        next_progress = t0 + 1.0
+        path = effort = max_res = max_pen = 0.0
+        last_p = ee[:3, 3].copy()
+        reason = ""
+        finished = False
+        wall0, cpu0 = _time.perf_counter(), _time.thread_time()
+        try:
+            while True:
+                now = self.time
+                if now >= next_sct - 1e-9:
+                    next_sct += dt_sct
+                    t_base, t_base_world, ee = self._sync_world(run)
+                    readings = self.readings(run, ee)
+                    x_meas = t_base_world @ ee
+                    intent.observe(x_meas, readings.joints, t_base_world @ t_base0)
+                    try:
+                        u, trigger = user.command(intent.intent(now - t0), now - t0)
+                    except ReplayEnded:
+                        reason = f"the replay ended in state '{it.state}'"
+                        break
+                    step = run.step(u, replace(readings, trigger=trigger, ee=x_meas))
+                    if step.entered is not None:
+                        self._apply_robot(it.robot_parameters)
+                        self.events.append((now, index, step.entered))
+                        states.append((now - t0, step.entered))
+                    target = t_base @ step.x
+                    self.interpolator.set_target(target, now)
+                    p = ee[:3, 3]
+                    path += se3.norm(p - last_p)
+                    last_p = p.copy()
+                    effort += se3.norm(u) * dt_sct
+                    res = 0.0
+                    for c in it.states[it.state].constraints:
+                        try:  # noqa: SIM105 - a suppress() per constraint costs more than this
+                            res = max(res, float(c.residual(x_meas, it.ctx)))
+                        except (ValueError, ArithmeticError, LookupError):
+                            pass
+                    max_res = max(max_res, res)
+                    pen = self._sample(index, it.state, u, trigger, target, ee, t_base, res)
+                    max_pen = max(max_pen, pen)
+                    success.update(dt_sct, it.state)
+                    if self.observers:
+                        self._notify(
+                            Status(
+                                now,
+                                "task",
+                                index,
+                                template,
+                                run.bindings,
+                                it.state,
+                                "sct",
+                                np.asarray(u, float),
+                                bool(trigger),
+                            )
+                        )
+                    if step.finished:
+                        finished = True
+                        break
+                    if now - t0 >= timeout:
+                        reason = (
+                            f"timed out after {timeout:g} s in state '{it.state}' "
+                            f"(user input effort {effort:.1f} s)"
+                        )
+                        break
+                if progress is not None and now >= next_progress:
+                    next_progress += 1.0
+                    progress(now - t0)
+                self.advance(next_sct)
+        except SimulationDiverged as exc:
+            reason = str(exc)
+        self.wall += _time.perf_counter() - wall0
+        self.cpu += _time.thread_time() - cpu0
+        outcome = "failed"
+        if finished:
+            outcome, reason = success.result()
+        result = TaskResult(
+            task=f"{template}({bindings['object']})",
+            template=template,
+            bindings=dict(bindings),
+            outcome=outcome,
+            reason=reason,
+            duration=self.time - t0,
+            path_length=path,
+            effort=effort,
+            max_residual=max_res,
+            max_penetration=max_pen,
+            states=states,
+        )
+        self.results.append(result)
+        return result

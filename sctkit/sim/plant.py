@@ -1,0 +1,418 @@
+"""The simulated plant: one MuJoCo scene of a world, with the robot's controller, its sensors
+and its hand, and nothing of a run.
+
+:class:`Plant` holds the scene (:mod:`sctkit.sim.scene`), the arm's impedance controller, the
+frame interpolator, the platform and the 1 kHz :class:`~sctkit.sim.runner.ControlLoop`; it
+reads the sensors into :class:`~sctkit.runtime.events.Readings` (the external force on the
+hand, the time-of-flight between the fingers, the hand's closure and state, the bound
+articulated objects' joints), applies a template state's ``robot`` parameters (stiffness,
+damping, elbow target, whole-body motion, the hand command), closes, welds and releases the
+hand on an object, and advances the clock tick by tick. What a run does with it (reaching,
+driving, parking, the episode, judging success) is :mod:`sctkit.run`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from sctkit.control.impedance import ImpedanceController
+from sctkit.control.interpolator import FrameInterpolator
+from sctkit.control.platform import PlatformController
+from sctkit.runtime import se3
+from sctkit.runtime.events import Readings
+from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.se3 import Array
+from sctkit.runtime.task import TaskRun
+from sctkit.runtime.world_state import WorldState
+from sctkit.sim.runner import ControlLoop, HandDrive, Ride
+from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, Scene, SceneError, build_scene
+
+__all__ = ["Plant"]
+
+HAND_EFFORT = 3.0
+"""Largest grasp synergy command (N m on the tendon): the grip force once the fingers stall."""
+
+HAND_SPEED = 2.0
+"""Synergy speed (rad/s of the tendon) while opening or closing: about 0.6 s end to end."""
+
+HAND_GAIN = 1.5
+"""Velocity loop gain of the synergy (N m per rad/s)."""
+
+MOVING_FRAME = "handle"
+"""The frame of an articulated object that sits on its moving part (:mod:`sctkit.sim.scene`
+puts the handle there): in a task it follows the joint."""
+
+TOF_BLIND_CLOSURE = 0.3
+"""Above this closure the rangefinder's ray meets the closing fingers: it reads its cut-off."""
+
+FINGERS = ("thumb", "finger_1", "finger_2")
+"""The hand's finger joints, each of :data:`FINGER_BODIES`."""
+
+FINGER_BODIES = ("thumb_link", "finger_1_link", "finger_2_link")
+
+HAND_BODIES = (HAND_BODY, *FINGER_BODIES)
+
+HELD_CONTACT_BITS = (4, 1)
+"""``(contype, conaffinity)`` of a free object's geoms while it is welded in the hand: the
+world's geoms (contype 1, the floor's too) and other objects', never the robot's (contype 2 /
+conaffinity 1, ``robot/edan.xml``: ``4 & 1 == 2 & 1 == 0``). The weld holds it; the fingers'
+contacts on it only fought the weld (their friction turned it in the grasp) and cost a fifth
+of a tick while it was held. The equality ``hand_lock`` holds the fingers where they closed on
+it, and the synergy rests."""
+
+
+def _in_subtree(m: Any, body: int, root: int) -> bool:
+    """Whether ``body`` is ``root`` or below it in the model's kinematic tree."""
+    while body > 0:
+        if body == root:
+            return True
+        body = int(m.body_parentid[body])
+    return False
+
+
+def _yaw(t: Array) -> float:
+    return math.atan2(float(t[1, 0]), float(t[0, 0]))
+
+
+class Plant:
+    """One simulated world: scene, controller, interpolator and the 1 kHz loop.
+
+    Args:
+        lib: The runtime library.
+        world: The world state (its instances are placed in the scene).
+        keyframe: The robot's start posture.
+    """
+
+    def __init__(self, lib: RuntimeLibrary, world: WorldState, *, keyframe: str = "home") -> None:
+        self.lib, self.world = lib, world
+        self.scene: Scene = build_scene(lib, world)
+        m = self.scene.model
+        self.model = m
+        self.data = self.scene.make_data(keyframe)
+        self.controller = ImpedanceController(m)
+        self.controller.compute(self.data.qpos, self.data.qvel, 0.0)
+        home = self.controller.last["ee_pose"].copy()
+        self.interpolator = FrameInterpolator(home, t0=0.0)
+        self.controller.set_target(home, 0.0)
+        self.platform = PlatformController.from_model(m, self.controller.config.platform)
+        self.platform.enabled = False  # whole-body mode only where a state asks for it
+        self._platform_defaults = self.platform.gains
+        self.loop = ControlLoop(
+            m, self.data, self.controller, platform=self.platform, interpolator=self.interpolator
+        )
+        self._base = self._id(mujoco.mjtObj.mjOBJ_BODY, ROBOT_BASE_BODY)
+        self._ee = self._id(mujoco.mjtObj.mjOBJ_SITE, self.controller.ee_site)
+        self._hand_act = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "hand")
+        self._tof = int(m.sensor_adr[self._id(mujoco.mjtObj.mjOBJ_SENSOR, "tof")])
+        self._tof_cutoff = float(m.sensor_cutoff[self._id(mujoco.mjtObj.mjOBJ_SENSOR, "tof")])
+        self._grasp = int(m.sensor_adr[self._id(mujoco.mjtObj.mjOBJ_SENSOR, "grasp")])
+        self._tendon = self._id(mujoco.mjtObj.mjOBJ_TENDON, "grasp")
+        thumb = self._id(mujoco.mjtObj.mjOBJ_JOINT, "thumb")
+        self._closure_range = (float(m.jnt_range[thumb, 0]), float(m.jnt_range[thumb, 1]))
+        self._hand_bodies = {self._id(mujoco.mjtObj.mjOBJ_BODY, n) for n in HAND_BODIES}
+        self._fingers = {self._id(mujoco.mjtObj.mjOBJ_BODY, n) for n in FINGER_BODIES}
+        self._hand = self._id(mujoco.mjtObj.mjOBJ_BODY, HAND_BODY)
+        self._home_q = self.data.qpos[self.loop.arm_qpos_index].copy()
+        """The arm's joints in the start posture (:meth:`park` returns to it)."""
+        self._home_ee = se3.inverse(self.base_pose()) @ self.ee_pose()
+        """The EE in the chair's frame in the start posture."""
+        # the rear axle's x in the base frame (the wheels are bodies of the base)
+        self._axle = float(m.body_pos[self._id(mujoco.mjtObj.mjOBJ_BODY, "wheel_left")][0])
+        robot_root = self._base
+        self._robot_bodies = {b for b in range(m.nbody) if int(m.body_rootid[b]) == robot_root}
+        # instance -> (bodies that count as "the object" for a grasp, its grasp weld)
+        self._graspable: dict[str, tuple[set[int], int]] = {}
+        for inst, so in self.scene.objects.items():
+            if so.grasp_weld is None:
+                continue
+            bodies = {so.moving_body_id if so.moving_body_id is not None else so.body_id}
+            self._graspable[inst] = (bodies, so.grasp_weld)
+        self._owner = {b: inst for inst, (bodies, _) in self._graspable.items() for b in bodies}
+        # a free instance's geoms and their contact bits (off the robot while it is held)
+        self._free_geoms: dict[str, tuple[Any, Any, Any]] = {}  # geom ids, contype, conaffinity
+        for inst, so in self.scene.objects.items():
+            if so.kind == "free" and inst in self._graspable:
+                geoms = np.flatnonzero(np.isin(m.geom_bodyid, list(self._graspable[inst][0])))
+                self._free_geoms[inst] = (
+                    geoms,
+                    m.geom_contype[geoms].copy(),
+                    m.geom_conaffinity[geoms].copy(),
+                )
+        self._hand_lock = self._id(mujoco.mjtObj.mjOBJ_EQUALITY, "hand_lock")
+        self._finger_qpos = [
+            int(m.jnt_qposadr[self._id(mujoco.mjtObj.mjOBJ_JOINT, n)]) for n in FINGERS
+        ]
+        self._thumb_qpos = self._finger_qpos[0]
+        # instance -> (moving body, T_moving_handle, T_obj_world) of each articulated object
+        self._moving: dict[str, tuple[int, Array, Array]] = {}
+        for inst, so in self.scene.objects.items():
+            origin = world.object(inst).pose
+            handle = (lib.objects[world.object(inst).object].get("frames") or {}).get(MOVING_FRAME)
+            if so.moving_body_id is None or origin is None or handle is None:
+                continue
+            b = so.moving_body_id
+            t_world_moving = se3.make(self.data.xpos[b], self.data.xquat[b])
+            self._moving[inst] = (
+                b,
+                se3.inverse(t_world_moving) @ origin @ se3.from_json(handle),
+                se3.inverse(origin),
+            )
+        self.held: str | None = None
+        """The instance welded to the hand."""
+        self._scratch_data = mujoco.MjData(m)
+        """Posture checks and inverse kinematics of the park (:meth:`_scratch`)."""
+        arm_root = int(m.jnt_bodyid[m.dof_jntid[self.loop.arm_dof_index[0]]])
+        self._arm_geoms = np.flatnonzero([_in_subtree(m, int(b), arm_root) for b in m.geom_bodyid])
+        """The geoms of the arm's links and the hand (what a park moves)."""
+        self.hand_command = "open"
+        self._grasp_contacts = 0
+        self._closing_since = 0.0
+
+    def _id(self, kind: Any, name: str) -> int:
+        i = int(mujoco.mj_name2id(self.model, kind, name))
+        if i < 0:
+            raise SceneError(f"the simulation needs {name!r} in the robot model")
+        return i
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def base_pose(self) -> Array:
+        """``T_world_base`` from the simulation (the odometry of the spec)."""
+        d = self.data
+        return se3.make(d.xpos[self._base], d.xquat[self._base])  # make copies the values
+
+    def ee_pose(self) -> Array:
+        """The measured EE pose in the world frame."""
+        d = self.data
+        a, b, c, e, f, g, h, i, j = d.site_xmat[self._ee].tolist()
+        x, y, z = d.site_xpos[self._ee].tolist()
+        return np.array([[a, b, c, x], [e, f, g, y], [h, i, j, z], [0.0, 0.0, 0.0, 1.0]])
+
+    def closure(self) -> float:
+        lo, hi = self._closure_range
+        return float((self.data.sensordata[self._grasp] - lo) / (hi - lo))
+
+    def _contacts(self) -> tuple[dict[str, set[int]], Array]:
+        """Finger bodies touching each graspable instance; the external force on the hand and
+        the held object (world frame)."""
+        m, d = self.model, self.data
+        touching: dict[str, set[int]] = {}
+        force = np.zeros(3)
+        held_bodies = self._graspable[self.held][0] if self.held else set()
+        mine = self._hand_bodies | held_bodies
+        wrench = np.zeros(6)
+        n = d.ncon
+        if not n:
+            return touching, force
+        contacts = d.contact  # its fields as arrays: one struct per contact costs ~4 µs
+        for i, (b1, b2) in enumerate(m.geom_bodyid[contacts.geom[:n]].tolist()):
+            for fb, ob in ((b1, b2), (b2, b1)):
+                if fb in self._fingers and ob in self._owner:
+                    touching.setdefault(self._owner[ob], set()).add(fb)
+            in1, in2 = b1 in mine, b2 in mine
+            if in1 == in2:
+                continue
+            other = b2 if in1 else b1
+            if other in self._robot_bodies:
+                continue
+            mujoco.mj_contactForce(m, d, i, wrench)
+            frame = contacts.frame[i].reshape(3, 3)
+            f_world = frame.T @ wrench[:3]  # force on geom2 from geom1... see below
+            # MuJoCo's contact force acts on geom2 along +normal (from geom1 to geom2): the
+            # force on "mine" is +f when mine is geom2, -f when mine is geom1.
+            force += f_world if in2 else -f_world
+        return touching, force
+
+    def readings(self, run: TaskRun, ee: Array | None = None) -> Readings:
+        """The sensor readings of this instant for ``run``'s bindings (``ee``: the measured EE
+        pose in the world, when the caller has it)."""
+        d = self.data
+        touching, f_world = self._contacts()
+        ee = self.ee_pose() if ee is None else ee
+        force = ee[:3, :3].T @ f_world
+        tof = float(d.sensordata[self._tof])
+        closure = self.closure()
+        if tof < 0 or closure > TOF_BLIND_CLOSURE:  # nothing in range, or it sees the fingers
+            tof = self._tof_cutoff
+        hand = self._update_hand(touching, closure)
+        joints = {}
+        for binding, inst in run.bindings.items():
+            so = self.scene.objects.get(inst)
+            if so is not None and so.kind == "articulated":
+                joints[binding] = self.scene.joint_position(d, inst)
+        return Readings(
+            force=force,
+            sensors={"tof": tof, "hand_closure": closure},
+            hand=hand,
+            joints=joints,
+        )
+
+    def _update_hand(self, touching: Mapping[str, set[int]], closure: float) -> str | None:
+        if self.hand_command == "open":
+            self._grasp_contacts = 0
+            return "open" if closure < 0.1 else None
+        if self.held is not None:
+            return "grasped"
+        grasp = [inst for inst, fingers in touching.items() if len(fingers) >= 2]
+        self._grasp_contacts = self._grasp_contacts + 1 if grasp else 0
+        if grasp and self._grasp_contacts >= 3:  # 0.1 s of a two-finger contact
+            self._weld(grasp[0])
+            return "grasped"
+        if closure > 0.95 and self.time - self._closing_since > 0.3:
+            return "empty"
+        return None
+
+    def _weld(self, inst: str) -> None:
+        """Activate ``inst``'s grasp weld at the current relative pose."""
+        m, d = self.model, self.data
+        bodies, eq = self._graspable[inst]
+        obj = next(iter(bodies))
+        t_hand = se3.make(np.array(d.xpos[self._hand]), np.array(d.xquat[self._hand]))
+        t_obj = se3.make(np.array(d.xpos[obj]), np.array(d.xquat[obj]))
+        rel = se3.inverse(t_hand) @ t_obj
+        m.eq_data[eq, 0:3] = 0.0
+        m.eq_data[eq, 3:6] = rel[:3, 3]
+        m.eq_data[eq, 6:10] = se3.matrix_to_quat(rel[:3, :3])
+        d.eq_active[eq] = 1
+        self.held = inst
+        free = self._free_geoms.get(inst)
+        if free is not None:  # held by the weld alone, the fingers still where they closed
+            m.geom_contype[free[0]], m.geom_conaffinity[free[0]] = HELD_CONTACT_BITS
+            m.eq_data[self._hand_lock, 0] = d.qpos[self._thumb_qpos]
+            d.eq_active[self._hand_lock] = 1
+
+    def release(self) -> None:
+        """Deactivate the grasp weld (the hand opens)."""
+        if self.held is not None:
+            m, d = self.model, self.data
+            d.eq_active[self._graspable[self.held][1]] = 0
+            free = self._free_geoms.get(self.held)
+            if free is not None:
+                geoms, contype, conaffinity = free
+                m.geom_contype[geoms], m.geom_conaffinity[geoms] = contype, conaffinity
+                d.eq_active[self._hand_lock] = 0
+            self.held = None
+
+    def put_in_hand(self, inst: str, t_ee_obj: Array) -> None:
+        """Teleport ``inst`` into the hand at ``T_ee_obj``, close the fingers on it and weld it
+        (a task that starts with the object held, when no pick ran before)."""
+        so = self.scene.objects[inst]
+        if so.kind != "free" or so.qpos_adr is None or so.dof_adr is None:
+            raise ValueError(f"'{inst}' cannot be put in the hand (not a free object)")
+        pose = self.ee_pose() @ t_ee_obj
+        adr = so.qpos_adr
+        self.data.qpos[adr : adr + 3] = pose[:3, 3]
+        self.data.qpos[adr + 3 : adr + 7] = se3.matrix_to_quat(pose[:3, :3])
+        self.data.qvel[so.dof_adr : so.dof_adr + 6] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self._close_on(inst)
+        self.hand_command = "hold"
+        self._weld(inst)
+
+    def _close_on(self, inst: str) -> None:
+        """Close the fingers (their posture, not a motion) until two of them touch ``inst``,
+        as the synergy would have: ``hand_lock`` then holds them there. Without it a hand open
+        when the object was put in held it open round the object."""
+        m, d = self.model, self.data
+        lo, hi = self._closure_range
+        for q in np.linspace(max(lo, float(d.qpos[self._thumb_qpos])), hi, 71):
+            d.qpos[self._finger_qpos] = q  # the fingers follow the thumb (joint equalities)
+            mujoco.mj_forward(m, d)
+            if len(self._contacts()[0].get(inst, ())) >= 2:
+                return
+
+    def _apply_robot(self, params: Mapping[str, Any]) -> None:
+        ctl = self.controller
+        stiff = params.get("stiffness")
+        if isinstance(stiff, Mapping):
+            kt = float(stiff.get("translation", ctl.stiffness[0, 0]))
+            kr = float(stiff.get("rotation", ctl.stiffness[3, 3]))
+            ctl.stiffness = np.diag([kt, kt, kt, kr, kr, kr])
+        if "damping" in params:
+            ctl.damping_ratio = float(params["damping"])
+        elbow = params.get("elbow")
+        if isinstance(elbow, str):
+            ctl.null_space.set_named_target(elbow)
+        whole_body = params.get("whole_body")
+        if isinstance(whole_body, Mapping):
+            # §2.3.2: the chair follows the hand out of the state's boundaries (or rests)
+            self.platform.gains = self._platform_defaults
+            self.platform.set_boundaries(
+                **{k: float(v) for k, v in whole_body.items() if k != "enabled"}
+            )
+            self.platform.enabled = bool(whole_body.get("enabled", True))
+        hand = params.get("hand")
+        command = hand.get("command") if isinstance(hand, Mapping) else hand
+        if command in ("open", "close", "hold"):
+            if command == "open":
+                self.release()
+            elif command == "close" and self.hand_command == "open":
+                self._grasp_contacts = 0
+                self._closing_since = self.time
+            self.hand_command = str(command)
+
+    def tick(self) -> None:
+        """One 1 kHz tick: the hand's synergy loop, then the control loop and ``mj_step``."""
+        self._hand_tick()
+        self.loop.step()
+
+    def _hand_drive(self) -> HandDrive:
+        """The synergy's velocity loop: close or open at :data:`HAND_SPEED`, at most
+        :data:`HAND_EFFORT` (the grip once the fingers stall on an object); none while
+        ``hand_lock`` holds the fingers round a free object."""
+        v_des = -HAND_SPEED if self.hand_command == "open" else HAND_SPEED
+        if self.hand_command != "open" and self.data.eq_active[self._hand_lock]:
+            return HandDrive(self._tendon, self._hand_act, 0.0, HAND_GAIN, 0.0)  # it rests
+        return HandDrive(self._tendon, self._hand_act, v_des, HAND_GAIN, HAND_EFFORT)
+
+    def _hand_tick(self) -> None:
+        self._hand_drive().tick(self.data)
+
+    def advance(self, until: float, ride: Ride | None = None, *, settled: float = 0.0) -> None:
+        """Ticks (the hand's loop, the control loop and ``mj_step``) until the clock reaches
+        ``until``: :meth:`tick` repeated (:meth:`_ride` with ``ride``), compiled where it can
+        be (:meth:`~sctkit.sim.runner.ControlLoop.advance`, also for ``settled``)."""
+        self.loop.advance(until, self._hand_drive(), ride, settled=settled)
+
+    def _penetration(self) -> float:
+        """The deepest penetration of a virtual boundary at the last control tick (m)."""
+        return max((c.depth for c in self.controller.workspace.contacts), default=0.0)
+
+    def _joint_frames(
+        self, run: TaskRun, t_base_world: Array
+    ) -> dict[str, tuple[str, Array, Array]]:
+        """Binding -> (kind, origin, axis) in the base frame of each articulated binding."""
+        out: dict[str, tuple[str, Array, Array]] = {}
+        for binding, inst in run.bindings.items():
+            so = self.scene.objects.get(inst)
+            if so is None or so.kind != "articulated" or so.joint_id is None:
+                continue
+            m, d = self.model, self.data
+            jid = so.joint_id
+            body = int(m.jnt_bodyid[jid])
+            rot = d.xmat[body].reshape(3, 3)
+            axis_w = rot @ m.jnt_axis[jid]
+            origin_w = d.xanchor[jid]
+            kind = (
+                "prismatic" if int(m.jnt_type[jid]) == mujoco.mjtJoint.mjJNT_SLIDE else "revolute"
+            )
+            out[binding] = (
+                kind,
+                (t_base_world @ np.append(origin_w, 1.0))[:3],
+                t_base_world[:3, :3] @ axis_w,
+            )
+        return out
+
+    def _rest_platform(self) -> None:
+        """The chair rests (no whole-body motion, the default boundaries): between tasks and at
+        a task's start. A task that ended in a whole-body state (open_fridge's swing) left the
+        platform following the hand, and the reach for the door's handle then turned the chair
+        45 degrees off its dock (measured)."""
+        self.platform.enabled, self.platform.gains = False, self._platform_defaults
