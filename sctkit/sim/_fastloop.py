@@ -50,7 +50,8 @@ import mujoco
 import numpy as np
 
 from sctkit.control import _kernel, interpolator, platform
-from sctkit.sim import _tick
+from sctkit.sim import _tick, layout
+from sctkit.sim.layout import Ctl, Guard, Hand, Ints, ParkFields, PParams, PState
 
 __all__ = ["AVAILABLE", "Mujoco", "run_ticks"]
 
@@ -59,7 +60,7 @@ OK, NOT_DONE, CHECK = 0, 1, 2
 torque: Python runs it); the last tick done but the guard must look at it."""
 
 _SOURCES = (
-    *(Path(m.__file__ or "") for m in (_kernel, interpolator, platform, _tick)),
+    *(Path(m.__file__ or "") for m in (_kernel, interpolator, platform, _tick, layout)),
     Path(__file__),
 )
 
@@ -269,22 +270,27 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     nv = qvel.shape[0]
     n = arm.shape[0]
     ee, elbow_site, base_body, subtree, arm_base, tendon, hand_act = (
-        ints[0],
-        ints[1],
-        ints[2],
-        ints[3],
-        ints[4],
-        ints[5],
-        ints[6],
+        ints[Ints.EE_SITE],
+        ints[Ints.ELBOW_SITE],
+        ints[Ints.BASE_BODY],
+        ints[Ints.SUBTREE],
+        ints[Ints.ARM_BASE],
+        ints[Ints.TENDON],
+        ints[Ints.HAND_ACTUATOR],
     )
-    wheel_l, wheel_r, sensor_l, sensor_r = ints[7], ints[8], ints[9], ints[10]
-    ride_body = ints[11]
-    elbow_q = ints[12]
-    riding = ctl[15] != 0.0
-    parking = ctl[16] != 0.0
+    wheel_l, wheel_r, sensor_l, sensor_r = (
+        ints[Ints.WHEEL_LEFT],
+        ints[Ints.WHEEL_RIGHT],
+        ints[Ints.SENSOR_LEFT],
+        ints[Ints.SENSOR_RIGHT],
+    )
+    ride_body = ints[Ints.RIDE_BODY]
+    elbow_q = ints[Ints.ELBOW_QPOS]
+    riding = ctl[Ctl.RIDING] != 0.0
+    parking = ctl[Ctl.PARKING] != 0.0
     bias = np.zeros(n)
-    elbow = ctl[0] != 0.0
-    zeta_elbow, subtree_mass = ctl[1], ctl[2]
+    elbow = ctl[Ctl.ELBOW_ON] != 0.0
+    zeta_elbow, subtree_mass = ctl[Ctl.ELBOW_DAMPING], ctl[Ctl.SUBTREE_MASS]
     jp = np.zeros((3, nv))
     jr = np.zeros((3, nv))
     jee = np.zeros((6, nv))
@@ -312,15 +318,15 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     phi = (istate[32], istate[33], istate[34])
     t_q, wn, v_max, w_max = istate[35], istate[36], istate[37], istate[38]
     t_interp = istate[0]
-    energy_prev = guard[3]
+    energy_prev = guard[Guard.ENERGY]
     clock = np.zeros(1)
     _call4i(fns[4], mp, dp, clock.ctypes.data, 1)  # mj_getState(mjSTATE_TIME): d.time
     t = clock[0]
     done = 0
     code = OK
-    settled = ctl[17]
+    settled = ctl[Ctl.SETTLED]
     while t < t_end - 1e-9:
-        if settled > 0.0 and max(abs(pstate[0]), abs(pstate[1])) <= settled:
+        if settled > 0.0 and max(abs(pstate[PState.ETA]), abs(pstate[PState.ETA + 1])) <= settled:
             break  # the chair came to rest (ControlLoop.advance's settled)
         # 1. the interpolator (FrameInterpolator.step at time t), or, riding with the chair,
         # the pose x_cmd in the chair frame (Simulation._ride: the interpolator reset to it)
@@ -373,13 +379,15 @@ def _ticks(  # one compiled loop, its arguments flat for numba
             bias[i] = qfrc_bias[arm[i]]
         _call2(fns[0], mp, dp)
         if parking:
-            blend = _minimum_jerk(t, park[0], park[1])
+            blend = _minimum_jerk(t, park[ParkFields.T0], park[ParkFields.SECONDS])
             for i in range(n):
-                q_d = park[2 + i] + blend * (park[2 + n + i] - park[2 + i])
+                q_d = park[ParkFields.JOINTS + i] + blend * (
+                    park[ParkFields.JOINTS + n + i] - park[ParkFields.JOINTS + i]
+                )
                 j = arm[i]
                 tau[i] = (
-                    park[2 + 2 * n + i] * (q_d - qpos[arm_q[i]])
-                    - park[2 + 3 * n + i] * qvel[j]
+                    park[ParkFields.JOINTS + 2 * n + i] * (q_d - qpos[arm_q[i]])
+                    - park[ParkFields.JOINTS + 3 * n + i] * qvel[j]
                     + bias[i]
                 )
         else:
@@ -458,62 +466,77 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         if not finite:
             code = NOT_DONE
             break
-        guard[4] = 1.0 if saturated else 0.0
+        guard[Guard.SATURATED] = 1.0 if saturated else 0.0
         for i in range(n):
             ctrl[actuators[i]] = tau[i] / gear[i]
-        if hand[0] != 0.0:  # Simulation._hand_tick
-            ctrl[hand_act] = _synergy_command(hand[1], hand_v, hand[2], hand[3])
-        if pparams[0] != 0.0:  # PlatformController.step
-            if pparams[1] != 0.0:  # direct command (v, ω)
-                tb0 = pparams[3] * min(max(pparams[21], -pparams[5]), pparams[5])
-                tb1 = pparams[4] * min(max(pparams[22], -pparams[6]), pparams[6])
-            elif pparams[2] != 0.0:  # whole-body: τ_b = K_WB diag(h1, h2)
-                tb0 = pparams[7] * _h1(ee_x, ee_y, pparams[9], pparams[10])
-                tb0 += _elbow_force(  # 0 without a margin
-                    qpos[elbow_q], pparams[27], pparams[28], pparams[25], pparams[26]
+        if hand[Hand.ON] != 0.0:  # Simulation._hand_tick
+            ctrl[hand_act] = _synergy_command(
+                hand[Hand.VELOCITY], hand_v, hand[Hand.GAIN], hand[Hand.EFFORT]
+            )
+        if pparams[PParams.ON] != 0.0:  # PlatformController.step
+            if pparams[PParams.COMMAND_ON] != 0.0:  # direct command (v, ω)
+                tb0 = pparams[PParams.DAMPING] * min(
+                    max(pparams[PParams.COMMAND], -pparams[PParams.LIMITS]), pparams[PParams.LIMITS]
                 )
-                tb1 = pparams[8] * _h2(ee_y, pparams[11], pparams[12])
+                tb1 = pparams[PParams.DAMPING + 1] * min(
+                    max(pparams[PParams.COMMAND + 1], -pparams[PParams.LIMITS + 1]),
+                    pparams[PParams.LIMITS + 1],
+                )
+            elif pparams[PParams.ENABLED] != 0.0:  # whole-body: τ_b = K_WB diag(h1, h2)
+                tb0 = pparams[PParams.K_WB] * _h1(
+                    ee_x, ee_y, pparams[PParams.X_MIN], pparams[PParams.R_X]
+                )
+                tb0 += _elbow_force(  # 0 without a margin
+                    qpos[elbow_q],
+                    pparams[PParams.ELBOW_LO],
+                    pparams[PParams.ELBOW_HI],
+                    pparams[PParams.ELBOW_MARGIN],
+                    pparams[PParams.ELBOW_STIFFNESS],
+                )
+                tb1 = pparams[PParams.K_WB + 1] * _h2(
+                    ee_y, pparams[PParams.Y_MIN], pparams[PParams.Y_MAX]
+                )
             else:
                 tb0 = 0.0
                 tb1 = 0.0
-            pstate[2], pstate[3] = tb0, tb1
+            pstate[PState.TAU_B], pstate[PState.TAU_B + 1] = tb0, tb1
             eta0, eta1 = _admittance_step(
-                pstate[0],
-                pstate[1],
+                pstate[PState.ETA],
+                pstate[PState.ETA + 1],
                 tb0,
                 tb1,
-                pparams[13],
-                pparams[14],
-                pparams[3],
-                pparams[4],
-                pparams[5],
-                pparams[6],
+                pparams[PParams.MASS],
+                pparams[PParams.MASS + 1],
+                pparams[PParams.DAMPING],
+                pparams[PParams.DAMPING + 1],
+                pparams[PParams.LIMITS],
+                pparams[PParams.LIMITS + 1],
                 dt,
             )
-            pstate[0], pstate[1] = eta0, eta1
-            radius, track = pparams[15], pparams[16]
+            pstate[PState.ETA], pstate[PState.ETA + 1] = eta0, eta1
+            radius, track = pparams[PParams.WHEEL_RADIUS], pparams[PParams.TRACK]
             ov, om = _chair_twist(wl, wr, radius, track)
-            pstate[9], pstate[10] = ov, om
-            pstate[6], pstate[7], pstate[8] = _odometry_step(
-                pstate[6], pstate[7], pstate[8], ov, om, dt
+            pstate[PState.ODO_V], pstate[PState.ODO_OMEGA] = ov, om
+            pstate[PState.ODO_X], pstate[PState.ODO_Y], pstate[PState.ODO_THETA] = _odometry_step(
+                pstate[PState.ODO_X], pstate[PState.ODO_Y], pstate[PState.ODO_THETA], ov, om, dt
             )
             wl_d, wr_d = _wheel_speeds(eta0, eta1, radius, track)
-            u0, pstate[4] = _pi_step(
+            u0, pstate[PState.INTEGRAL] = _pi_step(
                 wl_d - wl,
-                pstate[4],
-                pparams[17],
-                pparams[18],
-                pparams[19],
-                pparams[20],
+                pstate[PState.INTEGRAL],
+                pparams[PParams.KP],
+                pparams[PParams.KI],
+                pparams[PParams.LEFT_LO],
+                pparams[PParams.LEFT_HI],
                 dt,
             )
-            u1, pstate[5] = _pi_step(
+            u1, pstate[PState.INTEGRAL + 1] = _pi_step(
                 wr_d - wr,
-                pstate[5],
-                pparams[17],
-                pparams[18],
-                pparams[23],
-                pparams[24],
+                pstate[PState.INTEGRAL + 1],
+                pparams[PParams.KP],
+                pparams[PParams.KI],
+                pparams[PParams.RIGHT_LO],
+                pparams[PParams.RIGHT_HI],
                 dt,
             )
             ctrl[wheel_l], ctrl[wheel_r] = u0, u1
@@ -532,13 +555,19 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         for i in range(nv):
             s += qvel[i] * qvel[i] + qacc[i] * qacc[i]
         e = energy[1]
-        blown, jumped = _energy_tripped(e, energy_prev, guard[0], guard[1], guard[2])
+        blown, jumped = _energy_tripped(
+            e,
+            energy_prev,
+            guard[Guard.MAX_ENERGY],
+            guard[Guard.ENERGY_JUMP],
+            guard[Guard.ENERGY_FLOOR],
+        )
         if t <= t_last or blown or jumped or not math.isfinite(s):
             t = t_last
             code = CHECK
             break
         energy_prev = e
-    guard[3] = energy_prev
+    guard[Guard.ENERGY] = energy_prev
     istate[0] = t_interp
     istate[1], istate[2], istate[3] = p
     istate[4], istate[5], istate[6], istate[7] = q
@@ -548,7 +577,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     istate[17], istate[18], istate[19], istate[20] = q_ref
     for i in range(3):
         for j in range(4):
-            ctl[3 + 4 * i + j] = target[i, j]
+            ctl[Ctl.TARGET + 4 * i + j] = target[i, j]
     return done, code, t
 
 

@@ -45,6 +45,7 @@ from sctkit.control.workspace import WorkspaceBoundaries
 from sctkit.errors import SctError
 from sctkit.sim import _fastloop
 from sctkit.sim._tick import energy_tripped, minimum_jerk, synergy_command
+from sctkit.sim.layout import Ctl, Guard, Hand, Ints, ParkFields, PParams, PState, pack, size
 from sctkit.sim.model import RobotModelError
 
 __all__ = [
@@ -218,38 +219,40 @@ class _FastTicks:
 
         site, body = mujoco.mjtObj.mjOBJ_SITE, mujoco.mjtObj.mjOBJ_BODY
         first_link = int(m.jnt_bodyid[_id(m, mujoco.mjtObj.mjOBJ_JOINT, prefix + ARM_JOINTS[0])])
-        self.ints = np.zeros(13, dtype=np.int64)
-        self.ints[:5] = (
-            ident(site, ctl.ee_site),
-            ident(site, ctl.elbow_site),
-            ident(body, ctl.base_body),
-            first_link,
-            ident(body, "arm_base"),
-        )
+        self.ints = np.zeros(size(Ints), dtype=np.int64)
+        self.ints[Ints.EE_SITE] = ident(site, ctl.ee_site)
+        self.ints[Ints.ELBOW_SITE] = ident(site, ctl.elbow_site)
+        self.ints[Ints.BASE_BODY] = ident(body, ctl.base_body)
+        self.ints[Ints.SUBTREE] = first_link
+        self.ints[Ints.ARM_BASE] = ident(body, "arm_base")
         if loop.platform is not None:
-            self.ints[7:9] = loop._wheels
-            self.ints[9:11] = loop._wheel_sensors
-        self.ints[12] = loop.arm_qpos_index[ELBOW_INDEX]
+            self.ints[Ints.WHEEL_LEFT], self.ints[Ints.WHEEL_RIGHT] = loop._wheels
+            self.ints[Ints.SENSOR_LEFT], self.ints[Ints.SENSOR_RIGHT] = loop._wheel_sensors
+        self.ints[Ints.ELBOW_QPOS] = loop.arm_qpos_index[ELBOW_INDEX]
         self.elbow_limits = loop.elbow_limits
         self.gravity = np.array(m.opt.gravity, dtype=float)
-        self.ctl = np.zeros(18)
+        self.ctl = np.zeros(size(Ctl))
         self.ride = np.eye(4)
         n = len(ARM_JOINTS)
-        self.park = np.zeros(2 + 4 * n)
-        self.park[2 + 2 * n : 2 + 3 * n], self.park[2 + 3 * n :] = JOINT_KP, JOINT_KD
+        self.park = np.zeros(ParkFields.JOINTS + 4 * n)
+        self.park[ParkFields.JOINTS + 2 * n : ParkFields.JOINTS + 3 * n] = JOINT_KP
+        self.park[ParkFields.JOINTS + 3 * n :] = JOINT_KD
         self.parked: Park | None = None
         """The :class:`Park` whose path ``park`` holds."""
-        self.ctl[2] = float(m.body_subtreemass[first_link])
+        self.ctl[Ctl.SUBTREE_MASS] = float(m.body_subtreemass[first_link])
         self.zero3 = np.zeros(3)
         self.actuators = np.ascontiguousarray(ctl.actuators, dtype=np.int64)
         self.arm = np.ascontiguousarray(loop.arm_dof_index, dtype=np.int64)
         self.arm_q = np.ascontiguousarray(loop.arm_qpos_index, dtype=np.int64)
         if not (np.diff(self.arm) > 0).all():
             raise RobotModelError("the arm joints must come in MuJoCo's dof order")
-        self.hand = np.zeros(4)
-        self.pstate = np.zeros(11)
-        self.pparams = np.zeros(29)
-        self.guard = np.array([loop.max_energy, loop.energy_jump, loop.energy_floor, 0.0, 0.0])
+        self.hand = np.zeros(size(Hand))
+        self.pstate = np.zeros(size(PState))
+        self.pparams = np.zeros(size(PParams))
+        self.guard = np.zeros(size(Guard))
+        self.guard[Guard.MAX_ENERGY] = loop.max_energy
+        self.guard[Guard.ENERGY_JUMP] = loop.energy_jump
+        self.guard[Guard.ENERGY_FLOOR] = loop.energy_floor
         d = self.data = loop.data
         mj = _fastloop.MJ
         assert mj is not None
@@ -278,57 +281,65 @@ class _FastTicks:
         command = pc.command is not None
         cmd = (0.0, 0.0) if pc.command is None else tuple(float(c) for c in pc.command)
         lo, hi = pc.pi.lo.tolist(), pc.pi.hi.tolist()
-        self.pparams[:] = (
-            1.0,
-            float(command),
-            float(pc.enabled),
-            *pc.damping.tolist(),
-            *pc.limits.tolist(),
-            *(float(k) for k in gains.stiffness),
-            gains.x_min,
-            gains.r_x,
-            gains.y_min,
-            gains.y_max,
-            *pc.mass.tolist(),
-            pc.drive.radius,
-            pc.drive.track,
-            pc.pi.kp,
-            pc.pi.ki,
-            lo[0],
-            hi[0],
-            *cmd,
-            lo[1],
-            hi[1],
-            gains.elbow_margin,
-            gains.elbow_stiffness,
-            *self.elbow_limits,
+        pack(
+            PParams,
+            self.pparams,
+            on=1.0,
+            command_on=float(command),
+            enabled=float(pc.enabled),
+            damping=pc.damping,
+            limits=pc.limits,
+            k_wb=[float(k) for k in gains.stiffness],
+            x_min=gains.x_min,
+            r_x=gains.r_x,
+            y_min=gains.y_min,
+            y_max=gains.y_max,
+            mass=pc.mass,
+            wheel_radius=pc.drive.radius,
+            track=pc.drive.track,
+            kp=pc.pi.kp,
+            ki=pc.pi.ki,
+            left_lo=lo[0],
+            left_hi=hi[0],
+            command=cmd,
+            right_lo=lo[1],
+            right_hi=hi[1],
+            elbow_margin=gains.elbow_margin,
+            elbow_stiffness=gains.elbow_stiffness,
+            elbow_lo=self.elbow_limits[0],
+            elbow_hi=self.elbow_limits[1],
         )
-        self.pstate[:] = (
-            *pc.eta.tolist(),
-            *pc.tau_b.tolist(),
-            *pc.pi.integral.tolist(),
-            odo.x,
-            odo.y,
-            odo.theta,
-            odo.v,
-            odo.omega,
+        pack(
+            PState,
+            self.pstate,
+            eta=pc.eta,
+            tau_b=pc.tau_b,
+            integral=pc.pi.integral,
+            odo_x=odo.x,
+            odo_y=odo.y,
+            odo_theta=odo.theta,
+            odo_v=odo.v,
+            odo_omega=odo.omega,
         )
 
     def store_platform(self, pc: PlatformController) -> None:
         x = self.pstate.tolist()
-        pc.eta, pc.tau_b, pc.pi.integral = np.array(x[0:2]), np.array(x[2:4]), np.array(x[4:6])
+        pc.eta = np.array(x[PState.ETA : PState.ETA + 2])
+        pc.tau_b = np.array(x[PState.TAU_B : PState.TAU_B + 2])
+        pc.pi.integral = np.array(x[PState.INTEGRAL : PState.INTEGRAL + 2])
         odo = pc.odometry
-        odo.x, odo.y, odo.theta, odo.v, odo.omega = x[6:11]
+        odo.x, odo.y, odo.theta = x[PState.ODO_X], x[PState.ODO_Y], x[PState.ODO_THETA]
+        odo.v, odo.omega = x[PState.ODO_V], x[PState.ODO_OMEGA]
 
     def store_controller(self, ctl: ImpedanceController, t: float, elbow: bool) -> None:
         """The controller as the last compiled tick left it (as ``ImpedanceController._finish``
         does). The output arrays themselves go to the controller, and new ones are made for the
         next ticks (:meth:`renew`)."""
         target = np.empty((4, 4))
-        target[:3] = self.ctl[3:15].reshape(3, 4)
+        target[:3] = self.ctl[Ctl.TARGET : Ctl.TARGET + 12].reshape(3, 4)
         target[3] = (0.0, 0.0, 0.0, 1.0)
         ctl.target, ctl.last_update = target, t
-        ctl.status.saturated = bool(self.guard[4])
+        ctl.status.saturated = bool(self.guard[Guard.SATURATED])
         if elbow:
             ctl.null_space.last_error = self.elbow_err
         ctl._record(
@@ -552,29 +563,32 @@ class ControlLoop:
         k_neg, k_sqrt_zeta = ctl._gains()
         ns = ctl.null_space
         elbow = ns.target_in_base is not None
-        fast.ctl[0], fast.ctl[1] = float(elbow), float(ns.damping_ratio)
+        fast.ctl[Ctl.ELBOW_ON], fast.ctl[Ctl.ELBOW_DAMPING] = float(elbow), float(ns.damping_ratio)
         elbow_target = ns.target_in_base if elbow else fast.zero3
         if hand is None:
-            fast.hand[0] = 0.0
+            fast.hand[Hand.ON] = 0.0
         else:
-            fast.hand[:] = (1.0, hand.velocity, hand.gain, hand.effort)
-            fast.ints[5], fast.ints[6] = hand.tendon, hand.actuator
+            pack(
+                Hand, fast.hand, on=1.0, velocity=hand.velocity, gain=hand.gain, effort=hand.effort
+            )
+            fast.ints[Ints.TENDON], fast.ints[Ints.HAND_ACTUATOR] = hand.tendon, hand.actuator
         park = self.park
-        fast.ctl[16] = float(park is not None)
+        fast.ctl[Ctl.PARKING] = float(park is not None)
         if park is not None and park is not fast.parked:  # once per park, not per chunk
             n = len(ARM_JOINTS)
-            fast.park[:2] = park.t0, park.seconds
-            fast.park[2 : 2 + n], fast.park[2 + n : 2 + 2 * n] = park.start, park.goal
+            fast.park[ParkFields.T0], fast.park[ParkFields.SECONDS] = park.t0, park.seconds
+            fast.park[ParkFields.JOINTS : ParkFields.JOINTS + n] = park.start
+            fast.park[ParkFields.JOINTS + n : ParkFields.JOINTS + 2 * n] = park.goal
             fast.parked = park
         if ride is None:
-            fast.ctl[15] = 0.0
+            fast.ctl[Ctl.RIDING] = 0.0
         else:
-            fast.ctl[15], fast.ints[11] = 1.0, ride.body
+            fast.ctl[Ctl.RIDING], fast.ints[Ints.RIDE_BODY] = 1.0, ride.body
             fast.ride[:] = ride.pose
         if self.platform is not None:
             fast.load_platform(self.platform)
-        fast.guard[3] = self.energy
-        fast.ctl[17] = settled
+        fast.guard[Guard.ENERGY] = self.energy
+        fast.ctl[Ctl.SETTLED] = settled
         done, code, t_last = _fastloop.run_ticks(
             *fast.mujoco,
             float(until),
@@ -615,10 +629,11 @@ class ControlLoop:
         if ride is None:
             interp.import_state(istate)
         elif done:  # reset to the last tick's pose, at its time, as the Python ticks leave it
-            interp.reset(np.vstack((fast.ctl[3:15].reshape(3, 4), (0.0, 0.0, 0.0, 1.0))), istate[0])
+            last = fast.ctl[Ctl.TARGET : Ctl.TARGET + 12].reshape(3, 4)
+            interp.reset(np.vstack((last, (0.0, 0.0, 0.0, 1.0))), istate[0])
         self.ticks += done
         self.compiled_ticks += done
-        self.energy = float(fast.guard[3])
+        self.energy = float(fast.guard[Guard.ENERGY])
         if self.platform is not None:
             fast.store_platform(self.platform)
         if done and park is not None:  # the controller only took the interpolator's target
