@@ -25,6 +25,7 @@ from sctkit.dsl.units import parse_quantity
 from sctkit.dsl.values import (
     IDENTITY_POSE,
     ValueReader,
+    check_parameters,
     format_literal,
     get_path,
     parse_literal,
@@ -503,7 +504,10 @@ class _Instance:
         return out
 
     # -- events -------------------------------------------------------------------------
-    def _threshold(self, path: Path_, kind: str) -> dict[str, Any]:
+    def _threshold(self, path: Path_, kind: str, *, signed: bool = False) -> dict[str, Any]:
+        """``below`` or ``above`` of ``kind``. Unless ``signed`` (a joint position, an offset
+        or a force along an axis), the value measured is a magnitude: ``below`` must be
+        positive and ``above`` not negative, or the event could never fire."""
         data = get_path(self.doc.data, path)
         keys = [k for k in ("below", "above") if k in data]
         if len(keys) != 1:
@@ -512,7 +516,10 @@ class _Instance:
             )
             return {}
         k = keys[0]
-        return {k: self.read.quantity((*path, k), kind)}
+        if signed:
+            return {k: self.read.quantity((*path, k), kind)}
+        value = self.read.positive((*path, k), kind, allow_zero=k == "above")
+        return {k: value}
 
     def event(self, path: Path_) -> dict[str, Any]:
         data = get_path(self.doc.data, path)
@@ -537,11 +544,16 @@ class _Instance:
                     "to": self.frame((*p, "to")),
                     "measure": measure,
                     **along,
-                    **self._threshold(p, "length" if measure == "position" else "angle"),
+                    **self._threshold(
+                        p, "length" if measure == "position" else "angle", signed=bool(along)
+                    ),
                 }
             }
         if kind == "force":
-            return {"force": {"axis": value.get("axis"), **self._threshold(p, "force")}}
+            signed = value.get("axis") is not None  # a component may be negative
+            return {
+                "force": {"axis": value.get("axis"), **self._threshold(p, "force", signed=signed)}
+            }
         if kind == "sensor":
             name = value["name"]
             skind = self.rl.robot.sensors.get(name)
@@ -579,7 +591,7 @@ class _Instance:
                 return {"joint": {"of": of}}
             types = {o.joint.value.get("type") for o in cands if o.joint is not None}
             jkind = "length" if types == {"prismatic"} else "angle"
-            return {"joint": {"of": of, **self._threshold(p, jkind)}}
+            return {"joint": {"of": of, **self._threshold(p, jkind, signed=True)}}
         if kind == "timer":
             return {"timer": self.read.positive(p, "duration")}
         if kind in {"all", "any"}:
@@ -711,7 +723,7 @@ class _Instance:
             out: dict[str, Any] = {"of": value["of"], "type": jkind}
             if jkind is not None:
                 unit = "length" if jkind == "prismatic" else "angle"
-                out.update(self._threshold(p, unit))
+                out.update(self._threshold(p, unit, signed=True))
             out["for"] = self._optional((*p, "for"), "duration", 0.0) if "for" in value else None
             return {"joint": out}
         if kind == "near":
@@ -931,8 +943,9 @@ def instantiate(
 
 
 def _structure(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
-    """Checks that do not depend on the object: classes, states, graph, PDDL."""
+    """Checks that do not depend on the object: classes, states, graph, PDDL, parameters."""
     data = doc.data
+    check_parameters(doc, report)
     states: dict[str, Any] = data["states"]
     applies = data["applies_to"]
     bindings = {"object": applies, **(data.get("arguments") or {})}

@@ -90,3 +90,18 @@ def parse_quantity(value: object, kind: str) -> Quantity:
             f"use {_units_of(kind)}",
         )
     return Quantity(None, f"unknown unit '{unit}'", f"use {_units_of(kind)}")
+
+
+def unit_of(value: object) -> str | None:
+    """The unit written in a quantity (``""`` for none), or None when ``value`` is not one."""
+    if isinstance(value, bool) or not isinstance(value, int | float | str):
+        return None
+    if not isinstance(value, str):
+        return ""
+    match = _QUANTITY.match(value)
+    return None if match is None else match.group(2)
+
+
+def is_known_unit(unit: str) -> bool:
+    """Whether some kind of quantity has ``unit`` (``""``, a plain number, always)."""
+    return not unit or any(unit in units for units in UNITS.values())

@@ -9,7 +9,7 @@ from typing import Any, NamedTuple
 
 from sctkit.dsl.diagnostics import Mark, Report, did_you_mean
 from sctkit.dsl.poses import canonical, round_vec, rpy_to_quat
-from sctkit.dsl.units import parse_quantity
+from sctkit.dsl.units import is_known_unit, parse_quantity, unit_of
 from sctkit.dsl.yaml_loader import Document, Path_
 
 _PARAM = re.compile(r"^\$([a-z][a-z0-9_]*)$")
@@ -86,6 +86,9 @@ class ValueReader:
             return None
         q = parse_quantity(params[name], kind)
         if q.error is not None:
+            unit = unit_of(params[name])
+            if unit is not None and not is_known_unit(unit):
+                return None  # reported where the parameter is defined (check_parameters)
             self.report.error(q.code, f"parameter '${name}': {q.error}", mark, q.hint)
         return q.value
 
@@ -109,7 +112,9 @@ class ValueReader:
         v = self.quantity(path, kind)
         if v is not None and (v < 0 or (v == 0 and not allow_zero)):
             what = "non-negative" if allow_zero else "positive"
-            self.report.error("E-value", f"must be {what}, got {v:g}", self.doc.mark(path))
+            written = _get(self.doc.data, path)
+            shown = f"'{written}'" if isinstance(written, str) else f"{v:g}"
+            self.report.error("E-value", f"must be {what}, got {shown}", self.doc.mark(path))
             return None
         return v
 
@@ -143,3 +148,28 @@ def pose_si(pose: Any) -> dict[str, list[float]] | None:
 
 
 IDENTITY_POSE: dict[str, list[float]] = {"xyz": [0.0, 0.0, 0.0], "quat": [1.0, 0.0, 0.0, 0.0]}
+
+
+def check_parameters(doc: Document, report: Report) -> None:
+    """Every template parameter is a number or a quantity with a known unit, reported where it
+    is defined (whether or not anything uses it)."""
+    from sctkit.dsl.units import UNITS
+
+    for name, value in (doc.data.get("parameters") or {}).items():
+        unit = unit_of(value)
+        mark = doc.mark(("parameters", name))
+        if unit is None:
+            report.error(
+                "E-unit",
+                f"parameter '{name}': {value!r} is not a quantity",
+                mark,
+                "write a number with an optional unit, e.g. 5cm",
+            )
+        elif not is_known_unit(unit):
+            known = [u for units in UNITS.values() for u in units]
+            report.error(
+                "E-unit",
+                f"parameter '{name}': unknown unit '{unit}'",
+                mark,
+                did_you_mean(unit, known) or f"units: {', '.join(known)}",
+            )

@@ -12,6 +12,7 @@ the nodes ourselves, so that
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -164,10 +165,23 @@ class _Builder:
         if node.tag == "tag:yaml.org,2002:timestamp":
             return node.value  # a date is kept as the text written; no field expects one
         plain = isinstance(node, yaml.ScalarNode) and not node.style
-        if node.tag == _STR and plain and _EXPONENT_FLOAT.match(node.value):
-            return float(node.value)
         try:
-            value = self.scalars.construct_object(node)
+            if node.tag == _STR and plain and _EXPONENT_FLOAT.match(node.value):
+                value = float(node.value)
+            else:
+                value = self.scalars.construct_object(node)
+            if isinstance(value, float) and not math.isfinite(value):
+                # no field takes NaN or an infinity, and a check that compares with one passes
+                self.placeholders.add(path)
+                self.problems.append(
+                    Diagnostic(
+                        "E-value",
+                        f"'{node.value}' is not a finite number",
+                        self.m(node),
+                        "every number must be finite",
+                    )
+                )
+                return None
             if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
                 # no field means anything this large, and float() of it would overflow
                 self.placeholders.add(path)
