@@ -40,6 +40,8 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 if TYPE_CHECKING:
     from unified_planning.model import Problem
 
+from sctkit.pddl_words import RESERVED
+
 __all__ = [
     "ActionSpec",
     "DomainSpec",
@@ -59,18 +61,7 @@ __all__ = [
 #: Prefix of a PDDL type whose class name, without its underscore, is a reserved word.
 RESERVED_TYPE_PREFIX = "sct-"
 
-# PDDL's built-in types and the keywords unified-planning's writer avoids (its
-# GENERAL_PDDL_KEYWORDS and the temporal, PDDL3 and PDDL+ ones), less those with a hyphen:
-# sctkit names have none.
-_RESERVED = frozenset(
-    """
-    object number either define domain requirements types constants predicates problem action
-    parameters precondition effect and forall or not imply exists increase decrease derived
-    objects init goal when metric minimize maximize strips typing equality fluents adl
-    contingent time duration condition at over start end all constraints preferences
-    preference always sometime within process event
-    """.split()  # noqa: SIM905 (a list literal would take a line a word)
-)
+_RESERVED = RESERVED
 _NAME = re.compile(r"[a-z][a-z0-9_]*")
 _CLASS = re.compile(r"_[a-z][a-z0-9_]*")
 

@@ -65,6 +65,7 @@ CODES: dict[str, str] = {
     "E-dead-end": "a state from which the end state cannot be reached",
     "W-unreachable": "a state that cannot be reached from the start state",
     "E-reference": "a malformed reference or one to an unknown name",
+    "E-reserved": "a name that PDDL or unified-planning reserves (a keyword or a built-in type)",
     "E-frame": "a frame that some object the template applies to lacks",
     "E-attribute": "an attribute that some object the template applies to lacks",
     "E-grasp": "a grasp that some object the template applies to lacks",

@@ -469,6 +469,33 @@ def check_literal(
     return ok
 
 
+def _reserved_names(lib: Library, report: Report) -> None:
+    """Every name that becomes a PDDL name (templates, predicates, the vocabulary, worlds and
+    their instances, database objects) is none of :data:`~sctkit.pddl_words.RESERVED`."""
+    from sctkit.pddl_words import RESERVED
+
+    def refuse(doc: Document, path: tuple[str | int, ...], name: str, what: str) -> None:
+        report.error(
+            "E-reserved",
+            f"{what} '{name}' is a reserved word of PDDL",
+            doc.mark(path, key=len(path) > 1),
+            "rename it",
+        )
+
+    for kind, table in sorted(lib.definitions.items()):
+        for name, doc in sorted(table.items()):
+            if kind in ("template", "vocabulary", "world", "object") and name in RESERVED:
+                refuse(doc, (kind,), name, f"the {kind} name")
+            if kind == "vocabulary":
+                for pname in _mapping(doc.data.get("predicates")):
+                    if pname in RESERVED:
+                        refuse(doc, ("predicates", pname), pname, "the predicate")
+            if kind == "world":
+                for iname in _mapping(doc.data.get("instances")):
+                    if iname in RESERVED:
+                        refuse(doc, ("instances", iname), iname, "the instance")
+
+
 def _worlds(rl: ResolvedLibrary, report: Report) -> None:
     for _wname, doc in sorted(rl.worlds.items()):
         reader = ValueReader(doc, report)
@@ -589,6 +616,7 @@ def check_library(
     rl.templates = dict(sorted(lib.valid("template").items()))
     rl.worlds = dict(sorted(lib.valid("world").items()))
     _vocabulary(lib, rl, report)
+    _reserved_names(lib, report)
     _robot(lib, rl, report)
     valid_classes = lib.valid("class")
     for cname in sorted(rl.parents):
