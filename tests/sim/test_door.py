@@ -253,7 +253,8 @@ def test_the_chair_docks_on_the_centre_line_opens_the_door_and_drives_through() 
     )
     (r,) = results
     assert r.success, r.reason
-    assert r.reason.endswith("the wheelchair through the door frame without collision")
+    assert "no contact with 'room_door' but those allowed" in r.reason
+    assert r.reason.endswith("the robot's 'base' through 'room_door'")
     door = world.object("room_door").pose
     assert door is not None
     local = se3.inverse(door) @ sim.base_pose()
