@@ -73,6 +73,10 @@ def object_json(obj: ResolvedObject) -> dict[str, Any]:
             "damping": float(j.get("damping", 0.0)),
             "friction": float(j.get("friction", 0.0)),
         }
+        if "stiffness" in j:  # absent: the compiled objects stay as they were
+            stiffness = "stiffness" if j["type"] == "prismatic" else "rotational_stiffness"
+            joint["stiffness"] = quiet.quantity((), stiffness, j["stiffness"])
+            joint["rest"] = quiet.quantity((), kind, j.get("rest", 0.0))
     return {
         "name": obj.name,
         "class": obj.cls,

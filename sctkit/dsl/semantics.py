@@ -331,6 +331,16 @@ def _check_odb_entry(
                 "joint range must be [lower, upper] with lower < upper",
                 doc.mark(("joint", "range")),
             )
+        if "stiffness" in joint:
+            stiffness = "stiffness" if joint["type"] == "prismatic" else "rotational_stiffness"
+            reader.positive(("joint", "stiffness"), stiffness, allow_zero=True)
+        rest = reader.quantity(("joint", "rest"), kind) if "rest" in joint else None
+        if rest is not None and lo is not None and hi is not None and not lo <= rest <= hi:
+            report.error(
+                "E-value",
+                f"joint rest {rest:g} is outside its range [{lo:g}, {hi:g}]",
+                doc.mark(("joint", "rest")),
+            )
     if "state" in data:
         check_state_map(rl, doc, ("state",), obj.cls, report)
     for i, task in enumerate(data.get("tasks") or []):

@@ -24,13 +24,15 @@ in SI units, :func:`sctkit.compile.artefacts.object_json`):
   part (the handle is on it) gets the same weld, its contacts with the hand kept.
 * **articulated objects** (a ``joint``: drawer, fridge, door) get a static carcass and a moving
   part on a slide (prismatic) or hinge (revolute) joint at ``joint.frame``, along/about its
-  ``joint.axis``, limited to ``joint.range``, with ``joint.damping`` and ``joint.friction``
-  (dry friction: a latch or a seal), and the handle (a capsule bar along the handle frame's
-  y, or its z with ``attributes.handle_axis: z``, on two standoffs) on the moving part at the
-  ``handle`` frame. Which part moves follows from the face the handle is in front of (the *front*):
+  ``joint.axis``, limited to ``joint.range``, with ``joint.damping``, ``joint.friction``
+  (dry friction: a latch or a seal) and ``joint.stiffness`` (a spring back to ``joint.rest``:
+  a push button; the geometry is built at joint position 0), and the handle (a capsule bar along the handle frame's
+  y, or its z with ``attributes.handle_axis: z``, on two standoffs; none with
+  ``attributes.handle_length: 0``) on the moving part at the ``handle`` frame. Which part moves follows from the face the handle is in front of (the *front*):
 
   - prismatic: the whole box slides; the carcass is a housing of 2 cm plates on the other five
-    faces;
+    faces, around the back ``attributes.housing_depth`` of the box (default: all of it; less,
+    and the front of the box stands proud of the housing: a push button on its plate);
   - revolute, box no thicker than the leaf (``attributes.thickness``, else 4 cm; the door): the
     whole box swings; the carcass is a frame of 5 cm posts beside it and a lintel above;
   - revolute, thicker box (the fridge): a leaf of that thickness at the front swings (with the
@@ -264,6 +266,7 @@ _COLORS = {
     "beige": (0.87, 0.8, 0.65, 1),
     "oak": (0.65, 0.5, 0.3, 1),
     "black": (0.1, 0.1, 0.1, 1),
+    "blue": (0.15, 0.3, 0.8, 1),
 }
 
 
@@ -346,8 +349,17 @@ def _split(
     a, s = front
     others = [k for k in range(3) if k != a]
     if joint["type"] == "prismatic":
+        h = box.size[a]
+        depth = float(attrs.get("housing_depth", 2 * h))
+        if not 0 < depth <= 2 * h + 1e-9:
+            raise SceneError(
+                f"attributes.housing_depth must be in (0, {2 * h:g}] m (the box's depth along "
+                f"the slide), got {depth:g}"
+            )
+        # the housing holds the back `depth` of the box: the rest stands proud of it (a button)
+        shell = _slab(box, a, -h, -h + depth) if s > 0 else _slab(box, a, h - depth, h)
         plates = tuple(
-            _plate(box, k, sg, HOUSING_THICKNESS)
+            _plate(shell, k, sg, HOUSING_THICKNESS)
             for k in range(3)
             for sg in (-1.0, 1.0)
             if (k, sg) != (a, s)
@@ -531,6 +543,8 @@ def _handle_geoms(
     attrs = p.obj.get("attributes") or {}
     length = float(attrs.get("handle_length", HANDLE_LENGTH))
     r = float(attrs.get("handle_diameter", HANDLE_DIAMETER)) / 2
+    if length <= 0:  # no bar: the moving part is pushed, not grasped (a button)
+        return []
     along_z = attrs.get("handle_axis", "y") == "z"
     turn = se3.make([0, 0, 0], [math.sqrt(0.5), -math.sqrt(0.5), 0, 0])  # capsule z onto y
     bar = _Prim("capsule", (r, length / 2), T_obj_handle if along_z else T_obj_handle @ turn)
@@ -590,6 +604,9 @@ def _build_articulated(
         limited=mujoco.mjtLimited.mjLIMITED_TRUE,
         damping=float(joint.get("damping", 0.0)),
         frictionloss=float(joint.get("friction", 0.0)),
+        # a spring back to `rest` (a push button); qpos0 stays 0, where the geometry is built
+        stiffness=float(joint.get("stiffness", 0.0)),
+        springref=float(joint.get("rest", 0.0)) * scale,
     )
     spec.add_exclude(bodyname1=p.instance, bodyname2=f"{p.instance}/moving")
     return moving, jnt, (lo, hi)
