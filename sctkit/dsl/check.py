@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from sctkit.dsl.diagnostics import Report
-from sctkit.dsl.library import load_library
+from sctkit.dsl.library import Library, display_name, load_library
 from sctkit.dsl.semantics import ResolvedLibrary, check_library
 
 
@@ -29,5 +29,36 @@ def check(paths: Sequence[Path] = (), *, context: Path | None = None) -> CheckRe
     Never raises on bad user input: every problem is a diagnostic in the report.
     """
     lib, report = load_library(paths, context=context)
+    if report.errors and any(d.code == "E-extends" for d in report.errors):
+        # the base is missing: everything the user's files take from it would be reported as
+        # unknown; the one line at `extends` says what is wrong
+        resolved = check_library(lib, Report())
+        return CheckResult(resolved, report)
     resolved = check_library(lib, report)
-    return CheckResult(resolved, report)
+    return CheckResult(resolved, without_base_problems(lib, report))
+
+
+def without_base_problems(lib: Library, report: Report) -> Report:
+    """``report`` without the problems a base library has of its own (:attr:`Library.bases`):
+    a diagnostic in a base's file that checking the base alone finds too is not the user's.
+    A base with errors of its own gets one error at the ``extends`` that names it."""
+    own: set[tuple[str, object, str]] = set()
+    out = Report()
+    for base in lib.bases:
+        if base.bundled:  # clean by construction (a test checks it)
+            continue
+        found = check([base.root]).report
+        own |= {(d.code, d.mark, d.message) for d in found}
+        if found.errors:
+            n = len(found.errors)
+            out.error(
+                "E-extends",
+                f"the library it extends, {base.root.name}, has {n} error{'s' * (n > 1)} of its "
+                "own",
+                base.mark,
+                f"run: sct validate {display_name(base.root)}",
+            )
+    for d in report:
+        if (d.code, d.mark, d.message) not in own:
+            out.add(d)
+    return out

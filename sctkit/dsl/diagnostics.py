@@ -55,6 +55,8 @@ CODES: dict[str, str] = {
     "E-duplicate": "two definitions with the same name",
     "E-parent": "a class extends a class that does not exist",
     "E-cycle": "classes that inherit from each other in a cycle",
+    "E-extends": "a library extends a missing folder, a folder that is not a library, itself "
+    "through a cycle, or a library with errors of its own",
     "E-class": "a reference to a class that does not exist",
     "E-object": "a reference to an object that does not exist",
     "E-override": "a subclass changes what it must not (an attribute's type, a joint's type)",

@@ -5,6 +5,12 @@ A *library* is a folder with ``object_db/``, ``templates/``, ``domains/``, ``rob
 command line that are not a library root are checked *in the context of* the bundled library:
 a definition in them replaces the bundled one of the same kind and name, so that
 ``sct validate my_pick.yaml`` checks a template against the bundled object database.
+
+A library root may hold a manifest, ``library.yaml``, whose ``extends`` names a base library
+(``bundled``, or a path relative to the manifest's folder): the base's definitions are loaded
+first (its own base's before them), then the root's, a definition of the same kind and name
+replacing the base's, as loose files replace the bundled ones. The base's files are context,
+not the user's: their problems are not reported as the user's (:mod:`sctkit.dsl.check`).
 """
 
 from __future__ import annotations
@@ -22,6 +28,10 @@ from sctkit.dsl.yaml_loader import MAX_BYTES, Document, load_file
 
 LIBRARY_FOLDERS = ("object_db", "templates", "domains", "robot", "worlds")
 """Sub-folders that make a folder a library root."""
+MANIFEST = "library.yaml"
+"""A library root's manifest (file kind ``library``): which library it extends."""
+BUNDLED = "bundled"
+"""The name ``extends`` gives the bundled library."""
 YAML_SUFFIXES = (".yaml", ".yml")
 
 
@@ -34,8 +44,16 @@ def bundled_root() -> Path:
 
 
 def is_library_root(path: Path) -> bool:
-    """Whether ``path`` is a folder laid out as a library."""
-    return path.is_dir() and any((path / sub).is_dir() for sub in LIBRARY_FOLDERS)
+    """Whether ``path`` is a folder laid out as a library (or holding a manifest)."""
+    return path.is_dir() and (
+        any((path / sub).is_dir() for sub in LIBRARY_FOLDERS) or (path / MANIFEST).is_file()
+    )
+
+
+def library_files(root: Path) -> list[Path]:
+    """The files of a library root: its manifest (if any), then its folders' YAML files."""
+    manifest = [root / MANIFEST] if (root / MANIFEST).is_file() else []
+    return manifest + [f for sub in LIBRARY_FOLDERS for f in yaml_files(root / sub)]
 
 
 def display_name(path: Path) -> str:
@@ -81,6 +99,8 @@ class Library:
     of the loose files the user opened."""
     invalid: set[Path] = field(default_factory=set)
     """Files that failed parsing or the schema: their names are known, their content unused."""
+    bases: list[Base] = field(default_factory=list)
+    """The libraries the roots extend (``library.yaml``), each root's nearest base first."""
 
     def get(self, kind: str, name: str) -> Document | None:
         return self.definitions[kind].get(name)
@@ -97,6 +117,18 @@ class Library:
         """The robot file (the first by name; a library holds one)."""
         robots = self.definitions["robot"]
         return robots[min(robots)] if robots else None
+
+
+@dataclass(frozen=True)
+class Base:
+    """A library a root extends: where, and the ``extends`` of the root's manifest naming it
+    (the nearest base), where its own problems are reported."""
+
+    root: Path
+    mark: Mark
+    """The ``extends`` value in the user's manifest that brings this base in."""
+    bundled: bool
+    """The bundled library (clean by construction: never checked again)."""
 
 
 _Loaded = tuple[Document | None, list[Diagnostic], list[Diagnostic]]
@@ -178,6 +210,79 @@ def _index(lib: Library, docs: Sequence[Document], report: Report, *, replace: b
         lib.files.append(doc)
 
 
+def _manifest(root: Path) -> Document | None:
+    """A root's manifest if it parsed and is one (its problems are reported as any file's, by
+    whoever reads it): a manifest with a bad ``doc`` still says which library it extends."""
+    path = root / MANIFEST
+    if not path.is_file():
+        return None
+    doc = _load_checked(path)[0]
+    return doc if doc is not None and doc.kind == "library" else None
+
+
+def _base_chain(root: Path, report: Report) -> list[Base]:
+    """The libraries ``root`` extends, nearest first; a problem anywhere in the chain (a
+    missing path, a folder that is not a library, a cycle) is one error at the ``extends`` of
+    ``root``'s manifest, and the chain stops there."""
+    doc = _manifest(root)
+    if doc is None or not isinstance(doc.data.get("extends"), str):
+        return []
+    mark = doc.mark(("extends",))
+    chain: list[Base] = []
+    seen = [root.resolve()]
+    here, via = root, doc
+    while True:
+        extends = via.data["extends"]
+        where = "" if via is doc else f" (in {_shown(here / MANIFEST)})"
+        if extends == BUNDLED:
+            chain.append(Base(bundled_root().resolve(), mark, True))
+            return chain
+        base = (here / extends).resolve()
+        if not base.exists():
+            report.error(
+                "E-extends",
+                f"extends '{extends}'{where}: no such folder: {_shown(base)}",
+                mark,
+                f"name a library folder relative to {_shown(here)}, or '{BUNDLED}'",
+            )
+            return chain
+        if not is_library_root(base):
+            report.error(
+                "E-extends",
+                f"extends '{extends}'{where}: {_shown(base)} is not a library",
+                mark,
+                f"a library holds {', '.join(s + '/' for s in LIBRARY_FOLDERS)} or {MANIFEST}",
+            )
+            return chain
+        if base in seen:
+            names = " → ".join(_shown(p) for p in [*seen, base])
+            report.error(
+                "E-extends",
+                f"libraries extend each other in a cycle: {names}",
+                mark,
+                f"one of them must extend another library, or '{BUNDLED}'",
+            )
+            return chain
+        seen.append(base)
+        chain.append(Base(base, mark, False))
+        nxt = _manifest(base)
+        if nxt is None or not isinstance(nxt.data.get("extends"), str):
+            return chain
+        here, via = base, nxt
+
+
+def _load_bases(
+    lib: Library, bases: Sequence[Base], reuse: Mapping[Path, Loaded] | None
+) -> None:
+    """Index the bases' definitions, the furthest first, each replacing the one before: their
+    problems are not the user's (:func:`sctkit.dsl.check.check` reports a base's own errors
+    once, at the ``extends`` naming it)."""
+    for base in reversed(bases):
+        lib.allowed_roots.append(base.root)
+        docs = _read(library_files(base.root), lib, Report(), reuse)
+        _index(lib, docs, Report(), replace=True)
+
+
 def load_library(
     paths: Sequence[Path] = (),
     *,
@@ -188,7 +293,8 @@ def load_library(
 
     Args:
         paths: Files or folders to check. Empty: the bundled library. A library root: that
-            library alone. Other files and folders: checked in the context of ``context``.
+            library alone (after the libraries its ``library.yaml`` extends). Other files and
+            folders: checked in the context of ``context``.
         context: The library loose files are checked against (default: the bundled one).
         reuse: Files already loaded by :func:`load_checked` and known not to have changed since
             (a long-lived caller such as the editor): used instead of reading them again.
@@ -207,16 +313,24 @@ def load_library(
     lib = Library(root=(roots[0] if roots else context or bundled_root()).resolve())
     lib.allowed_roots = [lib.root]
     if roots or not paths:
+        bases: list[Base] = []
         for root in roots or [lib.root]:
-            files = [f for sub in LIBRARY_FOLDERS for f in yaml_files(root / sub)]
-            lib.user_paths.extend(files)
-            docs = _read(files, lib, report, reuse)
-            lib.user_files.update(d.path for d in docs)
-            _index(lib, docs, report, replace=False)
+            bases += [b for b in _base_chain(root, report) if b.root not in {x.root for x in bases}]
+        lib.bases = bases
+        _load_bases(lib, bases, reuse)
+        files = [f for root in roots or [lib.root] for f in library_files(root)]
+        lib.user_paths.extend(files)
+        docs = _read(files, lib, report, reuse)
+        lib.user_files.update(d.path for d in docs)
+        # one call: a name defined twice among the roots is an error, a base's is replaced
+        _index(lib, docs, report, replace=bool(bases))
     else:
         # the context library is not the user's: its problems are not reported here
-        files = [f for sub in LIBRARY_FOLDERS for f in yaml_files(lib.root / sub)]
-        _index(lib, _read(files, lib, Report(), reuse), Report(), replace=False)
+        quiet = Report()
+        lib.bases = _base_chain(lib.root, quiet)
+        _load_bases(lib, lib.bases, reuse)
+        docs = _read(library_files(lib.root), lib, quiet, reuse)
+        _index(lib, docs, quiet, replace=bool(lib.bases))
     if loose:
         files = [f for p in loose for f in (yaml_files(p) if p.is_dir() else [p])]
         # files the user opened may refer to files beside them (meshes)

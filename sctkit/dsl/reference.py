@@ -22,6 +22,7 @@ _FOLDERS = {
     "robot": "robot/",
     "world": "worlds/",
     "controller": "robot/",
+    "library": "library.yaml",
 }
 
 

@@ -24,6 +24,7 @@ FILE_KINDS: dict[str, str] = {
     "robot": "the robot's frames, sensors and elbow targets",
     "world": "a world state",
     "controller": "the controller's parameters",
+    "library": "a library's manifest: the library it extends",
 }
 """Every file kind, by the first key of its files."""
 

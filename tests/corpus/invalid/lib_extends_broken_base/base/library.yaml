@@ -1,0 +1,2 @@
+library: sand
+extends: bundled

@@ -1,0 +1,2 @@
+object: odd_cup
+class: _cupp

@@ -1,0 +1,3 @@
+object: green_mug
+class: _mug
+attributes: {color: green}

@@ -1,0 +1,2 @@
+library: egg
+extends: ..
