@@ -26,9 +26,10 @@ in SI units, :func:`sctkit.compile.artefacts.object_json`):
   part on a slide (prismatic) or hinge (revolute) joint at ``joint.frame``, along/about its
   ``joint.axis``, limited to ``joint.range``, with ``joint.damping``, ``joint.friction``
   (dry friction: a latch or a seal) and ``joint.stiffness`` (a spring back to ``joint.rest``:
-  a push button; the geometry is built at joint position 0), and the handle (a capsule bar along the handle frame's
-  y, or its z with ``attributes.handle_axis: z``, on two standoffs; none with
-  ``attributes.handle_length: 0``) on the moving part at the ``handle`` frame. Which part moves follows from the face the handle is in front of (the *front*):
+  a push button; the geometry is built at joint position 0), and the handle (a capsule bar
+  along the handle frame's y, or its z with ``attributes.handle_axis: z``, on two standoffs;
+  none with ``attributes.handle_length: 0``) on the moving part at the ``handle`` frame.
+  Which part moves follows from the face the handle is in front of (the *front*):
 
   - prismatic: the whole box slides; the carcass is a housing of 2 cm plates on the other five
     faces, around the back ``attributes.housing_depth`` of the box (default: all of it; less,
@@ -344,8 +345,14 @@ class _Articulation:
 
 
 def _split(
-    box: _Prim, joint: Mapping[str, Any], front: tuple[int, float], attrs: Mapping[str, Any]
+    box: _Prim,
+    joint: Mapping[str, Any],
+    front: tuple[int, float],
+    attrs: Mapping[str, Any],
+    height: float = 0.0,
 ) -> _Articulation:
+    """Carcass and moving part of an articulated box; ``height``: the world height of the
+    object's origin (a moving part is trimmed only where it would reach the floor)."""
     a, s = front
     others = [k for k in range(3) if k != a]
     if joint["type"] == "prismatic":
@@ -364,7 +371,7 @@ def _split(
             for sg in (-1.0, 1.0)
             if (k, sg) != (a, s)
         )
-        return _Articulation(plates, _lift(box), 1.0)
+        return _Articulation(plates, _lift(box, height), 1.0)
     if joint["type"] != "revolute":
         raise SceneError(f"joint type '{joint['type']}' is not supported (prismatic, revolute)")
     thick = float(attrs.get("thickness", LEAF_THICKNESS))
@@ -376,18 +383,20 @@ def _split(
             for sg in (-1.0, 1.0)
             if not (k == 2 and sg < 0)  # no sill on the floor
         )
-        return _Articulation(posts, _lift(box), 1.0)
+        return _Articulation(posts, _lift(box, height), 1.0)
     h = box.size[a]
     if s > 0:
         leaf, rest = _slab(box, a, h - thick, h), _slab(box, a, -h, h - thick)
     else:
         leaf, rest = _slab(box, a, -h, -h + thick), _slab(box, a, -h + thick, h)
-    return _Articulation((rest,), _lift(leaf), thick / depth)
+    return _Articulation((rest,), _lift(leaf, height), thick / depth)
 
 
-def _lift(p: _Prim) -> _Prim:
-    """A moving box (axis-aligned in the object frame) trimmed to clear the floor."""
-    bottom = p.T[2, 3] - p.size[2]
+def _lift(p: _Prim, height: float = 0.0) -> _Prim:
+    """A moving box (axis-aligned in the object frame, whose origin is ``height`` above the
+    floor) trimmed to clear the floor. A switch on a wall is not trimmed: its box's bottom is
+    at its origin, but the origin is a metre up."""
+    bottom = height + p.T[2, 3] - p.size[2]
     if bottom >= FLOOR_CLEARANCE:
         return p
     size = (p.size[0], p.size[1], p.size[2] - (FLOOR_CLEARANCE - bottom) / 2)
@@ -578,7 +587,7 @@ def _build_articulated(
     T_obj_handle = _frame(p, "handle") if "handle" in frames else None
     point = (T_obj_handle if T_obj_handle is not None else T_obj_joint)[:3, 3]
     front = _front(p.prim, point)
-    art = _split(p.prim, joint, front, attrs)
+    art = _split(p.prim, joint, front, attrs, float(p.T[2, 3]))
     for k, prim in enumerate(art.carcass):
         _add_geom(body, f"{p.instance}/carcass_{k}", prim, rgba)
 
