@@ -271,9 +271,7 @@ def _base_chain(root: Path, report: Report) -> list[Base]:
         here, via = base, nxt
 
 
-def _load_bases(
-    lib: Library, bases: Sequence[Base], reuse: Mapping[Path, Loaded] | None
-) -> None:
+def _load_bases(lib: Library, bases: Sequence[Base], reuse: Mapping[Path, Loaded] | None) -> None:
     """Index the bases' definitions, the furthest first, each replacing the one before: their
     problems are not the user's (:func:`sctkit.dsl.check.check` reports a base's own errors
     once, at the ``extends`` naming it)."""
