@@ -108,8 +108,9 @@ def cli() -> None:
     """Author, check and compile Shared Control Templates.
 
     With no PATH, commands work on the bundled library (object database, templates, domains,
-    robot and worlds). A PATH that is a library folder is used alone; loose files are checked
-    against the bundled library, replacing its definitions of the same name.
+    robot and worlds). A PATH that is a library folder is used alone (after the library its
+    library.yaml extends, if any); loose files are checked against the bundled library,
+    replacing its definitions of the same name.
     """
 
 

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 from sctkit.dsl.diagnostics import Report
 from sctkit.dsl.library import Library, display_name, load_library
 from sctkit.dsl.semantics import ResolvedLibrary, check_library
+
+if TYPE_CHECKING:
+    from sctkit.dsl.templates import TemplateMemo
 
 
 class CheckResult(NamedTuple):
@@ -29,12 +32,17 @@ def check(paths: Sequence[Path] = (), *, context: Path | None = None) -> CheckRe
     Never raises on bad user input: every problem is a diagnostic in the report.
     """
     lib, report = load_library(paths, context=context)
-    if report.errors and any(d.code == "E-extends" for d in report.errors):
+    return check_loaded(lib, report)
+
+
+def check_loaded(lib: Library, report: Report, *, memo: TemplateMemo | None = None) -> CheckResult:
+    """:func:`~sctkit.dsl.semantics.check_library` on a library :func:`load_library` read
+    (``report``: its loading problems), as :func:`check` does it (the editor reads its own)."""
+    if any(d.code == "E-extends" for d in report.errors):
         # the base is missing: everything the user's files take from it would be reported as
         # unknown; the one line at `extends` says what is wrong
-        resolved = check_library(lib, Report())
-        return CheckResult(resolved, report)
-    resolved = check_library(lib, report)
+        return CheckResult(check_library(lib, Report(), memo=memo), report)
+    resolved = check_library(lib, report, memo=memo)
     return CheckResult(resolved, without_base_problems(lib, report))
 
 

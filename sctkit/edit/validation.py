@@ -28,6 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
+from sctkit.dsl.check import check_loaded
 from sctkit.dsl.diagnostics import Diagnostic, Report
 from sctkit.dsl.library import (
     LIBRARY_FOLDERS,
@@ -40,7 +41,7 @@ from sctkit.dsl.library import (
     yaml_files,
 )
 from sctkit.dsl.schema import SchemaMemo
-from sctkit.dsl.semantics import ResolvedLibrary, check_library
+from sctkit.dsl.semantics import ResolvedLibrary
 from sctkit.dsl.templates import TemplateMemo
 
 __all__ = ["Checker", "Validation"]
@@ -175,11 +176,11 @@ class Checker:
         if self.incremental:
             reuse = self._reusable()
             reuse[self._scratch] = load_checked(self._scratch, self._schema_memo)
-            lib, result = load_library(paths, context=self.library, reuse=reuse)
-            resolved = check_library(lib, result, memo=self._memo)
+            lib, loaded = load_library(paths, context=self.library, reuse=reuse)
+            resolved, result = check_loaded(lib, loaded, memo=self._memo)
         else:  # exactly sctkit.dsl.check.check, as sct validate
-            lib, result = load_library(paths, context=self.library)
-            resolved = check_library(lib, result)
+            lib, loaded = load_library(paths, context=self.library)
+            resolved, result = check_loaded(lib, loaded)
         report = Report()
         scratch = _shown(self._scratch)
         report.extend(self._renamed(d, scratch) for d in result)
