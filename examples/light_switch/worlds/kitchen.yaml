@@ -29,5 +29,6 @@ instances:
 facts: [on red_mug table, on lab_bottle table, on blue_cup table, free edan_hand]
 # Pour the bottle into the mug, put the bottle back, drink from the mug and put it back:
 # pick(lab_bottle) -> pour(lab_bottle, red_mug) -> place(lab_bottle, table) -> pick(red_mug)
-# -> drink_from_mug(red_mug) -> place(red_mug, table).
-goal: [filled red_mug, drunk red_mug, on lab_bottle table, on red_mug table]
+# -> drink_from_mug(red_mug) -> place(red_mug, table); and switch the light on:
+# press_switch(wall_switch) (the example's predicate switched_on).
+goal: [filled red_mug, drunk red_mug, on lab_bottle table, on red_mug table, switched_on wall_switch]
