@@ -24,13 +24,16 @@ in SI units, :func:`sctkit.compile.artefacts.object_json`):
   part (the handle is on it) gets the same weld, its contacts with the hand kept.
 * **articulated objects** (a ``joint``: drawer, fridge, door) get a static carcass and a moving
   part on a slide (prismatic) or hinge (revolute) joint at ``joint.frame``, along/about its
-  ``joint.axis``, limited to ``joint.range``, with ``joint.damping`` and ``joint.friction``
-  (dry friction: a latch or a seal), and the handle (a capsule bar along the handle frame's
-  y, or its z with ``attributes.handle_axis: z``, on two standoffs) on the moving part at the
-  ``handle`` frame. Which part moves follows from the face the handle is in front of (the *front*):
+  ``joint.axis``, limited to ``joint.range``, with ``joint.damping``, ``joint.friction``
+  (dry friction: a latch or a seal) and ``joint.stiffness`` (a spring back to ``joint.rest``:
+  a push button; the geometry is built at joint position 0), and the handle (a capsule bar
+  along the handle frame's y, or its z with ``attributes.handle_axis: z``, on two standoffs;
+  none with ``attributes.handle_length: 0``) on the moving part at the ``handle`` frame.
+  Which part moves follows from the face the handle is in front of (the *front*):
 
   - prismatic: the whole box slides; the carcass is a housing of 2 cm plates on the other five
-    faces;
+    faces, around the back ``attributes.housing_depth`` of the box (default: all of it; less,
+    and the front of the box stands proud of the housing: a push button on its plate);
   - revolute, box no thicker than the leaf (``attributes.thickness``, else 4 cm; the door): the
     whole box swings; the carcass is a frame of 5 cm posts beside it and a lintel above;
   - revolute, thicker box (the fridge): a leaf of that thickness at the front swings (with the
@@ -264,6 +267,7 @@ _COLORS = {
     "beige": (0.87, 0.8, 0.65, 1),
     "oak": (0.65, 0.5, 0.3, 1),
     "black": (0.1, 0.1, 0.1, 1),
+    "blue": (0.15, 0.3, 0.8, 1),
 }
 
 
@@ -341,18 +345,33 @@ class _Articulation:
 
 
 def _split(
-    box: _Prim, joint: Mapping[str, Any], front: tuple[int, float], attrs: Mapping[str, Any]
+    box: _Prim,
+    joint: Mapping[str, Any],
+    front: tuple[int, float],
+    attrs: Mapping[str, Any],
+    height: float = 0.0,
 ) -> _Articulation:
+    """Carcass and moving part of an articulated box; ``height``: the world height of the
+    object's origin (a moving part is trimmed only where it would reach the floor)."""
     a, s = front
     others = [k for k in range(3) if k != a]
     if joint["type"] == "prismatic":
+        h = box.size[a]
+        depth = float(attrs.get("housing_depth", 2 * h))
+        if not 0 < depth <= 2 * h + 1e-9:
+            raise SceneError(
+                f"attributes.housing_depth must be in (0, {2 * h:g}] m (the box's depth along "
+                f"the slide), got {depth:g}"
+            )
+        # the housing holds the back `depth` of the box: the rest stands proud of it (a button)
+        shell = _slab(box, a, -h, -h + depth) if s > 0 else _slab(box, a, h - depth, h)
         plates = tuple(
-            _plate(box, k, sg, HOUSING_THICKNESS)
+            _plate(shell, k, sg, HOUSING_THICKNESS)
             for k in range(3)
             for sg in (-1.0, 1.0)
             if (k, sg) != (a, s)
         )
-        return _Articulation(plates, _lift(box), 1.0)
+        return _Articulation(plates, _lift(box, height), 1.0)
     if joint["type"] != "revolute":
         raise SceneError(f"joint type '{joint['type']}' is not supported (prismatic, revolute)")
     thick = float(attrs.get("thickness", LEAF_THICKNESS))
@@ -364,18 +383,20 @@ def _split(
             for sg in (-1.0, 1.0)
             if not (k == 2 and sg < 0)  # no sill on the floor
         )
-        return _Articulation(posts, _lift(box), 1.0)
+        return _Articulation(posts, _lift(box, height), 1.0)
     h = box.size[a]
     if s > 0:
         leaf, rest = _slab(box, a, h - thick, h), _slab(box, a, -h, h - thick)
     else:
         leaf, rest = _slab(box, a, -h, -h + thick), _slab(box, a, -h + thick, h)
-    return _Articulation((rest,), _lift(leaf), thick / depth)
+    return _Articulation((rest,), _lift(leaf, height), thick / depth)
 
 
-def _lift(p: _Prim) -> _Prim:
-    """A moving box (axis-aligned in the object frame) trimmed to clear the floor."""
-    bottom = p.T[2, 3] - p.size[2]
+def _lift(p: _Prim, height: float = 0.0) -> _Prim:
+    """A moving box (axis-aligned in the object frame, whose origin is ``height`` above the
+    floor) trimmed to clear the floor. A switch on a wall is not trimmed: its box's bottom is
+    at its origin, but the origin is a metre up."""
+    bottom = height + p.T[2, 3] - p.size[2]
     if bottom >= FLOOR_CLEARANCE:
         return p
     size = (p.size[0], p.size[1], p.size[2] - (FLOOR_CLEARANCE - bottom) / 2)
@@ -531,6 +552,8 @@ def _handle_geoms(
     attrs = p.obj.get("attributes") or {}
     length = float(attrs.get("handle_length", HANDLE_LENGTH))
     r = float(attrs.get("handle_diameter", HANDLE_DIAMETER)) / 2
+    if length <= 0:  # no bar: the moving part is pushed, not grasped (a button)
+        return []
     along_z = attrs.get("handle_axis", "y") == "z"
     turn = se3.make([0, 0, 0], [math.sqrt(0.5), -math.sqrt(0.5), 0, 0])  # capsule z onto y
     bar = _Prim("capsule", (r, length / 2), T_obj_handle if along_z else T_obj_handle @ turn)
@@ -564,7 +587,7 @@ def _build_articulated(
     T_obj_handle = _frame(p, "handle") if "handle" in frames else None
     point = (T_obj_handle if T_obj_handle is not None else T_obj_joint)[:3, 3]
     front = _front(p.prim, point)
-    art = _split(p.prim, joint, front, attrs)
+    art = _split(p.prim, joint, front, attrs, float(p.T[2, 3]))
     for k, prim in enumerate(art.carcass):
         _add_geom(body, f"{p.instance}/carcass_{k}", prim, rgba)
 
@@ -590,6 +613,9 @@ def _build_articulated(
         limited=mujoco.mjtLimited.mjLIMITED_TRUE,
         damping=float(joint.get("damping", 0.0)),
         frictionloss=float(joint.get("friction", 0.0)),
+        # a spring back to `rest` (a push button); qpos0 stays 0, where the geometry is built
+        stiffness=float(joint.get("stiffness", 0.0)),
+        springref=float(joint.get("rest", 0.0)) * scale,
     )
     spec.add_exclude(bodyname1=p.instance, bodyname2=f"{p.instance}/moving")
     return moving, jnt, (lo, hi)
