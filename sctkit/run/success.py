@@ -225,10 +225,11 @@ class Joint(Check):
             if self._holds(v):
                 return True, f"{word} {self.fmt(v)}"
             return False, f"'{self.inst}' {word} {self.fmt(v)}, needs {need}"
+        where = f"{'beyond' if self.above else 'within'} {self.fmt(self.bound)}"
         if self.held_for >= duration - 1e-9:
-            return True, f"{need} for {self.held_for:.1f} s"
+            return True, f"'{self.inst}' {where} for {self.held_for:.1f} s"
         return False, (
-            f"'{self.inst}' {need} for only {self.held_for:.1f} s (needs {duration:g} s; "
+            f"'{self.inst}' {where} for only {self.held_for:.1f} s (needs {duration:g} s; "
             f"{'furthest' if self.above else 'least'} {self.fmt(self.best)})"
         )
 

@@ -139,11 +139,11 @@ def test_joint_for_a_duration_counts_the_time_beyond_the_value_in_all() -> None:
         success.update(0.04, "push")
     outcome, why = success.result()
     assert outcome == "failed"
-    assert why == "'button' >= 0.4 cm for only 0.2 s (needs 0.3 s; furthest 0.6 cm)"
+    assert why == "'button' beyond 0.4 cm for only 0.2 s (needs 0.3 s; furthest 0.6 cm)"
     for _ in range(3):
         plant.joints["button"] = 0.005
         success.update(0.04, "push")
-    assert success.result() == ("ok", ">= 0.4 cm for 0.4 s")
+    assert success.result() == ("ok", "'button' beyond 0.4 cm for 0.4 s")
 
 
 def test_near_counts_only_the_steps_within_the_distance() -> None:

@@ -22,10 +22,9 @@ dock: object.dock
 pddl:
   precondition: [free hand, not switched_on object]
   effect: [switched_on object]
-# TODO: enable once the success vocabulary lands
-# success: (enable once the success vocabulary lands)
-#   - joint: {of: object, above: $pressed_travel, for: 0.3s}   # pressed past its travel for long enough (accumulated)
-#   - no_contact: {with: object, allow: [{robot: hand, part: moving}]}   # only the hand, only on the button
+success:
+  - joint: {of: object, above: $pressed_travel, for: 0.3s}   # pressed past its travel, 0.3 s in all
+  - no_contact: {with: object, allow: [{robot: hand, on: moving}]}   # the hand on the button only
 start: approach
 end: done
 states:
