@@ -21,12 +21,12 @@ import numpy as np
 import pytest
 
 from sctkit.dsl.check import check
+from sctkit.run.person import USER_MODELS
+from sctkit.run.scenario import TaskSpec, run_tasks
+from sctkit.run.simulation import Simulation, TaskResult
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
-from sctkit.sim.run import TaskSpec, run_tasks
 from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, build_scene
-from sctkit.sim.session import Simulation, TaskResult
-from sctkit.sim.user import USER_MODELS
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "light_switch"
 SWITCH = "wall_switch"

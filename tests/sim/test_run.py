@@ -284,7 +284,8 @@ def test_drinking_brings_the_rim_to_the_mouth() -> None:
     specs = [TaskSpec("pick", "red_mug"), TaskSpec("drink_from_mug", "red_mug")]
     _, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=0)
     assert [r.success for r in results] == [True, True], [r.reason for r in results]
-    assert results[1].reason.startswith("the opening of 'red_mug' within 8.0 cm of the robot's 'mouth' for")
+    near = "the opening of 'red_mug' within 8.0 cm of the robot's 'mouth' for"
+    assert results[1].reason.startswith(near)
     assert world.holds("drunk", "red_mug")
 
 
