@@ -82,14 +82,14 @@ LIBRARY = click.option(
 
 
 def _emit(text: str, output: Path | None) -> None:
-    """Print ``text``, or write it atomically to ``output``."""
-    from sctkit.compile.artefacts import write_artefacts
+    """Print ``text``, or write it atomically to ``output`` (a regular file or a new one)."""
+    from sctkit.files import write_atomic
 
     if output is None:
         click.echo(text, nl=False)
         return
     try:
-        write_artefacts({output.name: text}, output.parent)
+        write_atomic(output, text)
     except OSError as exc:
         raise UsageError(f"cannot write {output}: {exc.strerror or exc}") from exc
 

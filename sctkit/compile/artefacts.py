@@ -18,8 +18,6 @@ artefact                                  what
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -209,21 +207,14 @@ def compile_library(
 
 
 def write_artefacts(files: Mapping[str, str], out: Path) -> list[Path]:
-    """Write each artefact atomically (temporary file, then rename) below ``out``."""
-    written = []
-    out = out.resolve()
-    for rel, text in sorted(files.items()):
-        target = (out / rel).resolve()
-        if not target.is_relative_to(out):  # names come from the user's files
-            raise ValueError(f"refusing to write outside {out}: {rel}")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-                fh.write(text)
-            os.replace(tmp, target)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        written.append(target)
-    return written
+    """Write every artefact below ``out``, all or none (:func:`sctkit.files.write_all`: a
+    name from the user's files that leads outside ``out``, or onto something that is not a
+    regular file, is refused before anything is written).
+
+    Raises:
+        sctkit.files.OutputError: A target is refused.
+        OSError: The file system refused a write; nothing was replaced.
+    """
+    from sctkit.files import write_all
+
+    return write_all(files, out)

@@ -29,8 +29,6 @@ from __future__ import annotations
 import difflib
 import hashlib
 import io
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -394,27 +392,16 @@ class EditedFile:
         """Atomically write ``text`` to ``target`` (inside the folder)."""
         if not _inside(target, self.folder):
             raise OutsideFolderError(f"refusing to write {target}: outside {self.folder}")
+        from sctkit.files import OutputError, write_atomic
+
         try:
-            fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+            write_atomic(target, text.encode("utf-8"), self.folder)
+        except OutputError as exc:
+            raise UnwritableError(f"{exc}; the edits are kept in the editor") from None
         except OSError as exc:
-            raise UnwritableError(
-                f"cannot write in {target.parent}: {exc.strerror or exc}; "
-                "the edits are kept in the editor"
-            ) from None
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-                fh.write(text)
-            if target.exists():  # keep the file's permissions
-                os.chmod(tmp, target.stat().st_mode & 0o7777)
-            os.replace(tmp, target)
-        except OSError as exc:
-            Path(tmp).unlink(missing_ok=True)
             raise UnwritableError(
                 f"cannot write {target}: {exc.strerror or exc}; the edits are kept in the editor"
             ) from None
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
 
     def save(self, *, valid: bool, confirm_invalid: bool = False) -> SaveResult:
         """Write the edited document to its file.

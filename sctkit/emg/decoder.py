@@ -31,6 +31,7 @@ of 3M values.
 
 from __future__ import annotations
 
+import io
 import json
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -40,6 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sctkit.errors import UsageError
+from sctkit.files import write_atomic
 
 __all__ = ["Decoded", "Decoder", "one_thread", "pattern_features"]
 
@@ -204,8 +206,6 @@ class Decoder:
     # -- files ------------------------------------------------------------------------------
     def save(self, path: Path) -> None:
         """Write as ``.npz`` (numpy arrays, no pickles) atomically."""
-        import os
-        import tempfile
 
         path = Path(path)
         arrays: dict[str, Any] = {}
@@ -215,14 +215,9 @@ class Decoder:
             v = getattr(self, f.name)
             arrays[f.name] = np.asarray(v) if f.name != "channels" else np.array(json.dumps(v))
         arrays["format"] = np.array(FORMAT_VERSION)
-        fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".npz")
-        os.close(fd)
-        try:
-            np.savez(tmp, **arrays)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        buffer = io.BytesIO()
+        np.savez(buffer, **arrays)
+        write_atomic(path, buffer.getvalue())
 
     @classmethod
     def load(cls, path: Path) -> Decoder:

@@ -33,8 +33,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -44,6 +42,7 @@ from numpy.typing import NDArray
 
 from sctkit.dsl.diagnostics import Diagnostic, Mark
 from sctkit.errors import DslError
+from sctkit.files import write_atomic
 
 __all__ = ["PARTS", "Session", "check_signals", "read_session", "write_session"]
 
@@ -132,14 +131,7 @@ def write_session(s: Session, path: Path) -> None:
     """Write a session atomically (temporary file, then rename)."""
     path = Path(path)
     text = session_text(s)
-    fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, text)
 
 
 class _Errors:

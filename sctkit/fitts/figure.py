@@ -12,13 +12,12 @@ atomically (a temporary file renamed into place).
 from __future__ import annotations
 
 import io
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
+from sctkit.files import write_atomic
 from sctkit.fitts.analysis import FittsSummary, GoalResult
 from sctkit.fitts.layout import SPEC_TABLE
 
@@ -26,15 +25,7 @@ __all__ = ["plot_fitts"]
 
 
 def _write_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, data)
 
 
 def plot_fitts(
