@@ -131,6 +131,12 @@ def _template_text(rl: ResolvedLibrary, name: str) -> str:
     pddl = d.get("pddl") or {}
     lines.append(f"precondition: {', '.join(pddl.get('precondition') or []) or '-'}")
     lines.append(f"effect: {', '.join(pddl.get('effect') or []) or '-'}")
+    checks = d.get("success")
+    if checks:
+        lines.append("success (all of):")
+        lines += [f"  {_flow(c)}" for c in checks]
+    else:
+        lines.append("success: none declared (its runs end 'done', never 'ok')")
     lines.append(f"states (start {d['start']}, end {d['end']}):")
     for s, sd in d["states"].items():
         sd = sd or {}
@@ -139,6 +145,8 @@ def _template_text(rl: ResolvedLibrary, name: str) -> str:
             f"  {s}: {n_im} input mappings, {n_ac} active constraints  "
             f"{doc.mark(('states', s), key=True)}"
         )
+        for kind, value in (sd.get("user") or {}).items():
+            lines.append(f"    the simulated person's {kind}: {_flow(value)}")
         for t in sd.get("transitions") or []:
             lines.append(f"    -> {t['to']} when {_flow(t['when'])}")
     objs = [o.name for o in rl.template_objects(name)]
