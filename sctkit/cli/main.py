@@ -94,11 +94,31 @@ def _emit(text: str, output: Path | None) -> None:
         raise UsageError(f"cannot write {output}: {exc.strerror or exc}") from exc
 
 
+def _library_root(library: Path) -> Path:
+    """``--library DIR``, refused in one line unless it is a folder laid out as a library."""
+    from sctkit.dsl.library import LIBRARY_FOLDERS, is_library_root
+
+    if not library.is_dir():
+        raise UsageError(f"--library {library}: no such folder")
+    if not is_library_root(library):
+        raise UsageError(
+            f"--library {library}: not a library (it has none of "
+            f"{', '.join(f + '/' for f in LIBRARY_FOLDERS)} and no library.yaml)"
+        )
+    return library
+
+
+def _lib(library: Path | None) -> tuple[Path, ...]:
+    """The paths a command that reads one library checks: ``--library``'s root, or none (the
+    bundled library)."""
+    return () if library is None else (_library_root(library),)
+
+
 def _check(paths: Sequence[Path], library: Path | None) -> Any:
     from sctkit.dsl.check import check
 
-    if library is not None and not library.is_dir():
-        raise UsageError(f"--library {library}: no such folder")
+    if library is not None:
+        _library_root(library)
     return check(tuple(paths), context=library)
 
 
@@ -213,7 +233,7 @@ def pddl(library: Path | None, world: str | None, output: Path | None) -> None:
     from sctkit.compile.artefacts import domain_text, problem_text
 
     worlds = [world] if world else []
-    rl = _checked((library,) if library else (), None, worlds)
+    rl = _checked(_lib(library), None, worlds)
     text = problem_text(rl, _world_names(rl, worlds)[0]) if world else domain_text(rl)
     _emit(text, output)
 
@@ -230,7 +250,7 @@ def plan(world: str, library: Path | None, fmt: str) -> None:
     from sctkit.compile.artefacts import domain_spec, problem_spec
     from sctkit.compile.pddl import PlanningError, solve
 
-    rl = _checked((library,) if library else (), None, [world])
+    rl = _checked(_lib(library), None, [world])
     name = _world_names(rl, [world])[0]
     spec = problem_spec(rl, name)
     if not spec.goal:
@@ -268,7 +288,7 @@ def list_(library: Path | None, fmt: str) -> None:
     """List classes (as a tree), objects with the templates they get, templates, worlds."""
     from sctkit.cli.listing import listing
 
-    rl = _checked((library,) if library else (), None)
+    rl = _checked(_lib(library), None)
     click.echo(listing(rl, fmt), nl=False)
 
 
@@ -281,7 +301,7 @@ def show(name: str, library: Path | None, fmt: str) -> None:
     """Show a resolved object, class, template, predicate or world, with provenance."""
     from sctkit.cli.listing import show as show_
 
-    rl = _checked((library,) if library else (), None)
+    rl = _checked(_lib(library), None)
     click.echo(show_(rl, name, fmt), nl=False)
 
 
@@ -300,7 +320,7 @@ def _runtime_library(world: str, library: Path | None) -> tuple[Any, str]:
     """The runtime library (checked once), with a world given by name or file."""
     from sctkit.runtime.library import RuntimeLibrary
 
-    rl = _checked((library,) if library else (), None, [world])
+    rl = _checked(_lib(library), None, [world])
     return RuntimeLibrary.from_resolved(rl), _world_names(rl, [world])[0]
 
 

@@ -138,9 +138,10 @@ def _class_graph(lib: Library, report: Report, lib_broken: set[str]) -> dict[str
             )
     for c in reported:
         parents[c] = None
+    extra_roots = _extra_roots(lib, docs, parents, report)
     # broken: in a cycle or invalid, and everything below; their objects are not resolved and
     # no type check involves them (their problems are reported where they are)
-    broken = reported | {c for c, d in docs.items() if d.path in lib.invalid}
+    broken = reported | extra_roots | {c for c, d in docs.items() if d.path in lib.invalid}
     for c in list(parents):
         line: list[str] = []
         up: str | None = c
@@ -151,6 +152,39 @@ def _class_graph(lib: Library, report: Report, lib_broken: set[str]) -> dict[str
             broken.add(c)
     lib_broken.update(broken)
     return parents
+
+
+def _extra_roots(
+    lib: Library, docs: dict[str, Document], parents: dict[str, str | None], report: Report
+) -> set[str]:
+    """The classes that extend nothing (a missing ``extends``) beside the library's one root,
+    the root with the most classes below it: each is reported at its own file (the types of
+    everything that uses it would be wrong too, but that follows from this one mistake)."""
+    roots = [c for c, d in docs.items() if parents[c] is None and "extends" not in d.data]
+    if len(roots) < 2:
+        return set()
+
+    def below(root: str) -> int:
+        n = 0
+        for c in parents:
+            up: str | None = c
+            seen: set[str] = set()
+            while up is not None and up not in seen:
+                seen.add(up)
+                up = parents.get(up)
+            n += root in seen
+        return n
+
+    main = max(roots, key=lambda r: (below(r), docs[r].path not in lib.user_files, r))
+    extra = {r for r in roots if r != main}
+    for r in sorted(extra):
+        report.error(
+            "E-parent",
+            f"class '{r}' extends no class, but the object database's root is '{main}'",
+            docs[r].mark(("class",), key=True),
+            "every class but the root names its parent class: add 'extends: <class>'",
+        )
+    return extra
 
 
 def _chain(lib: Library, parents: dict[str, str | None], cls: str) -> list[Document]:
@@ -290,6 +324,9 @@ def _check_odb_entry(
     reader = ValueReader(doc, report)
     for name in data.get("frames") or {}:
         reader.pose(("frames", name))
+    mass = (data.get("attributes") or {}).get("mass")
+    if mass is not None:  # the simulation's body mass (kg)
+        reader.positive(("attributes", "mass"), "mass")
     for gname, grasp in (data.get("grasps") or {}).items():
         if grasp.get("frame") not in obj.frames:
             report.error(

@@ -266,7 +266,10 @@ class _Instance:
             out["whole_body"] = {"enabled": bool(wb.get("enabled", True))}
             for k in ("x_min", "r_x", "y_min", "y_max"):
                 if k in wb:
-                    out["whole_body"][k] = r.quantity((*path, "whole_body", k), "length")
+                    at = (*path, "whole_body", k)
+                    # r_x is a radius (the controller file's rule); the others are coordinates
+                    value = r.positive(at, "length") if k == "r_x" else r.quantity(at, "length")
+                    out["whole_body"][k] = value
             if "elbow_margin" in wb:
                 out["whole_body"]["elbow_margin"] = r.positive(
                     (*path, "whole_body", "elbow_margin"), "angle"
@@ -1132,8 +1135,8 @@ class TemplateMemo:
 
 def _check_template(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
     _structure(rl, doc, report)
-    if doc.data["applies_to"] not in rl.parents:
-        return
+    if doc.data["applies_to"] not in rl.parents or doc.data["applies_to"] in rl.broken:
+        return  # an unknown class is reported above; a broken one where it is broken
     # a template no class lists yet (E-applies) is still checked against the objects of
     # the class it applies to, so its other mistakes show up at once
     objs: list[ResolvedObject | None] = [

@@ -37,7 +37,7 @@ from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.input_file import InputRow
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
-from sctkit.runtime.staging import needs_held_object
+from sctkit.runtime.staging import holding_hand, needs_held_object
 from sctkit.runtime.world_state import WorldState
 
 __all__ = ["ARM_REACH", "TaskSpec", "load_scenario", "plan_tasks", "run_tasks"]
@@ -56,6 +56,10 @@ class TaskSpec:
     template: str
     object: str
     arguments: Mapping[str, str] = field(default_factory=dict)
+
+
+ARM_BASE_FRAME = "arm_base"
+"""The robot frame the arm's reach is measured from (W of §2.3.2)."""
 
 
 def load_scenario(path: Path, default_world: str = "kitchen") -> tuple[str, str, list[TaskSpec]]:
@@ -123,7 +127,12 @@ def plan_tasks(
 
     if not specs:
         raise UsageError("nothing to run: no tasks")
-    arm_base = lib.robot_frames["arm_base"][:3, 3]
+    if ARM_BASE_FRAME not in lib.robot_frames:
+        raise UsageError(
+            f"the robot file declares no fixed frame '{ARM_BASE_FRAME}' (the arm's base W, with a "
+            "pose): sct run measures the arm's reach and whole-body motion from it; add it"
+        )
+    arm_base = lib.robot_frames[ARM_BASE_FRAME][:3, 3]
     out = []
     for spec in specs:
         bindings = _bindings(lib, world, spec)
@@ -163,9 +172,9 @@ def _check_sequence(
     w = world.copy()
     for i, (spec, bindings) in enumerate(zip(specs, all_bindings, strict=True)):
         action = lib.templates[spec.template]
-        hand = bindings["hand"]
-        if needs_held_object(lib, spec.template) and not w.holds("grasped", spec.object, hand):
-            put_in_hand(lib, w, spec.object, hand)
+        hand = holding_hand(lib, spec.template)
+        if hand is not None and not w.holds("grasped", spec.object, bindings[hand]):
+            put_in_hand(lib, w, spec.object, bindings[hand])
         unmet: list[str] = []
         makers: set[str] = set()
         for lit in action.precondition:
@@ -273,9 +282,9 @@ def run_tasks(
                 if why_not:
                     failed(why_not, "not run")
                     continue
-            elif needs_held_object(lib, spec.template) and sim.held != spec.object:
+            elif (hand := holding_hand(lib, spec.template)) and sim.held != spec.object:
                 sim.release()
-                put_in_hand(lib, world, spec.object, task_bindings["hand"])
+                put_in_hand(lib, world, spec.object, task_bindings[hand])
                 t_ee_obj = world.object(spec.object).T_ee_obj
                 if t_ee_obj is None:  # put_in_hand attaches it at the first grasp
                     raise UsageError(f"'{spec.object}' has no grasp to hold it by")

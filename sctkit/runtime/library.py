@@ -68,6 +68,10 @@ class RuntimeLibrary:
     """The PDDL domain (:func:`sctkit.compile.artefacts.domain_spec`)."""
     robot_parts: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     """Robot part -> the robot model's bodies it is made of (each with those below it)."""
+    controller: Mapping[str, Any] | None = None
+    """The library's controller file as written (``robot/controller.yaml``), and where it is
+    (``controller_source``): the controller a run uses. None: the bundled one."""
+    controller_source: str = ""
 
     @classmethod
     def from_resolved(cls, rl: ResolvedLibrary) -> RuntimeLibrary:
@@ -85,7 +89,11 @@ class RuntimeLibrary:
                 if pose is not None:
                     robot_frames[name] = _frozen(se3.make(pose["xyz"], pose["quat"]))
         parts = ((robot.data.get("parts") or {}) if robot else {}).items()
+        controllers = rl.library.definitions["controller"]
+        ctl_doc = controllers[min(controllers)] if controllers else None
         return cls(
+            controller=None if ctl_doc is None else MappingProxyType(dict(ctl_doc.data)),
+            controller_source="" if ctl_doc is None else str(ctl_doc.path),
             robot_parts=MappingProxyType(
                 {n: tuple(spec.get("bodies") or ()) for n, spec in sorted(parts)}
             ),

@@ -15,7 +15,13 @@ from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
 
-__all__ = ["needs_held_object", "put_in_hand", "start_scripted", "task_bindings"]
+__all__ = [
+    "holding_hand",
+    "needs_held_object",
+    "put_in_hand",
+    "start_scripted",
+    "task_bindings",
+]
 
 
 def task_bindings(
@@ -31,12 +37,18 @@ def task_bindings(
     return out
 
 
+def holding_hand(lib: RuntimeLibrary, template: str) -> str | None:
+    """The template's parameter that must hold its object when it starts (the hand of a
+    ``grasped object <hand>`` precondition), or None when the object need not be held."""
+    for lit in lib.templates[template].precondition:
+        if lit.predicate == "grasped" and lit.positive and lit.args[0] == "object":
+            return lit.args[1]
+    return None
+
+
 def needs_held_object(lib: RuntimeLibrary, template: str) -> bool:
     """Whether the template's precondition has the hand holding its object."""
-    return any(
-        lit.predicate == "grasped" and lit.positive and lit.args[0] == "object"
-        for lit in lib.templates[template].precondition
-    )
+    return holding_hand(lib, template) is not None
 
 
 def put_in_hand(lib: RuntimeLibrary, world: WorldState, obj: str, hand: str) -> None:
@@ -55,9 +67,10 @@ def start_scripted(lib: RuntimeLibrary, template: str, obj: str, world: WorldSta
     """A started :class:`TaskRun` in ``world``: a held object for tasks that need one, else
     the EE 15 cm back from the task's target along the approach axis (EE x)."""
     bindings = task_bindings(lib, world, template, obj)
-    held = needs_held_object(lib, template)
-    if held:
-        put_in_hand(lib, world, obj, bindings["hand"])
+    hand = holding_hand(lib, template)
+    held = hand is not None
+    if hand is not None:
+        put_in_hand(lib, world, obj, bindings[hand])
     run = TaskRun(lib, world, template, bindings)
     x0: Any
     if held:

@@ -94,7 +94,12 @@ class Plant:
         m = self.scene.model
         self.model = m
         self.data = self.scene.make_data(keyframe)
-        self.controller = ImpedanceController(m)
+        config = None
+        if lib.controller is not None:  # the library's controller file, checked by validate
+            from sctkit.control.gains import parse_controller_config
+
+            config = parse_controller_config(dict(lib.controller), lib.controller_source)
+        self.controller = ImpedanceController(m, config=config)
         self.controller.compute(self.data.qpos, self.data.qvel, 0.0)
         home = self.controller.last["ee_pose"].copy()
         self.interpolator = FrameInterpolator(home, t0=0.0)
