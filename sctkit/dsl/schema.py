@@ -172,9 +172,19 @@ def _diagnose(doc: Document, error: Any) -> Diagnostic:
         return Diagnostic(
             "E-schema", f"{_type_name(error.instance)} is malformed", doc.mark(path), desc or None
         )
+    if v in {"maxLength", "minLength"} and isinstance(error.instance, str):
+        n = error.validator_value
+        shown = error.instance if len(error.instance) <= 40 else error.instance[:37] + "..."
+        what = f"longer than {n}" if v == "maxLength" else f"shorter than {n}"
+        return Diagnostic(
+            "E-schema",
+            f"'{shown}' is {what} characters ({len(error.instance)})",
+            doc.mark(path),
+        )
     if v == "propertyNames":
         bad = error.instance if isinstance(error.instance, str) else "?"
-        return Diagnostic("E-schema", f"'{bad}' is not a valid name", doc.mark(path))
+        shown = bad if len(bad) <= 40 else f"{bad[:37]}... ({len(bad)} characters)"
+        return Diagnostic("E-schema", f"'{shown}' is not a valid name", doc.mark(path))
     if v in {"minProperties", "maxProperties"} and isinstance(error.instance, dict):
         keys = list(error.schema.get("properties", {}))
         n = error.validator_value
