@@ -25,6 +25,7 @@ BUDGETS = {
     "closed_loop_real_time_factor": 10.0,
     "editor_update_ms": 50.0,
     "emg_decode_us": 200.0,
+    "step_io_us": 20.0,
 }
 """The budgets of DESIGN.md that this module measures."""
 
@@ -475,8 +476,77 @@ BENCHMARKS = (
     "editor_update",
     "emg_features",
     "emg_decode",
+    "step_stream",
 )
 """The benchmarks of :func:`run_all`, in the order they run (``sct bench --only``)."""
+
+
+def step_stream(
+    lib: Any,
+    *,
+    rows: int = 200_000,
+    template: str = "pick",
+    obj: str = "red_mug",
+    world: str = "kitchen",
+) -> dict[str, Any]:
+    """``sct step`` over input files of ``rows`` and ``rows // 4`` rows, written to a file as
+    the command does: the time per row, its share outside the interpreter (reading, checking,
+    formatting and writing the rows; the SCT step has its own budget), and the peak memory
+    traced at both lengths (it must not grow with the file: the rows are streamed)."""
+    import math
+    import tempfile
+    import tracemalloc
+    from pathlib import Path
+
+    from sctkit.files import atomic_writer
+    from sctkit.runtime.stepping import StepStream
+
+    def one(n: int, folder: Path, trace: bool) -> tuple[float, float, int]:
+        path = folder / f"in{n}.csv"
+        with path.open("w", encoding="utf-8") as fh:
+            fh.write("t,u0,u1,u2,trigger\n")
+            for i in range(n):
+                fh.write(f"{i / 30:.5f},{math.sin(i / 50):.3f},{math.cos(i / 70):.3f},0.1,0\n")
+        stream = StepStream(lib, template, obj, world, path)
+        step = stream.run.step
+        in_step = [0.0]
+
+        def timed(*args: Any) -> Any:
+            t0 = time.perf_counter()
+            out = step(*args)
+            in_step[0] += time.perf_counter() - t0
+            return out
+
+        if not trace:
+            stream.run.step = timed  # type: ignore[method-assign,assignment]
+        else:
+            tracemalloc.start()
+        t0 = time.perf_counter()
+        with atomic_writer(folder / f"out{n}.csv") as out:
+            for line in stream.lines():
+                out.write(line)
+        wall = time.perf_counter() - t0
+        peak = 0
+        if trace:
+            peak = tracemalloc.get_traced_memory()[1]
+            tracemalloc.stop()
+        return wall / n * 1e6, (wall - in_step[0]) / n * 1e6, peak
+
+    with tempfile.TemporaryDirectory() as tmp:
+        total_us, io_us, _ = one(rows, Path(tmp), False)
+        # memory, traced (slowly) on two shorter files: it must not grow with the length
+        short = one(rows // 16, Path(tmp), True)[2]
+        longer = one(rows // 4, Path(tmp), True)[2]
+    return {
+        "rows": rows,
+        "us_per_row": round(total_us, 2),
+        "io_us_per_row": round(io_us, 2),
+        "interpreter_us_per_row": round(total_us - io_us, 2),
+        "peak_kib_rows_16th": round(short / 1024, 1),
+        "peak_kib_rows_quarter": round(longer / 1024, 1),
+        "budget_io_us": BUDGETS["step_io_us"],
+        "ok": io_us <= BUDGETS["step_io_us"] and longer <= 1.5 * short + 2**20,
+    }
 
 
 def run_all(
@@ -496,6 +566,7 @@ def run_all(
         "editor_update": editor_update,
         "emg_features": emg_features,
         "emg_decode": emg_decode,
+        "step_stream": lambda: step_stream(lib),
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
     for name in BENCHMARKS:

@@ -20,12 +20,14 @@ from __future__ import annotations
 import os
 import stat
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
+from typing import TextIO
 
 from sctkit.errors import UsageError
 
-__all__ = ["OutputError", "check_target", "write_all", "write_atomic"]
+__all__ = ["OutputError", "atomic_writer", "check_target", "write_all", "write_atomic"]
 
 NAME_MAX = 255
 """The longest file name (bytes) of the common file systems."""
@@ -134,3 +136,22 @@ def write_all(files: Mapping[str, str | bytes], out: Path) -> list[Path]:
     for tmp, target in temps:
         os.replace(tmp, target)
     return [target for _, target in temps]
+
+
+@contextmanager
+def atomic_writer(target: Path, folder: Path | None = None) -> Iterator[TextIO]:
+    """A text file to write ``target`` through, a line at a time: it replaces ``target`` when
+    the block ends, and is removed, leaving ``target`` as it was, when the block raises.
+
+    Raises:
+        OutputError: The target is refused (:func:`check_target`), before the block runs.
+    """
+    resolved = check_target(target, folder)
+    tmp = _temporary(resolved, b"")
+    try:
+        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+            yield fh
+        os.replace(tmp, resolved)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

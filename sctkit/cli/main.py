@@ -10,7 +10,7 @@ import functools
 import os
 import sys
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -436,35 +436,40 @@ def step(
     ``-o``; the EE starts 15 cm back from the task's target, or holding the object for tasks
     that need it held.
     """
-    from sctkit.runtime import se3
-    from sctkit.runtime.input_file import read_input_file
-    from sctkit.runtime.staging import start_scripted
-    from sctkit.runtime.world_state import WorldState
+    from sctkit.runtime.stepping import StepStream
 
     lib, name = _runtime_library(world, library)
-    ws = WorldState.from_world(lib, name)
-    fsm = lib.fsm(template, ws.object(obj).object)
-    rows = read_input_file(input_file, int(fsm["inputs"]))
-    run = start_scripted(lib, template, obj, ws)
-    lines = ["t,state,entered,x,y,z,qw,qx,qy,qz,problems"]
-
-    def line(t: float, st: Any) -> str:
-        q = se3.matrix_to_quat(st.x[:3, :3])
-        vals = ",".join(f"{v:.9g}" for v in (*st.x[:3, 3], *q))
-        return f"{t:.6g},{st.state},{st.entered or ''},{vals},{'; '.join(st.problems)}"
-
-    previous = rows[0].t - run.interpreter.dt if rows else 0.0
-    for row in rows:
-        run.interpreter.dt = row.t - previous
-        previous = row.t
-        lines.append(line(row.t, run.step(row.u, row.readings)))
-    text = "\n".join(lines) + "\n"
-    _emit(text, output)
+    stream = StepStream(lib, template, obj, name, input_file)
+    run = stream.run
+    steps = _stream(stream.lines(), output) - 1
     click.echo(
-        f"{template}({obj}): {len(rows)} steps, final state {run.interpreter.state}"
+        f"{template}({obj}): {steps} steps, final state {run.interpreter.state}"
         f"{' (end)' if run.finished else ''}",
         err=True,
     )
+
+
+def _stream(lines: Iterable[str], output: Path | None) -> int:
+    """Write ``lines`` as they come, to standard output or atomically to ``output`` (the file
+    is replaced only once every line is written); how many there were."""
+    from sctkit.files import atomic_writer
+
+    count = 0
+    if output is None:
+        out = click.get_text_stream("stdout")
+        for line in lines:
+            out.write(line)
+            count += 1
+        out.flush()
+        return count
+    try:
+        with atomic_writer(output) as fh:
+            for line in lines:
+                fh.write(line)
+                count += 1
+    except OSError as exc:
+        raise UsageError(f"cannot write {output}: {exc.strerror or exc}") from exc
+    return count
 
 
 @cli.command()
@@ -508,6 +513,7 @@ def scene(world: str, output: Path | None, library: Path | None) -> None:
             "editor_update",
             "emg_features",
             "emg_decode",
+            "step_stream",
         ]
     ),
     help="Run only these benchmarks.",

@@ -15,8 +15,14 @@ column              meaning
 ==================  ==========================================================
 
 Leading lines starting with ``#`` are comments (``# key: value`` metadata, see
-:attr:`InputFile.metadata`). Empty cells mean "no reading". Every problem is reported as
-one line naming the file, line and column, before anything runs.
+:attr:`InputFile.metadata`); a UTF-8 byte-order mark is ignored. Empty cells mean "no
+reading". Values are checked as they are read: ``u`` within [-1, 1], ``trigger`` 0 or 1, every
+number finite and within :data:`LIMIT` (a 1e308 would overflow the arithmetic), a
+``sensor.<name>`` the robot has and a ``joint.<binding>`` of an articulated bound object (when
+the reader is told them). A problem is one line naming the file, line and column.
+
+:func:`iter_rows` reads the file as a stream, a row at a time: ``sct step`` runs over a file of
+a million rows in flat memory (:meth:`InputFile.rows` keeps them all, for ``--replay``).
 """
 
 from __future__ import annotations
@@ -24,9 +30,11 @@ from __future__ import annotations
 import csv
 import math
 import re
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
+from typing import TextIO
 
 import numpy as np
 
@@ -45,6 +53,11 @@ class InputFileError(SctError):
     """A bad input file; the message is ``file:line: problem``."""
 
 
+LIMIT = 1e9
+"""The largest magnitude of any number of an input file (s, N, m, rad, ...)."""
+COLUMNS_HELP = "columns are t, u0.., trigger, hand, force_x/y/z, sensor.<name>, joint.<binding>"
+
+
 @dataclass(frozen=True)
 class InputRow:
     """One timed sample."""
@@ -56,10 +69,11 @@ class InputRow:
 
 @dataclass(frozen=True)
 class InputFile:
-    """An input file read once: its ``# key: value`` metadata and, checked, its rows."""
+    """An input file: its ``# key: value`` metadata and, checked, its rows."""
 
     path: Path
     text: str
+    """The leading comment lines (the metadata)."""
 
     @property
     def metadata(self) -> dict[str, str]:
@@ -74,17 +88,36 @@ class InputFile:
                 out[key.strip()] = value.strip()
         return out
 
-    def rows(self, n_inputs: int) -> list[InputRow]:
+    def rows(
+        self,
+        n_inputs: int,
+        *,
+        sensors: Collection[str] | None = None,
+        joints: Collection[str] | None = None,
+    ) -> list[InputRow]:
         """Every row, checked (all-or-nothing)."""
-        return list(_rows(self.path, self.text, n_inputs))
+        return list(iter_rows(self.path, n_inputs, sensors=sensors, joints=joints))
+
+
+def _open(path: Path) -> TextIO:
+    try:
+        return path.open(encoding="utf-8-sig", newline="")
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot read input file: {exc.strerror or exc}") from exc
 
 
 def open_input_file(path: Path) -> InputFile:
-    """Read an input file (its rows are checked by :meth:`InputFile.rows`)."""
+    """Open an input file and read its metadata (its rows: :meth:`InputFile.rows`)."""
+    head = []
     try:
-        return InputFile(path, path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"{path}: cannot read input file: {exc}") from exc
+        with _open(path) as fh:
+            for line in fh:
+                if not line.startswith("#"):
+                    break
+                head.append(line)
+    except UnicodeDecodeError as exc:
+        raise InputFileError(f"{path}: cannot read input file: not UTF-8 ({exc.reason})") from exc
+    return InputFile(path, "".join(head))
 
 
 def read_input_file(path: Path, n_inputs: int) -> list[InputRow]:
@@ -92,84 +125,221 @@ def read_input_file(path: Path, n_inputs: int) -> list[InputRow]:
     return open_input_file(path).rows(n_inputs)
 
 
-def _rows(path: Path, text: str, n: int) -> Iterator[InputRow]:
-    lines = text.splitlines()
-    skip = 0
-    while skip < len(lines) and lines[skip].startswith("#"):
-        skip += 1  # leading comment lines: metadata
-    reader = csv.reader(lines[skip:])
-    header = next(reader, None)
-    if not header:
-        raise InputFileError(f"{path}:{skip + 1}: the input file is empty; it needs a header line")
-    header = [h.strip() for h in header]
-    for i, h in enumerate(header):
-        if not _COLUMN.match(h):
-            raise InputFileError(
-                f"{path}:{skip + 1}:{i + 1}: unknown column '{h}'; columns are t, "
-                "u0.., trigger, hand, force_x/y/z, sensor.<name>, joint.<binding>"
-            )
-    if len(set(header)) != len(header):
-        raise InputFileError(f"{path}:{skip + 1}: a column appears twice")
-    if header[0] != "t":
-        raise InputFileError(f"{path}:{skip + 1}:1: the first column must be 't' (time in seconds)")
-    want = [f"u{i}" for i in range(n)]
-    missing = [c for c in want if c not in header]
-    extra = [c for c in header if c.startswith("u") and c not in want]
-    if missing or extra:
-        raise InputFileError(
-            f"{path}:{skip + 1}: the template takes {n} inputs ({', '.join(want)}); "
-            + (f"missing {', '.join(missing)}" if missing else f"unexpected {', '.join(extra)}")
-        )
-    last = -math.inf
-    for lineno, row in enumerate(reader, start=skip + 2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        if len(row) != len(header):
-            raise InputFileError(f"{path}:{lineno}: {len(row)} values for {len(header)} columns")
-        cells = dict(zip(header, (c.strip() for c in row), strict=True))
+class _Columns:
+    """Where each kind of value is in a row, from the header."""
 
-        def number(col: str, cells: dict[str, str] = cells, lineno: int = lineno) -> float:
-            try:
-                v = float(cells[col])
-            except ValueError:
-                raise InputFileError(
-                    f"{path}:{lineno}:{header.index(col) + 1}: '{cells[col]}' "
-                    f"in column {col} is not a number"
-                ) from None
-            if not math.isfinite(v):
-                raise InputFileError(
-                    f"{path}:{lineno}:{header.index(col) + 1}: {col} is "
-                    f"{cells[col]}; values must be finite"
+    def __init__(
+        self,
+        path: Path,
+        lineno: int,
+        header: list[str],
+        n: int,
+        sensors: Collection[str] | None,
+        joints: Collection[str] | None,
+    ) -> None:
+        self.header = header = [h.strip() for h in header]
+        where = f"{path}:{lineno}"
+        for i, h in enumerate(header):
+            if not _COLUMN.match(h):
+                raise InputFileError(f"{where}:{i + 1}: unknown column '{h}'; {COLUMNS_HELP}")
+            kind, _, name = h.partition(".")
+            known = sensors if kind == "sensor" else joints if kind == "joint" else None
+            if known is not None and name not in known:
+                what = (
+                    "the robot has no sensor"
+                    if kind == "sensor"
+                    else "no articulated object is bound as"
                 )
-            return v
+                choices = ", ".join(f"{kind}.{k}" for k in sorted(known)) or "none"
+                raise InputFileError(f"{where}:{i + 1}: {what} '{name}'; {kind} columns: {choices}")
+        if len(set(header)) != len(header):
+            raise InputFileError(f"{where}: a column appears twice")
+        if header[0] != "t":
+            raise InputFileError(f"{where}:1: the first column must be 't' (time in seconds)")
+        want = [f"u{i}" for i in range(n)]
+        missing = [c for c in want if c not in header]
+        extra = [c for c in header if c.startswith("u") and c not in want]
+        if missing or extra:
+            raise InputFileError(
+                f"{where}: the template takes {n} inputs ({', '.join(want)}); "
+                + (f"missing {', '.join(missing)}" if missing else f"unexpected {', '.join(extra)}")
+            )
+        self.u = [header.index(c) for c in want]
+        self.trigger = header.index("trigger") if "trigger" in header else None
+        self.hand = header.index("hand") if "hand" in header else None
+        self.force = [header.index(f"force_{a}") if f"force_{a}" in header else None for a in "xyz"]
+        self.sensors = [(h.split(".", 1)[1], i) for i, h in enumerate(header) if h[:7] == "sensor."]
+        self.joints = [(h.split(".", 1)[1], i) for i, h in enumerate(header) if h[:6] == "joint."]
 
-        t = number("t")
-        if t <= last:
-            raise InputFileError(
-                f"{path}:{lineno}:1: time {t:g} does not increase (previous {last:g})"
-            )
-        last = t
-        u = np.array([number(c) for c in want])
-        force = None
-        if any(cells.get(f"force_{a}") for a in "xyz"):
-            force = np.array(
-                [number(f"force_{a}") if cells.get(f"force_{a}") else 0.0 for a in "xyz"]
-            )
-        hand = cells.get("hand") or None
-        if hand is not None and hand not in HAND_STATES:
-            raise InputFileError(
-                f"{path}:{lineno}:{header.index('hand') + 1}: hand '{hand}' is "
-                f"not one of {', '.join(HAND_STATES)}"
-            )
-        trigger = False
-        if cells.get("trigger"):
-            trigger = number("trigger") != 0
-        sensors = {
-            c.split(".", 1)[1]: number(c) for c in header if c.startswith("sensor.") and cells[c]
-        }
-        joints = {
-            c.split(".", 1)[1]: number(c) for c in header if c.startswith("joint.") and cells[c]
-        }
-        yield InputRow(
-            t, u, Readings(force=force, sensors=sensors, hand=hand, trigger=trigger, joints=joints)
+
+def iter_rows(
+    path: Path,
+    n: int,
+    *,
+    sensors: Collection[str] | None = None,
+    joints: Collection[str] | None = None,
+) -> Iterator[InputRow]:
+    """The rows of an input file, each checked as it is read (see the module docstring).
+
+    Args:
+        n: The template's number of inputs (columns ``u0`` .. ``u{n-1}``).
+        sensors: The robot's sensors (None: any ``sensor.<name>`` column is taken).
+        joints: The bindings of articulated objects (None: any ``joint.<binding>``).
+
+    Raises:
+        InputFileError: The first problem, as ``file:line[:column]: problem``.
+    """
+    with _open(path) as fh:
+        try:
+            yield from _rows(path, fh, n, sensors, joints)
+        except UnicodeDecodeError as exc:
+            raise InputFileError(f"{path}: not UTF-8 ({exc.reason})") from None
+
+
+def _rows(
+    path: Path,
+    fh: TextIO,
+    n: int,
+    sensors: Collection[str] | None,
+    joints: Collection[str] | None,
+) -> Iterator[InputRow]:
+    lineno = 0
+    line = ""
+    for line in fh:
+        lineno += 1
+        if not line.startswith("#"):
+            break
+    else:
+        line = ""
+    header = next(csv.reader([line]), None) if line.strip() else None
+    if not header:
+        raise InputFileError(
+            f"{path}:{lineno or 1}: the input file is empty; it needs a header line"
         )
+    cols = _Columns(path, lineno, header, n, sensors, joints)
+    width = len(cols.header)
+    reader = csv.reader(fh)
+    header_line = lineno
+    last = -math.inf
+    u_cols = cols.u
+    has_force = any(i is not None for i in cols.force)
+    no_values: Mapping[str, float] = MappingProxyType({})
+    for row in reader:
+        if len(row) != width:
+            if not row or all(not c.strip() for c in row):
+                continue
+            lineno = header_line + reader.line_num
+            raise InputFileError(f"{path}:{lineno}: {len(row)} values for {width} columns")
+        try:
+            t = float(row[0])
+            u = [float(row[i]) for i in u_cols]
+        except ValueError:
+            raise _not_a_number(path, header_line + reader.line_num, cols.header, row) from None
+        if not (last < t <= LIMIT and t >= -LIMIT and all(-1.0 <= v <= 1.0 for v in u)):
+            _check_time_and_command(path, header_line + reader.line_num, cols, row, t, u, last)
+        last = t
+        trigger = False
+        if cols.trigger is not None:
+            cell = row[cols.trigger].strip()
+            if cell:
+                if cell not in ("0", "1", "0.0", "1.0"):
+                    raise InputFileError(
+                        f"{path}:{header_line + reader.line_num}:{cols.trigger + 1}: trigger is "
+                        f"'{cell}'; it is 0 or 1"
+                    )
+                trigger = cell[0] == "1"
+        hand = None
+        if cols.hand is not None:
+            hand = row[cols.hand].strip() or None
+            if hand is not None and hand not in HAND_STATES:
+                raise InputFileError(
+                    f"{path}:{header_line + reader.line_num}:{cols.hand + 1}: hand '{hand}' is "
+                    f"not one of {', '.join(HAND_STATES)}"
+                )
+        lineno = header_line + reader.line_num
+        force = None
+        if has_force and any(i is not None and row[i].strip() for i in cols.force):
+            force = np.array(
+                [
+                    _value(path, lineno, cols.header, row, i) if i is not None else 0.0
+                    for i in cols.force
+                ]
+            )
+        sensors = no_values
+        if cols.sensors:
+            sensors = {
+                name: _value(path, lineno, cols.header, row, i)
+                for name, i in cols.sensors
+                if row[i].strip()
+            }
+        joints = no_values
+        if cols.joints:
+            joints = {
+                name: _value(path, lineno, cols.header, row, i)
+                for name, i in cols.joints
+                if row[i].strip()
+            }
+        readings = Readings(force=force, sensors=sensors, hand=hand, trigger=trigger, joints=joints)
+        yield InputRow(t, np.array(u), readings)
+
+
+def _check_time_and_command(
+    path: Path,
+    lineno: int,
+    cols: _Columns,
+    row: list[str],
+    t: float,
+    u: list[float],
+    last: float,
+) -> None:
+    """Raise the problem with a row's time or command (the fast test found one)."""
+    if not -LIMIT <= t <= LIMIT:
+        raise _out_of_range(path, lineno, cols.header, row, 0)
+    if t <= last:
+        raise InputFileError(f"{path}:{lineno}:1: time {t:g} does not increase (previous {last:g})")
+    for k, v in zip(cols.u, u, strict=True):
+        if not -1.0 <= v <= 1.0:
+            if not math.isfinite(v):
+                raise _out_of_range(path, lineno, cols.header, row, k)
+            raise InputFileError(
+                f"{path}:{lineno}:{k + 1}: {cols.header[k]} is {row[k].strip()}; a user "
+                "command is within [-1, 1]"
+            )
+
+
+def _value(path: Path, lineno: int, header: list[str], row: list[str], i: int) -> float:
+    """An empty cell is 0 (a force component missing); a number within :data:`LIMIT`."""
+    cell = row[i].strip()
+    if not cell:
+        return 0.0
+    try:
+        v = float(cell)
+    except ValueError:
+        raise _not_a_number(path, lineno, header, row) from None
+    if not -LIMIT <= v <= LIMIT:
+        raise _out_of_range(path, lineno, header, row, i)
+    return v
+
+
+def _not_a_number(path: Path, lineno: int, header: list[str], row: list[str]) -> InputFileError:
+    for i, cell in enumerate(row):
+        if header[i] == "hand" or (header[i] == "trigger" and not cell.strip()):
+            continue
+        try:
+            float(cell)
+        except ValueError:
+            if not cell.strip() and header[i] not in ("t",) and not header[i].startswith("u"):
+                continue
+            return InputFileError(
+                f"{path}:{lineno}:{i + 1}: '{cell.strip()}' in column {header[i]} is not a number"
+            )
+    return InputFileError(f"{path}:{lineno}: a value is not a number")
+
+
+def _out_of_range(
+    path: Path, lineno: int, header: list[str], row: list[str], i: int
+) -> InputFileError:
+    return InputFileError(
+        f"{path}:{lineno}:{i + 1}: {header[i]} is {row[i].strip()}; values must be finite and "
+        f"within ±{LIMIT:g}"
+    )

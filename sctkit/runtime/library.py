@@ -68,6 +68,8 @@ class RuntimeLibrary:
     """The PDDL domain (:func:`sctkit.compile.artefacts.domain_spec`)."""
     robot_parts: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     """Robot part -> the robot model's bodies it is made of (each with those below it)."""
+    robot_sensors: frozenset[str] = frozenset()
+    """The sensors the robot file declares (``tof``, ``ee_force``, ...)."""
     controller: Mapping[str, Any] | None = None
     """The library's controller file as written (``robot/controller.yaml``), and where it is
     (``controller_source``): the controller a run uses. None: the bundled one."""
@@ -94,6 +96,7 @@ class RuntimeLibrary:
         return cls(
             controller=None if ctl_doc is None else MappingProxyType(dict(ctl_doc.data)),
             controller_source="" if ctl_doc is None else str(ctl_doc.path),
+            robot_sensors=frozenset((robot.data.get("sensors") or {}) if robot else {}),
             robot_parts=MappingProxyType(
                 {n: tuple(spec.get("bodies") or ()) for n, spec in sorted(parts)}
             ),

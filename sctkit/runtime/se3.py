@@ -67,32 +67,38 @@ def _rotation_rows(w: float, x: float, y: float, z: float) -> list[list[float]]:
     ]
 
 
-def matrix_to_quat(r: Array) -> Array:
-    """Unit quaternion ``(w, x, y, z)``, ``w >= 0``, of a rotation matrix (Shepperd's method)."""
-    m = np.asarray(r)[:3, :3].tolist()  # indexed as m[i][j] below: floats, not numpy scalars
+def _shepperd(m: list[list[float]]) -> tuple[float, float, float, float]:
+    """The unnormalised quaternion ``(w, x, y, z)`` of a rotation's rows (Shepperd's method)."""
     tr = m[0][0] + m[1][1] + m[2][2]
     if tr > 0:
         s = 2.0 * math.sqrt(tr + 1.0)
-        q = np.array(
-            [0.25 * s, (m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s]
-        )
-    elif m[0][0] > m[1][1] and m[0][0] > m[2][2]:
+        return 0.25 * s, (m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s
+    if m[0][0] > m[1][1] and m[0][0] > m[2][2]:
         s = 2.0 * math.sqrt(1.0 + m[0][0] - m[1][1] - m[2][2])
-        q = np.array(
-            [(m[2][1] - m[1][2]) / s, 0.25 * s, (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s]
-        )
-    elif m[1][1] > m[2][2]:
+        return (m[2][1] - m[1][2]) / s, 0.25 * s, (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s
+    if m[1][1] > m[2][2]:
         s = 2.0 * math.sqrt(1.0 + m[1][1] - m[0][0] - m[2][2])
-        q = np.array(
-            [(m[0][2] - m[2][0]) / s, (m[0][1] + m[1][0]) / s, 0.25 * s, (m[1][2] + m[2][1]) / s]
-        )
-    else:
-        s = 2.0 * math.sqrt(1.0 + m[2][2] - m[0][0] - m[1][1])
-        q = np.array(
-            [(m[1][0] - m[0][1]) / s, (m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, 0.25 * s]
-        )
+        return (m[0][2] - m[2][0]) / s, (m[0][1] + m[1][0]) / s, 0.25 * s, (m[1][2] + m[2][1]) / s
+    s = 2.0 * math.sqrt(1.0 + m[2][2] - m[0][0] - m[1][1])
+    return (m[1][0] - m[0][1]) / s, (m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, 0.25 * s
+
+
+def matrix_to_quat(r: Array) -> Array:
+    """Unit quaternion ``(w, x, y, z)``, ``w >= 0``, of a rotation matrix (Shepperd's method)."""
+    m = np.asarray(r)[:3, :3].tolist()  # indexed as m[i][j]: floats, not numpy scalars
+    q = np.array(_shepperd(m))
     q /= math.sqrt(q.dot(q))  # np.linalg.norm's own sum, without its dispatch
     return -q if q[0] < 0 else q
+
+
+def quat_floats(rows: list[list[float]]) -> tuple[float, float, float, float]:
+    """:func:`matrix_to_quat` of a rotation given as rows of floats, as floats (no numpy: for
+    code that formats a pose per row of a stream)."""
+    w, x, y, z = _shepperd(rows)
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if w < 0:
+        n = -n
+    return w / n, x / n, y / n, z / n
 
 
 def make(xyz: Sequence[float] | Array, quat: Sequence[float] | Array = (1, 0, 0, 0)) -> Array:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -61,16 +62,45 @@ def test_step_runs_an_input_file(tmp_path: Path) -> None:
         ("t,u0,u1,u2\n0.1,x,0,0\n", "not a number"),
         ("t,u0,u1,u2\n0.1,1,0\n", "3 values for 4 columns"),
         ("t,u0,u1,u2,hand\n0.1,1,0,0,shut\n", "hand 'shut'"),
+        ("t,u0,u1,u2,trigger\n0.1,1,0,0,2\n", "trigger is '2'; it is 0 or 1"),
+        ("t,u0,u1,u2\n0.1,0,5,0\n", "u1 is 5; a user command is within [-1, 1]"),
+        ("t,u0,u1,u2,force_x\n0.1,0,0,0,1e308\n", "force_x is 1e308; values must be finite"),
+        ("t,u0,u1,u2\n1e308,0,0,0\n", "t is 1e308; values must be finite"),
         ("", "empty"),
     ],
 )
 def test_bad_input_files_are_one_clear_line(tmp_path: Path, text: str, words: str) -> None:
     path = tmp_path / "in.csv"
     path.write_text(text)
-    with pytest.raises(InputFileError, match=words):
+    with pytest.raises(InputFileError, match=re.escape(words)):
         read_input_file(path, 3)
     code, _, err = run("step", "pick", "--object", "red_mug", "--input", str(path))
     assert code == 2 and words in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    ("column", "words"),
+    [
+        ("sensor.lidar", "the robot has no sensor 'lidar'; sensor columns: sensor.ee_force"),
+        ("joint.object", "no articulated object is bound as 'object'; joint columns: none"),
+    ],
+)
+def test_step_refuses_a_sensor_or_joint_the_task_does_not_have(
+    tmp_path: Path, column: str, words: str
+) -> None:
+    path = tmp_path / "in.csv"
+    path.write_text(f"t,u0,u1,u2,{column}\n0.1,0,0,0,0.5\n")
+    code, _, err = run("step", "pick", "--object", "red_mug", "--input", str(path))
+    assert code == 2, err
+    (line,) = err.strip().splitlines()
+    assert line.startswith(f"sct: error: {path}:1:5: {words}"), line
+
+
+def test_step_reads_a_file_with_a_byte_order_mark(tmp_path: Path) -> None:
+    path = tmp_path / "in.csv"
+    path.write_bytes("\ufefft,u0,u1,u2\n0.1,0,0,0\n".encode())
+    code, _, err = run("step", "pick", "--object", "red_mug", "--input", str(path))
+    assert code == 0 and "1 steps" in err, err
 
 
 def test_step_unknown_pair_and_object(tmp_path: Path) -> None:
