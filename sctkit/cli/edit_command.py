@@ -147,10 +147,10 @@ def _serve(
     except BaseException:
         model.close()  # its scratch folder
         raise
-    if host not in ("127.0.0.1", "localhost", "::1"):
+    if server.guard.token is not None:
         click.echo(
-            f"sct edit: warning: serving on {host}: other machines can open the editor and "
-            "write the file; do that only on a trusted network",
+            f"sct edit: serving on {host}: other machines can reach the editor; it serves only "
+            "a browser that opens the URL below, with its token (keep it to yourself)",
             err=True,
         )
     n = len(model.validation.errors)

@@ -8,10 +8,9 @@ as ghost hands, and the state's preview (:mod:`sctkit.edit.preview`). A gizmo gi
 commanded pose; the constrained pose (the state's active constraints applied to it) follows it
 live. Sliders give a virtual input ``u`` that steps the state's input mappings at 30 Hz.
 
-The server binds to ``127.0.0.1`` unless told otherwise; a websocket whose ``Host`` or
-``Origin`` header names another host than the bound one (a page of another site, DNS
-rebinding) or that comes from another address while bound to loopback is closed before it can
-send anything, and the refusal is printed on stderr.
+The server binds to ``127.0.0.1`` unless told otherwise, and serves only the user's own page
+(:mod:`sctkit.web_guard`: the bound host, a same-origin page, a token when not on loopback);
+every refusal is printed on stderr.
 """
 
 from __future__ import annotations
@@ -34,13 +33,11 @@ from sctkit.edit.preview import Shape, frames_preview
 from sctkit.errors import UsageError
 from sctkit.runtime import se3
 from sctkit.runtime.se3 import Array
+from sctkit.web_guard import HostGuard, guard_server
 
-__all__ = ["EditorServer", "HostGuard", "check_port", "value_text"]
+__all__ = ["EditorServer", "check_port", "value_text"]
 
-LOOPBACK = {"127.0.0.1", "localhost", "::1", "[::1]"}
 INPUT_RATE_HZ = 30.0
-REFUSAL_REPEAT_S = 60.0
-"""A refused connection is reported once per reason in this time (a page retries at once)."""
 
 
 def check_port(host: str, port: int) -> None:
@@ -103,35 +100,6 @@ def value_text(value: Any) -> str:
     return str(value)
 
 
-class HostGuard:
-    """Which websocket requests to serve: those addressed to the bound host.
-
-    Args:
-        host: The bound address.
-        port: The bound port.
-    """
-
-    def __init__(self, host: str, port: int) -> None:
-        self.host, self.port = host, port
-        names = LOOPBACK if host in LOOPBACK else {host}
-        self.any = host in {"0.0.0.0", "::", ""}
-        self.allowed = {f"{n}:{port}" for n in names} | ({host} if port == 80 else set())
-
-    def why_refused(self, host_header: str | None, origin: str | None, peer: str | None) -> str:
-        """Why a request is refused, or ``""`` when it is served."""
-        if self.any:
-            return ""
-        if self.host in LOOPBACK and peer is not None and peer not in {"127.0.0.1", "::1"}:
-            return f"from {peer}, not this machine"
-        if host_header is not None and host_header.lower() not in self.allowed:
-            return f"addressed to {host_header}"
-        if origin is not None and origin not in {"null", ""}:
-            netloc = origin.split("://", 1)[-1].rstrip("/").lower()
-            if netloc not in self.allowed:
-                return f"from a page of {origin}"
-        return ""
-
-
 def _wxyz(t: Array) -> Array:
     return np.asarray(se3.matrix_to_quat(np.asarray(t)[:3, :3]), dtype=float)
 
@@ -145,6 +113,7 @@ class EditorServer:
         port: Port (0: any free port).
         log: Where messages for the terminal go (default: stderr).
         scene: Draw the robot and world from the MuJoCo scene (in the background).
+        token: The token a page must carry when ``host`` is not loopback (default: random).
     """
 
     def __init__(
@@ -155,6 +124,7 @@ class EditorServer:
         port: int = 8080,
         log: Callable[[str], None] | None = None,
         scene: bool = True,
+        token: str | None = None,
     ) -> None:
         check_port(host, port)
         self.model = model
@@ -162,8 +132,8 @@ class EditorServer:
         self.lock = threading.RLock()
         self.server = start_viser(host, port)
         self.host, self.port = host, self.server.get_port()
-        self.guard = HostGuard(host, self.port)
-        self._install_guard()
+        self.guard = HostGuard(host, self.port, token)
+        guard_server(self.server, self.guard, self.log, "sct edit")
         self._param_handles: list[Any] = []
         self._shape_names: set[str] = set()
         self._drawn: dict[str, tuple[Any, ...]] = {}
@@ -186,37 +156,13 @@ class EditorServer:
 
     @property
     def url(self) -> str:
+        """The page's address, with the token when not on loopback (:mod:`sctkit.web_guard`)."""
         host = f"[{self.host}]" if ":" in self.host else self.host
-        return f"http://{host}:{self.port}"
+        return f"http://{host}:{self.port}/{self.guard.query()}"
 
     def close(self) -> None:
         self._closed.set()
         stop_viser(self.server)
-
-    # --- the host check -------------------------------------------------------------------
-
-    def _install_guard(self) -> None:
-        infra = self.server._websock_server  # viser's websocket server (no public hook)
-        self._refused: dict[str, float] = {}  # when each reason was last reported
-
-        async def check(conn: Any) -> None:
-            ws = infra._live_connections.get(conn.client_id)
-            if ws is None:
-                return
-            headers = ws.request.headers if ws.request is not None else {}
-            peer = ws.remote_address[0] if ws.remote_address else None
-            why = self.guard.why_refused(headers.get("Host"), headers.get("Origin"), peer)
-            if why:
-                now = time.monotonic()
-                if now - self._refused.get(why, -REFUSAL_REPEAT_S) >= REFUSAL_REPEAT_S:
-                    self._refused[why] = now  # the page retries many times a second: once
-                    self.log(
-                        f"sct edit: refused a connection {why}: this editor serves only "
-                        f"{self.url} (repeats are not reported for {REFUSAL_REPEAT_S:g} s)"
-                    )
-                await ws.close(1008, "refused: only the bound address is served")
-
-        infra.on_client_connect(check)
 
     # --- GUI --------------------------------------------------------------------------------
 

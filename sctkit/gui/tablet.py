@@ -372,7 +372,10 @@ class TabletServer:
         refresh_hz: float = 5.0,
         log: Callable[[str], None] | None = None,
     ) -> None:
+        import sys
+
         from sctkit.edit.server import check_port, start_viser
+        from sctkit.web_guard import HostGuard, guard_server
 
         check_port(host, port)
         self.sim, self.model = sim, TabletModel()
@@ -380,6 +383,14 @@ class TabletServer:
         self.lock = threading.Lock()
         self.server = start_viser(host, port)
         self.host, self.port = host, self.server.get_port()
+        self.guard = HostGuard(host, self.port)
+        """Only the user's own page is served (:mod:`sctkit.web_guard`)."""
+        guard_server(
+            self.server,
+            self.guard,
+            log or (lambda line: print(line, file=sys.stderr, flush=True)),
+            "sct run --gui",
+        )
         self.stopped = False
         self._pace: tuple[float, float] | None = None
         self._last_refresh = 0.0
@@ -388,7 +399,8 @@ class TabletServer:
 
     @property
     def url(self) -> str:
-        return f"http://{self.host}:{self.port}"
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"http://{host}:{self.port}/{self.guard.query()}"
 
     def close(self) -> None:
         from sctkit.edit.server import stop_viser

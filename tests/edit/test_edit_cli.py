@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from sctkit.cli.main import cli
-from sctkit.edit.server import HostGuard, check_port
+from sctkit.edit.server import check_port
 
 
 def run(*args: str) -> tuple[int, str]:
@@ -89,44 +89,6 @@ def test_a_port_in_use_is_refused_before_serving(library: Path) -> None:
 def test_an_unknown_object_is_named(library: Path) -> None:
     code, out = run(str(library / "templates" / "pick.yaml"), "--object", "blue_mug")
     assert code == 2 and "--object blue_mug: unknown object" in out and "red_mug" in out
-
-
-def test_only_the_bound_host_is_served() -> None:
-    guard = HostGuard("127.0.0.1", 8080)
-    assert guard.why_refused("127.0.0.1:8080", "http://127.0.0.1:8080", "127.0.0.1") == ""
-    assert guard.why_refused("localhost:8080", "http://localhost:8080", "127.0.0.1") == ""
-    assert "evil.example" in guard.why_refused("evil.example:8080", None, "127.0.0.1")
-    assert "a page of" in guard.why_refused("127.0.0.1:8080", "http://evil.example", "127.0.0.1")
-    assert "not this machine" in guard.why_refused("127.0.0.1:8080", None, "10.0.0.7")
-    assert HostGuard("0.0.0.0", 8080).why_refused("anything:1", "http://x", "10.0.0.7") == ""
-
-
-def test_a_websocket_from_another_site_is_closed(library: Path) -> None:
-    """A page of another site that opens the editor's websocket is shut out at once."""
-    import viser
-    from websockets.exceptions import ConnectionClosed
-    from websockets.sync.client import connect
-
-    from sctkit.edit.model import EditorModel
-    from sctkit.edit.server import EditorServer
-
-    model = EditorModel(library / "templates" / "open_drawer.yaml", library=library)
-    log: list[str] = []
-    server = EditorServer(model, port=0, scene=False, log=log.append)
-    url = f"ws://127.0.0.1:{server.port}"
-    try:
-        for _ in range(3):  # the page retries: reported once
-            with connect(
-                url, origin="http://evil.example", subprotocols=[f"viser-v{viser.__version__}"]
-            ) as ws:
-                with pytest.raises(ConnectionClosed) as closed:
-                    ws.recv(timeout=10)  # not one message (the document) before the close
-                assert closed.value.rcvd is not None and closed.value.rcvd.code == 1008
-        refusals = [m for m in log if "refused a connection from a page of http://evil." in m]
-        assert len(refusals) == 1, log
-    finally:
-        server.close()
-        model.close()
 
 
 def test_a_file_changed_while_open_is_reported(library: Path) -> None:
