@@ -325,8 +325,8 @@ def _check_odb_entry(
     for name in data.get("frames") or {}:
         reader.pose(("frames", name))
     mass = (data.get("attributes") or {}).get("mass")
-    if mass is not None:  # the simulation's body mass (kg)
-        reader.positive(("attributes", "mass"), "mass")
+    if isinstance(mass, int | float) and not isinstance(mass, bool):  # the body's mass (kg)
+        reader.positive(("attributes", "mass"), "mass")  # (another type: E-override)
     for gname, grasp in (data.get("grasps") or {}).items():
         if grasp.get("frame") not in obj.frames:
             report.error(
