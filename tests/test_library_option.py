@@ -89,3 +89,32 @@ def test_a_template_without_a_hand_argument_runs(library_copy: Path) -> None:
     code, _, err = _sct("run", "pick", "--object", "red_mug", "--library", str(library_copy))
     assert code == 0, err
     assert "pick(red_mug): ok (held, lifted" in err
+
+
+def test_an_instance_without_a_pose_is_named_in_step_and_run(library_copy: Path) -> None:
+    world = library_copy / "worlds" / "kitchen.yaml"
+    text = world.read_text()
+    old = "red_mug: {pose: {xyz: [0.92, -0.10, 0.75]}, state: {filled: false}}"
+    assert old in text
+    world.write_text(text.replace(old, "red_mug: {state: {filled: false}}"))
+    inputs = library_copy / "in.csv"
+    inputs.write_text("t,u0,u1,u2\n0.1,0,0,0\n")
+    want = (
+        "sct: error: pick(red_mug): 'red_mug' (its 'object') has no pose in the world, but the "
+        "template refers to its frames; give 'red_mug' a pose in the world file"
+    )
+    lib = ("--library", str(library_copy))
+    for args in (
+        ("step", "pick", "--object", "red_mug", "--input", str(inputs), *lib),
+        ("run", "pick", "--object", "red_mug", *lib),
+    ):
+        code, _, err = _sct(*args)
+        assert code == 2 and err.strip() == want, err
+
+
+def test_the_same_file_named_twice_is_read_once(tmp_path: Path) -> None:
+    cup = tmp_path / "cup.yaml"
+    cup.write_text("object: tall_cup\nclass: _mug\n")
+    code, out, err = _sct("validate", str(cup), str(cup), str(tmp_path / "." / "cup.yaml"))
+    assert code == 0, out + err
+    assert "checked 1 file: no problems" in err

@@ -330,7 +330,14 @@ def load_library(
         docs = _read(library_files(lib.root), lib, quiet, reuse)
         _index(lib, docs, quiet, replace=bool(lib.bases))
     if loose:
-        files = [f for p in loose for f in (yaml_files(p) if p.is_dir() else [p])]
+        # the same file named twice (a.yaml a.yaml, or through ./ or a folder) is read once
+        seen: set[Path] = set()
+        files = []
+        for f in (f for p in loose for f in (yaml_files(p) if p.is_dir() else [p])):
+            key = f.resolve()
+            if key not in seen:
+                seen.add(key)
+                files.append(f)
         # files the user opened may refer to files beside them (meshes)
         lib.allowed_roots += [(p if p.is_dir() else p.parent).resolve() for p in loose]
         lib.user_paths.extend(files)

@@ -125,14 +125,89 @@ def _type_name(value: object) -> str:
     return "mapping"
 
 
+_JSON_TYPES: dict[str, tuple[type, ...]] = {
+    "null": (type(None),),
+    "boolean": (bool,),
+    "integer": (int,),
+    "number": (int, float),
+    "string": (str,),
+    "array": (list,),
+    "object": (dict,),
+}
+
+
+def _fits(branch: Any, instance: Any) -> bool:
+    """Whether a union's branch takes values of ``instance``'s type (a mapping given where a
+    name or a mapping is allowed: the mapping branch is the one the author meant)."""
+    if not isinstance(branch, dict):
+        return True
+    if "enum" in branch or "const" in branch:
+        values = branch.get("enum", [branch.get("const")])
+        return any(type(v) is type(instance) for v in values)
+    kinds = branch.get("type")
+    if kinds is None:
+        return True
+    kinds = [kinds] if isinstance(kinds, str) else kinds
+    is_bool = isinstance(instance, bool)
+    return any(
+        isinstance(instance, _JSON_TYPES.get(k, ())) and (k == "boolean") == is_bool for k in kinds
+    )
+
+
+def _yaml_text(value: Any) -> str:
+    """A schema value as YAML writes it (``true``, ``null``, ``'open'``)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None:
+        return "null"
+    return f"'{value}'" if isinstance(value, str) else str(value)
+
+
+def _python_literal(value: Any) -> str | None:
+    """A hint for Python's spellings where YAML has its own (a quoted 'True' is a string)."""
+    yaml_word = {"True": "true", "False": "false", "None": "null"}.get(str(value).strip("'\""))
+    if isinstance(value, str) and yaml_word:
+        return f"YAML writes {yaml_word} (unquoted, lower case) where Python writes {value}"
+    return None
+
+
 def _leaves(error: Any) -> Iterator[Any]:
-    """The most specific errors under an ``anyOf``/``oneOf``/``if-then`` failure."""
+    """The most specific errors under an ``anyOf``/``oneOf``/``if-then`` failure: those of the
+    branch that takes the given value's type, when one does."""
     if error.validator in {"anyOf", "oneOf"} and error.context:
         from jsonschema.exceptions import best_match
 
-        yield from _leaves(best_match(error.context))
+        branches = error.validator_value
+        fitting = [
+            e
+            for e in error.context
+            if e.schema_path
+            and isinstance(e.schema_path[0], int)
+            and _fits(_resolved(branches[e.schema_path[0]]), error.instance)
+        ]
+        chosen = best_match(fitting or error.context)
+        # a misspelt key reads better than the required key it stands for ({comand: close})
+        unknown = [
+            e
+            for e in fitting
+            if e.validator == "additionalProperties" and e.absolute_path == chosen.absolute_path
+        ]
+        if chosen.validator == "required" and unknown:
+            chosen = unknown[0]
+        yield from _leaves(chosen)
     else:
         yield error
+
+
+def _resolved(branch: Any) -> Any:
+    """A branch as written, its ``$ref`` followed (one level)."""
+    if isinstance(branch, dict) and "$ref" in branch:
+        _, registry = _schemas()
+        try:
+            return registry.resolver().lookup(branch["$ref"]).contents
+        except Exception:  # an unresolvable reference: judge by nothing
+            return {}
+    return branch
 
 
 def _diagnose(doc: Document, error: Any) -> Diagnostic:
@@ -156,16 +231,19 @@ def _diagnose(doc: Document, error: Any) -> Diagnostic:
     if v in {"enum", "const"}:
         options = error.validator_value if v == "enum" else [error.validator_value]
         value = error.instance
-        hint = did_you_mean(str(value), [str(o) for o in options])
-        return Diagnostic(
-            "E-enum", f"{_type_name(value)} is not one of {options}", doc.mark(path), hint
-        )
+        hint = _python_literal(value) or did_you_mean(str(value), [str(o) for o in options])
+        shown = ", ".join(_yaml_text(o) for o in options)
+        what = f"one of {shown}" if len(options) > 1 else shown
+        return Diagnostic("E-enum", f"{_type_name(value)} is not {what}", doc.mark(path), hint)
     if v == "type":
         expected = error.validator_value
         exp = " or ".join(expected) if isinstance(expected, list) else expected
         exp = exp.replace("object", "mapping").replace("array", "list")
         return Diagnostic(
-            "E-type", f"expected {exp}, got {_type_name(error.instance)}", doc.mark(path)
+            "E-type",
+            f"expected {exp}, got {_type_name(error.instance)}",
+            doc.mark(path),
+            _python_literal(error.instance),
         )
     if v == "pattern":
         desc = error.schema.get("description", "")

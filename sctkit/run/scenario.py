@@ -37,7 +37,7 @@ from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.input_file import InputRow
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
-from sctkit.runtime.staging import holding_hand, needs_held_object
+from sctkit.runtime.staging import check_placed, holding_hand, needs_held_object
 from sctkit.runtime.world_state import WorldState
 
 __all__ = ["ARM_REACH", "TaskSpec", "load_scenario", "plan_tasks", "run_tasks"]
@@ -136,6 +136,7 @@ def plan_tasks(
     out = []
     for spec in specs:
         bindings = _bindings(lib, world, spec)
+        check_placed(lib, world, spec.template, bindings)
         pose = world.pose_in_base(spec.object)
         if pose is not None and not needs_held_object(lib, spec.template):
             run = TaskRun(lib, world.copy(), spec.template, bindings)

@@ -6,16 +6,19 @@ and the benchmarks; no MuJoCo here.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
+from sctkit.errors import UsageError
 from sctkit.runtime import se3
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
 
 __all__ = [
+    "check_placed",
     "holding_hand",
     "needs_held_object",
     "put_in_hand",
@@ -63,10 +66,52 @@ def put_in_hand(lib: RuntimeLibrary, world: WorldState, obj: str, hand: str) -> 
         world.remove_fact(fact)
 
 
+def _bindings_referred(value: Any) -> set[str]:
+    """Every binding whose frames a compiled state machine refers to (``{"object": b}``)."""
+    out: set[str] = set()
+    if isinstance(value, Mapping):
+        ref = value.get("object")
+        if isinstance(ref, str) and "frame" in value:
+            out.add(ref)
+        for v in value.values():
+            out |= _bindings_referred(v)
+    elif isinstance(value, list | tuple):
+        for v in value:
+            out |= _bindings_referred(v)
+    return out
+
+
+def check_placed(
+    lib: RuntimeLibrary, world: WorldState, template: str, bindings: Mapping[str, str]
+) -> None:
+    """Every instance whose frames the template refers to has a pose in the world (a hand,
+    whose pose is the EE's, need not, as long as the template names none of its frames).
+
+    Raises:
+        UsageError: Naming the instance and the frame that needs it.
+    """
+    obj = bindings["object"]
+    fsm = lib.fsm(template, world.object(obj).object)
+    for binding in sorted(_bindings_referred(dict(fsm))):
+        inst = bindings.get(binding)
+        if inst is None or (binding in ("object",) and holding_hand(lib, template)):
+            continue  # the held object's pose comes from the hand
+        if world.object(inst).pose is None:
+            raise UsageError(
+                f"{template}({obj}): '{inst}' (its '{binding}') has no pose in the world, but "
+                f"the template refers to its frames; give '{inst}' a pose in the world file"
+            )
+
+
 def start_scripted(lib: RuntimeLibrary, template: str, obj: str, world: WorldState) -> TaskRun:
     """A started :class:`TaskRun` in ``world``: a held object for tasks that need one, else
-    the EE 15 cm back from the task's target along the approach axis (EE x)."""
+    the EE 15 cm back from the task's target along the approach axis (EE x).
+
+    Raises:
+        UsageError: An instance the template refers to has no pose (:func:`check_placed`).
+    """
     bindings = task_bindings(lib, world, template, obj)
+    check_placed(lib, world, template, bindings)
     hand = holding_hand(lib, template)
     held = hand is not None
     if hand is not None:
