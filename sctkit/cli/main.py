@@ -456,7 +456,7 @@ def _stream(lines: Iterable[str], output: Path | None) -> int:
 
     count = 0
     if output is None:
-        out = click.get_text_stream("stdout")
+        out = sys.stdout
         for line in lines:
             out.write(line)
             count += 1
