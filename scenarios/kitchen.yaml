@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/scenario.schema.json
 # Scenario kitchen: the spec's kitchen sequence (§3), one task after the other.
 scenario: kitchen
 world: kitchen

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/scenario.schema.json
 # Scenario table: the part of the spec's kitchen that runs in simulation today.
 scenario: table
 world: kitchen

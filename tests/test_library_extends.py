@@ -26,9 +26,7 @@ CORPUS = REPO / "tests" / "corpus" / "invalid"
 def test_example_library_is_clean_and_counts_only_its_files() -> None:
     code, out, err = run("validate", str(EXAMPLE))
     assert code == 0 and out == ""
-    n = sum(1 for _ in EXAMPLE.rglob("*.yaml")) - sum(
-        1 for _ in (EXAMPLE / "scenarios").glob("*.yaml")
-    )
+    n = sum(1 for _ in EXAMPLE.rglob("*.yaml"))  # its scenarios are checked files too
     assert f"checked {n} files: no problems" in err
 
 

@@ -104,7 +104,7 @@ def run_command(
     if scenario is not None:
         if task or obj:
             raise UsageError("give either TASK --object NAME or --scenario FILE, not both")
-        name, world, specs = load_scenario(_scenario_path(scenario))
+        name, world, specs = load_scenario(_scenario_path(scenario), library)
         if replay is not None:
             raise UsageError("--replay replays one task; a scenario runs with --user")
     else:

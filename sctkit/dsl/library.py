@@ -26,7 +26,7 @@ from sctkit.dsl.diagnostics import Diagnostic, Mark, Report
 from sctkit.dsl.schema import FILE_KINDS, SchemaMemo, validate_document
 from sctkit.dsl.yaml_loader import MAX_BYTES, Document, load_file
 
-LIBRARY_FOLDERS = ("object_db", "templates", "domains", "robot", "worlds")
+LIBRARY_FOLDERS = ("object_db", "templates", "domains", "robot", "worlds", "scenarios")
 """Sub-folders that make a folder a library root."""
 MANIFEST = "library.yaml"
 """A library root's manifest (file kind ``library``): which library it extends."""

@@ -21,6 +21,7 @@ _FOLDERS = {
     "vocabulary": "domains/",
     "robot": "robot/",
     "world": "worlds/",
+    "scenario": "scenarios/",
     "controller": "robot/",
     "library": "library.yaml",
 }

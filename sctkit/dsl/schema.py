@@ -23,6 +23,7 @@ FILE_KINDS: dict[str, str] = {
     "vocabulary": "the predicate vocabulary",
     "robot": "the robot's frames, sensors and elbow targets",
     "world": "a world state",
+    "scenario": "a sequence of tasks for sct run",
     "controller": "the controller's parameters",
     "library": "a library's manifest: the library it extends",
 }

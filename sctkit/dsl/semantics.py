@@ -584,6 +584,99 @@ def _worlds(rl: ResolvedLibrary, report: Report) -> None:
                 check_literal(rl, lit, mark, bindings, report, what="instance")
 
 
+def _scenarios(rl: ResolvedLibrary, report: Report) -> None:
+    """Each scenario's world, and each task's template, object and arguments: known, and fit
+    (the template is one the object's class offers; an argument's instance is of its class).
+    Whether each task's precondition holds when its turn comes is checked by ``sct run``.
+    Only the user's scenarios are checked."""
+    for _sname, doc in sorted(rl.library.valid("scenario").items()):
+        if doc.path not in rl.library.user_files:
+            continue  # a scenario of the context library: how it uses the user's files is
+            # checked when it is run (sct run --scenario checks it as the user's file)
+        wname = doc.data["world"]
+        world = rl.worlds.get(wname)
+        if world is None:
+            report.error(
+                "E-reference",
+                f"unknown world '{wname}'",
+                doc.mark(("world",)),
+                did_you_mean(wname, rl.worlds),
+            )
+        instances: dict[str, str | None] = {}  # instance -> its database object (None: invalid)
+        for iname, inst in _mapping(world.data.get("instances") if world else None).items():
+            instances[iname] = _mapping(inst).get("object", iname)
+        for i, task in enumerate(doc.data["tasks"]):
+            _scenario_task(rl, doc, i, task, instances if world else None, report)
+
+
+def _scenario_task(
+    rl: ResolvedLibrary,
+    doc: Document,
+    i: int,
+    task: dict[str, Any],
+    instances: dict[str, str | None] | None,
+    report: Report,
+) -> None:
+    tname, iname = task["task"], task["object"]
+    tdoc = rl.templates.get(tname)
+    if tdoc is None and tname not in rl.library.definitions["template"]:
+        report.error(
+            "E-reference",
+            f"unknown template '{tname}'",
+            doc.mark(("tasks", i, "task")),
+            did_you_mean(tname, rl.templates),
+        )
+
+    def instance(key: str) -> str | None:
+        """The database object of the instance at ``key``, reported when unknown."""
+        name = task[key]
+        if instances is None:
+            return None  # the world is unknown: reported above
+        if name not in instances:
+            report.error(
+                "E-object",
+                f"'{name}' is no instance of world '{doc.data['world']}'",
+                doc.mark(("tasks", i, key)),
+                did_you_mean(name, instances),
+            )
+            return None
+        return instances[name]
+
+    oname = instance("object")
+    obj = rl.objects.get(oname) if oname else None
+    applies = tdoc.data.get("applies_to") if tdoc is not None else None
+    if tdoc is None or applies not in rl.parents or applies in rl.broken:
+        return  # the template's own errors are reported at the template
+    if obj is not None and obj.name not in {o.name for o in rl.template_objects(tname)}:
+        report.error(
+            "E-applies",
+            f"'{iname}' (object {obj.name}, class {obj.cls}) does not offer '{tname}'",
+            doc.mark(("tasks", i, "task")),
+            f"it offers: {', '.join(sorted(obj.task_names)) or 'nothing'}",
+        )
+    arguments = _mapping(tdoc.data.get("arguments"))
+    for key in task:
+        if key in ("task", "object", "doc"):
+            continue
+        if key not in arguments:
+            report.error(
+                "E-reference",
+                f"'{tname}' has no argument '{key}'",
+                doc.mark(("tasks", i, key), key=True),
+                did_you_mean(key, arguments) or f"its arguments: {', '.join(arguments) or 'none'}",
+            )
+            continue
+        aname = instance(key)
+        arg = rl.objects.get(aname) if aname else None
+        if arg is not None and not arg.derives_from(str(arguments[key])):
+            report.error(
+                "E-ptype",
+                f"argument {key}='{task[key]}' is a {arg.cls}, "
+                f"but '{tname}' takes a {arguments[key]}",
+                doc.mark(("tasks", i, key)),
+            )
+
+
 def _cholesky_ok(m: list[list[float]], *, strict: bool) -> bool:
     """Whether a symmetric matrix is positive definite (``strict``) or semi-definite."""
     n = len(m)
@@ -696,6 +789,7 @@ def check_library(
             _check_odb_entry(rl, odoc, rl.objects[oname], report)
     _applies(rl, report)
     _worlds(rl, report)
+    _scenarios(rl, report)
     _controllers(lib, rl, report)
     check_templates(rl, report, memo)
     return rl

@@ -27,9 +27,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from sctkit.errors import UsageError
+from sctkit.errors import DslError, UsageError
 from sctkit.run.driving import DOCK_X, DOCK_Y
 from sctkit.run.person import SimulatedUser, UserModel
 from sctkit.run.simulation import Replay, Simulation, TaskResult
@@ -56,42 +55,49 @@ class TaskSpec:
     template: str
     object: str
     arguments: Mapping[str, str] = field(default_factory=dict)
+    where: str = ""
+    """Where the task is written (``file:line:col`` of a scenario), for messages."""
 
 
 ARM_BASE_FRAME = "arm_base"
 """The robot frame the arm's reach is measured from (W of §2.3.2)."""
 
 
-def load_scenario(path: Path, default_world: str = "kitchen") -> tuple[str, str, list[TaskSpec]]:
-    """``(name, world, tasks)`` of a scenario file.
+def load_scenario(path: Path, library: Path | None = None) -> tuple[str, str, list[TaskSpec]]:
+    """``(name, world, tasks)`` of a scenario file, checked as ``sct validate`` checks it (in
+    the context of ``library``, default the bundled one): its schema, and that its world,
+    templates, objects and arguments exist and fit.
 
     Raises:
-        UsageError: The file cannot be read or is not a scenario (the message names the
-            entry).
+        DslError: Every problem of the file, each at its line.
     """
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise UsageError(f"{path}: cannot read the scenario: {exc.strerror or exc}") from exc
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-        raise UsageError(f"{where}: not valid YAML: {getattr(exc, 'problem', exc)}") from None
-    if not isinstance(data, dict) or not isinstance(data.get("tasks"), list):
-        raise UsageError(f"{path}: a scenario is a mapping with 'scenario', 'world' and 'tasks'")
-    unknown = sorted(set(data) - {"scenario", "world", "tasks", "doc"})
-    if unknown:
-        raise UsageError(f"{path}: unknown key '{unknown[0]}'; keys: scenario, world, tasks, doc")
+    from sctkit.dsl.check import check
+    from sctkit.dsl.diagnostics import Diagnostic, Mark
+    from sctkit.dsl.library import display_name
+
+    result = check([path], context=library)
+    shown, here = display_name(path), path.resolve()
+    errors = [
+        d for d in result.report.errors if d.mark is None or Path(d.mark.file).resolve() == here
+    ]
+    doc = next(
+        (
+            d
+            for d in result.resolved.library.definitions["scenario"].values()
+            if d.path.resolve() == path.resolve()
+        ),
+        None,
+    )
+    if doc is None and not errors:
+        errors = [Diagnostic("E-kind", "not a scenario file", Mark(shown, 1, 1))]
+    if errors or doc is None:
+        raise DslError(errors)
+    data = doc.data
     tasks = []
-    for i, entry in enumerate(data["tasks"], start=1):
-        if not isinstance(entry, dict) or not {"task", "object"} <= set(entry):
-            raise UsageError(f"{path}: task {i}: needs 'task' and 'object', got {entry!r}")
-        if not all(isinstance(v, str) for v in entry.values()):
-            raise UsageError(f"{path}: task {i}: every value must be a name, got {entry!r}")
-        args = {k: v for k, v in entry.items() if k not in ("task", "object")}
-        tasks.append(TaskSpec(entry["task"], entry["object"], args))
-    name = str(data.get("scenario", path.stem))
-    return name, str(data.get("world", default_world)), tasks
+    for i, entry in enumerate(data["tasks"]):
+        args = {k: v for k, v in entry.items() if k not in ("task", "object", "doc")}
+        tasks.append(TaskSpec(entry["task"], entry["object"], args, str(doc.mark(("tasks", i)))))
+    return str(data["scenario"]), str(data["world"]), tasks
 
 
 def _bindings(lib: RuntimeLibrary, world: WorldState, spec: TaskSpec) -> dict[str, str]:
@@ -184,7 +190,7 @@ def _check_sequence(
                 unmet.append(format_fact((lit.predicate, *args), not lit.positive))
                 makers.update(_makers(lib, w, lit.predicate, lit.positive, args))
         if unmet:
-            where = f"task {i + 1}, " if len(specs) > 1 else ""
+            where = f"{spec.where}: " if spec.where else f"task {i + 1}, " if len(specs) > 1 else ""
             after = "after the tasks before it" if i else "in this world"
             hint = (
                 f"run {' or '.join(sorted(makers))} before it (sct run --scenario FILE)"

@@ -209,19 +209,37 @@ def test_pick_then_place_puts_the_mug_back_standing(tmp_path: Path) -> None:
     assert results[1]["reason"].startswith("standing on the top of 'table'")
 
 
+HEAD = "scenario: bad\nworld: kitchen\n"
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("tasks: {pick: red_mug}\n", "a scenario is a mapping"),
-        ("tasks:\n  - {task: pick}\n", "task 1: needs 'task' and 'object'"),
-        ("tasks: []\nplace: x\n", "unknown key 'place'"),
-        ("tasks:\n  - {task: place, object: red_mug, shelf: table}\n", "no argument 'shelf'"),
-        ("tasks: [\n", "not valid YAML"),
+        (HEAD + "tasks: {pick: red_mug}\n", "bad.yaml:3:8: error[E-type]: expected list"),
         (
-            "tasks:\n  - {task: open_drawer, object: kitchen_drawer}\n"
+            HEAD + "tasks:\n  - {task: pick}\n",
+            "bad.yaml:4:5: error[E-required]: missing key 'object'",
+        ),
+        (
+            HEAD + "tasks:\n  - {task: pick, object: red_mug}\nplace: x\n",
+            "bad.yaml:5:1: error[E-key]: unknown key 'place'",
+        ),
+        (
+            HEAD + "tasks:\n  - {task: place, object: red_mug, shelf: table}\n",
+            "bad.yaml:4:36: error[E-reference]: 'place' has no argument 'shelf'",
+        ),
+        (HEAD + "tasks: [\n", "error[E-yaml]"),
+        ("tasks:\n  - {task: pick, object: red_mug}\n", "bad.yaml:1:1: error[E-kind]"),
+        (
+            HEAD + "tasks:\n  - {task: pick, object: red_mug}\n"
+            "  - {task: pick, object: red_mug, task: place}\n",
+            "bad.yaml:5:35: error[E-duplicate-key]: duplicate key 'task'",
+        ),
+        (
+            HEAD + "tasks:\n  - {task: open_drawer, object: kitchen_drawer}\n"
             "  - {task: close_drawer, object: kitchen_drawer}\n"
             "  - {task: close_drawer, object: kitchen_drawer}\n",
-            "task 3, close_drawer(kitchen_drawer) cannot start after the tasks before it: "
+            "bad.yaml:6:5: close_drawer(kitchen_drawer) cannot start after the tasks before it: "
             "not open kitchen_drawer",
         ),
     ],

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../schemas/scenario.schema.json
 # Scenario blue_cup: the bundled mug templates, unchanged, with the example library's tall cup.
 scenario: blue_cup
 world: kitchen
