@@ -59,6 +59,7 @@ from hypothesis import strategies as st
 from sctkit.dsl.check import check
 from sctkit.dsl.diagnostics import CODES, Diagnostic
 from sctkit.dsl.library import LIBRARY_FOLDERS, bundled_root, yaml_files
+from sctkit.pddl_words import RESERVED
 
 # When a property fails, Hypothesis's pytest plugin imports hypothesis.extra._patching (to print
 # a patch adding the failing example), which imports libcst, which imports the deprecated
@@ -371,6 +372,7 @@ TRICKY_STRINGS = [
     "é", "💥", "\t", "a\nb", "a\rb", "a\x85b", "a\u2028b", "\x00", "\x1b[31m", "../" * 8 + "etc",
     "/etc/passwd", "../../../pyproject.toml", "mesh.stl", "x" * 300, "a: b", "[1, 2]", "{a: 1}",
     "!!python/object:os.system", "&anchor", "*alias", "%", "@", "`", "'", '"', "\\",
+    "when", "at", "define", "either", "forall", "number", "start",  # reserved by PDDL
 ]
 HUGE_NUMBERS: list[int | float] = [
     2**31, -(2**31), 2**63, 2**64, -(2**63) - 1, 10**20, 10**400, -(10**400),
@@ -1111,3 +1113,13 @@ def test_regression_invalid_class_does_not_make_world_objects_unknown(tmp_path: 
     path.write_text(mug, encoding="utf-8")
     result = assert_checks_cleanly([path])
     assert [d.code for d in result.report.errors] == ["E-type"], [d.format() for d in result.report]
+
+
+@pytest.mark.parametrize("word", sorted(RESERVED))
+def test_every_reserved_word_is_refused_as_a_world_instance(tmp_path: Path, word: str) -> None:
+    """A name PDDL or unified-planning reserves never passes validation (it crashed compile,
+    pddl and plan); here as a world instance, the other kinds of name in the corpus."""
+    world = tmp_path / "w.yaml"
+    world.write_text(f"world: w\ninstances:\n  {word}: {{object: red_mug}}\n")
+    codes = {d.code for d in check([world]).report.errors}
+    assert "E-reserved" in codes, codes
