@@ -34,7 +34,7 @@ import numpy as np
 
 from sctkit.runtime import se3
 from sctkit.runtime.constraints import constraint_from_json
-from sctkit.runtime.frames import AXIS_INDEX, FrameContext
+from sctkit.runtime.frames import AXIS_INDEX, FrameContext, FrameError
 from sctkit.runtime.mappings import mapping_from_json
 from sctkit.runtime.se3 import Array
 
@@ -472,17 +472,28 @@ def state_preview(
         try:
             shapes.append(constraint_shape(i, d, ctx.resolve(d["frame"], x)))
         except Exception as exc:  # draw what can be drawn
-            problems.append(f"active_constraints[{i}] {d.get('type')}: not drawn ({exc})")
+            problems.append(f"active constraint {i + 1} ({d.get('type')}): {_why_not(exc)}")
     try:
         shapes += mapping_arrows(state, ctx, x, n_inputs)
     except Exception as exc:
-        problems.append(f"input_mappings: not drawn: {exc}")
+        problems.append(f"input mappings: {_why_not(exc)}")
     try:
         shapes += threshold_spheres(state, ctx, x)
     except Exception as exc:
-        problems.append(f"transitions: not drawn: {exc}")
+        problems.append(f"transitions: {_why_not(exc)}")
     shapes += boundary_shapes(state, ctx, boundary_defaults or {})
     return shapes, problems
+
+
+def _why_not(exc: Exception) -> str:
+    """What to tell the author about a part that could not be drawn: a frame the preview
+    does not know is named; anything else follows from an error the Validation panel lists
+    (a value that did not compile is missing from the compiled state)."""
+    if isinstance(exc, FrameError):
+        return str(exc)
+    if isinstance(exc, ValueError | ArithmeticError) and str(exc):
+        return f"cannot be drawn here: {exc}"
+    return "not drawn until the error the Validation panel lists for it is fixed"
 
 
 def frames_preview(ctx: FrameContext, x: Array) -> list[tuple[str, Array]]:

@@ -22,7 +22,7 @@ import socket
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sized
 from typing import Any, cast
 
 import numpy as np
@@ -100,6 +100,17 @@ def value_text(value: Any) -> str:
     return str(value)
 
 
+def _md_text(text: str) -> str:
+    """``text`` shown as written in a markdown panel (its ``_``, ``*``, ``[``... escaped)."""
+    return "".join("\\" + c if c in "\\`*_{}[]<>()#+-.!|" else c for c in text)
+
+
+def _counted(items: Sized, word: str) -> str:
+    """``"2 errors"``, ``"1 warning"``, ``""`` for none."""
+    n = len(items)
+    return f"{n} {word}{'s' if n != 1 else ''}" if n else ""
+
+
 def _wxyz(t: Array) -> Array:
     return np.asarray(se3.matrix_to_quat(np.asarray(t)[:3, :3]), dtype=float)
 
@@ -144,11 +155,9 @@ class EditorServer:
         self._closed = threading.Event()
         self._build_gui()
         self._draw_frames()
-        if model.x_command is not None:  # look at the task's start from behind the chair
-            look = model.x_command[:3, 3]
-            self.server.initial_camera.look_at = tuple(look)
-            self.server.initial_camera.position = tuple(look + np.array([-0.45, -0.75, 0.45]))
-        self.apply(model.select(model.state) if model.state else model.revalidate())
+        first = model.select(model.state) if model.state else model.revalidate()
+        self.apply(first)
+        self._frame_view(first.shapes)
         if scene:
             threading.Thread(target=self._draw_scene, daemon=True).start()
         self._input_thread = threading.Thread(target=self._input_loop, daemon=True)
@@ -180,6 +189,15 @@ class EditorServer:
             "State", tuple(states), initial_value=m.state or states[0]
         )
         self.state_dropdown.on_update(lambda _: self._select(self.state_dropdown.value))
+        # saving and the status line first, then the validation: they stay in view while the
+        # parameters below are edited
+        self.save_button = gui.add_button("Save", color="green")
+        self.save_button.on_click(lambda _: self._save(confirm=False))
+        self.confirm_button = gui.add_button("Save invalid anyway", color="red", visible=False)
+        self.confirm_button.on_click(lambda _: self._save(confirm=True))
+        self.reload_button = gui.add_button("Reload from disk")
+        self.reload_button.on_click(lambda _: self._reload())
+        self.status_md = gui.add_markdown("")
         with gui.add_folder("Validation"):
             self.validation_md = gui.add_markdown("")
         with gui.add_folder("Transitions"):
@@ -193,13 +211,6 @@ class EditorServer:
             ]
             reset = gui.add_button("Reset pose")
             reset.on_click(lambda _: self._reset_pose())
-        self.save_button = gui.add_button("Save", color="green")
-        self.save_button.on_click(lambda _: self._save(confirm=False))
-        self.confirm_button = gui.add_button("Save invalid anyway", color="red", visible=False)
-        self.confirm_button.on_click(lambda _: self._save(confirm=True))
-        self.reload_button = gui.add_button("Reload from disk")
-        self.reload_button.on_click(lambda _: self._reload())
-        self.status_md = gui.add_markdown("")
         self.gizmo = self.server.scene.add_transform_controls("/command", scale=0.15)
         self.gizmo.on_update(lambda _: self._gizmo_moved())
         self.constrained_frame = self.server.scene.add_frame(
@@ -287,8 +298,42 @@ class EditorServer:
             update = self.model.select(state)
             self._rebuild_parameters()
             self.apply(update)
+            self._frame_view(update.shapes)
 
     # --- drawing ----------------------------------------------------------------------------
+
+    def _short(self, text: str) -> str:
+        """``text`` with the folder of the edited file left out of its paths (a path with no
+        space cannot wrap, and widened the panel past its edge)."""
+        folder = str(self.model.file.path.parent.resolve())
+        shown = [folder, str(self.model.file.path.parent)]
+        for f in sorted({f for f in shown if f not in (".", "")}, key=len, reverse=True):
+            text = text.replace(f + "/", "")
+        return text
+
+    def _frame_view(self, shapes: tuple[Shape, ...]) -> None:
+        """Point the camera (new pages' and open ones') at the state's target, the commanded
+        pose and its constraints, from behind the chair's right, far enough to see them all."""
+        m = self.model
+        points = [np.asarray(s.vertices, dtype=float).reshape(-1, 3) for s in shapes]
+        points += [np.asarray([s.pose[:3, 3]]) for s in shapes]
+        if m.x_command is not None:
+            points.append(m.x_command[:3, 3][None, :])
+        if not points:
+            return
+        cloud = np.concatenate(points)
+        cloud = cloud[np.all(np.isfinite(cloud), axis=1)]
+        if not len(cloud):
+            return
+        lo, hi = np.percentile(cloud, 2, axis=0), np.percentile(cloud, 98, axis=0)
+        centre, radius = (lo + hi) / 2, max(0.15, float(np.linalg.norm(hi - lo)) / 2)
+        away = np.array([-0.45, -0.75, 0.45]) / np.linalg.norm([-0.45, -0.75, 0.45])
+        position = centre + away * (2.2 * radius + 0.2)
+        cam = self.server.initial_camera
+        cam.look_at, cam.position = tuple(centre), tuple(position)
+        for client in self.server.get_clients().values():
+            with contextlib.suppress(Exception):  # a page that closed meanwhile
+                client.camera.look_at, client.camera.position = tuple(centre), tuple(position)
 
     def apply(self, update: Update) -> None:
         """Show an update: the diagnostics and the state's shapes."""
@@ -296,9 +341,13 @@ class EditorServer:
         lines = v.lines()
         cmd = self.model.checker.command()
         if lines:
-            body = "\n".join(lines)
-            head = f"**{len(v.errors)} error(s)** — as `{cmd}` prints them:"
-            text = f"{head}\n\n```\n{body}\n```"
+            warnings = [d for d in v.diagnostics if d not in v.errors]
+            counts = ", ".join(
+                c for c in (_counted(v.errors, "error"), _counted(warnings, "warning")) if c
+            )
+            # plain text, not code: a long line wraps instead of widening the panel past its edge
+            body = "\n".join(f"- {_md_text(self._short(line))}" for line in lines)
+            text = f"**{counts}**, as {_md_text(self._short(cmd))} prints them:\n\n{body}"
         else:
             text = f"valid: `{cmd}` reports no problems"
         if update.problems:
@@ -317,11 +366,20 @@ class EditorServer:
         sc = self.server.scene
         names = set()
         drawn: dict[str, tuple[Any, ...]] = {}
+        taken: dict[tuple[int, ...], int] = {}  # label spots (2 cm): labels at one point stack
         for s in shapes:
             name = f"/preview/{s.name}"
             label = f"{name}/label"
             names |= {name, label}
-            key = (s.kind, s.label, s.color, s.opacity, s.vertices.tobytes(), s.pose.tobytes())
+            placed = s.faces is not None or len(s.vertices) >= 2
+            # a label is a child of its shape's node: meshes and lines are drawn in the base
+            # frame (their node at the origin), a frame at its pose (the label at its origin)
+            at = np.asarray(s.vertices[0] if placed else (0.0, 0.0, 0.0), dtype=float)
+            spot = tuple(round(float(v) * 50) for v in (at if placed else s.pose[:3, 3]))
+            k = taken.get(spot, 0)
+            taken[spot] = k + 1
+            at = at + np.array([0.0, 0.0, 0.025 * k])
+            key = (s.kind, s.label, s.color, s.opacity, s.vertices.tobytes(), s.pose.tobytes(), k)
             drawn[name] = key
             if self._drawn.get(name) == key:  # unchanged: not sent again
                 continue
@@ -354,7 +412,7 @@ class EditorServer:
                     position=s.pose[:3, 3],
                     wxyz=_wxyz(s.pose),
                 )
-            sc.add_label(label, s.label, position=s.vertices[0] if len(s.vertices) else (0, 0, 0))
+            sc.add_label(label, s.label, position=tuple(at))
         for stale in self._shape_names - names:
             with contextlib.suppress(Exception):
                 sc.remove_by_name(stale)
@@ -504,21 +562,41 @@ class EditorServer:
         ticks, noticed = 0, None
         while not self._closed.wait(period):
             ticks += 1
-            if ticks % int(2 * INPUT_RATE_HZ) == 0:  # every 2 s: did the file change on disk?
+            if ticks % int(INPUT_RATE_HZ) == 0:  # every second: did the file change on disk?
                 why = self.model.file.changed_on_disk()
-                if why != noticed and why is not None:
-                    name = self.model.file.path.name
-                    self._status(
-                        f"{name} {why} since it was opened: Save will not overwrite it "
-                        f"(your edits would go to {name}.conflict); Reload from disk to continue"
-                    )
-                noticed = why
+                if why is not None and why != noticed:
+                    self._disk_changed(why)
+                noticed = why if self.model.file.changed_on_disk() else None
             u = np.array([s.value for s in self.u_sliders], dtype=float)
             if not np.any(np.abs(u) > 1e-9):
                 continue
             with self.lock:
                 if self.model.step_input(u, period) is not None:
                     self._gizmo_from_model()
+
+    def _disk_changed(self, why: str) -> None:
+        """The file changed on disk: with no unsaved edit, read it again and show what its
+        check says; with edits, keep them and show the disk's state beside them."""
+        name = self.model.file.path.name
+        if why == "was deleted":
+            self._status(
+                f"{name} was deleted: your edits are kept; Save writes them to {name}.conflict"
+            )
+            return
+        if not self.model.file.dirty:
+            self._reload(f"{name} changed on disk: read again")
+            return
+        try:
+            text = self.model.file.path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            self._status(f"{name} changed on disk and cannot be read ({exc}); edits kept")
+            return
+        disk = self.model.checker.check(text)
+        state = "is valid" if disk.ok else f"has {_counted(disk.errors, 'error')}"
+        self._status(
+            f"{name} changed on disk, where it now {state}; your unsaved edits are kept (Save "
+            f"would write them to {name}.conflict); Reload from disk takes the disk's version"
+        )
 
     # --- saving -----------------------------------------------------------------------------
 
@@ -540,7 +618,7 @@ class EditorServer:
             self._status(f"saved {result.path.name} at {time.strftime('%H:%M:%S')}{kept}")
             self.save_button.label = "Save"
 
-    def _reload(self) -> None:
+    def _reload(self, said: str | None = None) -> None:
         with self.lock:
             try:
                 self.model.file.reload()
@@ -559,4 +637,6 @@ class EditorServer:
             self.header_md.content = self._header()
             self._draw_frames()  # a file that did not compile at first may now
             self.apply(self.model._update())
-            self._status(f"reloaded {self.model.file.path.name} from disk")
+            v = self.model.validation
+            verdict = "valid" if v.ok else _counted(v.errors, "error")
+            self._status(f"{said or f'reloaded {self.model.file.path.name} from disk'} ({verdict})")

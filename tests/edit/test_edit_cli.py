@@ -91,9 +91,19 @@ def test_an_unknown_object_is_named(library: Path) -> None:
     assert code == 2 and "--object blue_mug: unknown object" in out and "red_mug" in out
 
 
-def test_a_file_changed_while_open_is_reported(library: Path) -> None:
+def _wait_for(log: list[str], words: str) -> str:
     import time
 
+    for _ in range(60):
+        found = [m for m in log if words in m]
+        if found:
+            return found[-1]
+        time.sleep(0.1)
+    raise AssertionError(f"{words!r} never logged: {log}")
+
+
+def test_a_file_changed_on_disk_is_read_again_when_nothing_is_unsaved(library: Path) -> None:
+    """No unsaved edit: the change is read and checked on its own, with no Reload clicked."""
     from sctkit.edit.model import EditorModel
     from sctkit.edit.server import EditorServer
 
@@ -102,12 +112,35 @@ def test_a_file_changed_while_open_is_reported(library: Path) -> None:
     log: list[str] = []
     server = EditorServer(model, port=0, scene=False, log=log.append)
     try:
-        path.write_text(path.read_text(encoding="utf-8") + "# theirs\n", encoding="utf-8")
-        for _ in range(50):
-            if any("changed by another program" in m for m in log):
-                break
-            time.sleep(0.1)
-        assert any("Save will not overwrite it" in m for m in log), log
+        assert model.validation.ok
+        text = path.read_text(encoding="utf-8")
+        path.write_text(text.replace("to: object.handle", "to: object.handel", 1), encoding="utf-8")
+        line = _wait_for(log, "changed on disk: read again")
+        assert line.endswith("(1 error)"), line
+        assert not model.validation.ok  # what the Validation panel shows
+        assert "1 error" in server.validation_md.content
+    finally:
+        server.close()
+        model.close()
+
+
+def test_a_file_changed_under_unsaved_edits_shows_both(library: Path) -> None:
+    from sctkit.edit.document import parse_value
+    from sctkit.edit.model import EditorModel
+    from sctkit.edit.server import EditorServer
+
+    path = library / "templates" / "open_drawer.yaml"
+    model = EditorModel(path, library=library)
+    log: list[str] = []
+    server = EditorServer(model, port=0, scene=False, log=log.append)
+    try:
+        (param,) = [q for q in model.parameters() if q.label.endswith("half_angle")][:1]
+        server._changed(param, parse_value("21deg"))
+        assert model.file.dirty
+        path.write_text(path.read_text(encoding="utf-8") + "oops: [\n", encoding="utf-8")
+        line = _wait_for(log, "changed on disk, where it now")
+        assert "where it now has " in line and "your unsaved edits are kept" in line, line
+        assert model.file.dirty  # the edits are still there
     finally:
         server.close()
         model.close()

@@ -199,5 +199,14 @@ def test_a_part_that_cannot_be_drawn_is_named_and_the_rest_drawn() -> None:
     }
     shapes, problems = state_preview(state, context(), np.eye(4))
     assert [s.kind for s in shapes] == ["sphere"]
-    assert len(problems) == 1 and "active_constraints[0]" in problems[0]
+    assert problems == [
+        "active constraint 1 (cone): unknown object 'nowhere'; known objects: object"
+    ]
     assert math.isclose(shapes[0].params["radius"], 0.1)
+    # a part whose value did not compile (its frame None): no Python text reaches the author
+    broken = {"active_constraints": [{"type": "cone", "frame": None, "axis": "x"}]}
+    _, problems = state_preview(broken, context(), np.eye(4))
+    assert problems == [
+        "active constraint 1 (cone): not drawn until the error the Validation panel lists for "
+        "it is fixed"
+    ]
