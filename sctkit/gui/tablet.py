@@ -42,6 +42,7 @@ same 2-DoF deflections and trigger presses, and a head switch.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -198,11 +199,7 @@ class TabletModel:
         except Exception:
             self.mappings = []
             return
-        self.mappings = [
-            f"{m.get('type')} in {m.get('frame')}"
-            + (f", gain {dict(m['gain'])}" if isinstance(m.get("gain"), dict) else "")
-            for m in spec.get("input_mappings") or ()
-        ]
+        self.mappings = [_mapping_text(m) for m in spec.get("input_mappings") or ()]
 
     def world_model(self, sim: Any) -> None:
         """Panel E: every object of the world state with its state and position."""
@@ -349,6 +346,37 @@ def _color(state: str, target: bool) -> tuple[int, int, int]:
     if state not in ("—", ""):
         return (70, 130, 230)
     return (150, 150, 150)
+
+
+def _frame_text(ref: Any) -> str:
+    """A compiled frame reference as the template wrote it (``base``, ``object.grasp_side``)."""
+    if isinstance(ref, str):  # a mapping's frame: the chair's (base) or the EE's own (local)
+        return {"base": "the chair's frame", "local": "the hand's frame"}.get(ref, ref)
+    if not isinstance(ref, dict):
+        return "the EE"
+    if "robot" in ref:
+        return str(ref["robot"])
+    if ref.get("dynamic"):
+        return f"{_frame_text(ref.get('frame'))} pointing at {_frame_text(ref.get('point_at'))}"
+    binding, frame = ref.get("object", "?"), ref.get("frame")
+    return f"{binding}.{frame}" if frame else str(binding)
+
+
+def _mapping_text(m: Any) -> str:
+    """One input mapping for panel B: its type, frame and gains, in units (no dicts)."""
+    gain = m.get("gain") if isinstance(m.get("gain"), dict) else {}
+    speeds = []
+    if gain.get("translation") is not None:
+        speeds.append(f"{100 * float(gain['translation']):.0f} cm/s")
+    if gain.get("rotation") is not None:
+        speeds.append(f"{math.degrees(float(gain['rotation'])):.0f}°/s")
+    where = _frame_text(m.get("frame"))
+    feature = m.get("feature")
+    own = not isinstance(feature, dict) or feature == {"robot": "ee"}  # the hand itself
+    moved = "" if own else f", moving {_frame_text(feature)}"
+    return f"{m.get('type', '?')} in {where}{moved}" + (
+        f" at {', '.join(speeds)}" if speeds else ""
+    )
 
 
 class TabletServer:

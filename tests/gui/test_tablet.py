@@ -350,3 +350,20 @@ def _in_chair(sample: Any) -> Any:
     d = sample.x_sct[:3, 3] - np.array([x, y, 0.0])
     c, s = np.cos(yaw), np.sin(yaw)
     return np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]])
+
+
+def test_panel_b_reads_as_text_not_dicts() -> None:
+    from sctkit.gui.tablet import _mapping_text
+    from sctkit.runtime.library import RuntimeLibrary
+
+    lib = RuntimeLibrary.bundled()
+    for (template, obj), fsm in lib.fsms.items():
+        for state in fsm["states"].values():
+            for m in state["input_mappings"]:
+                text = _mapping_text(m)
+                assert "{" not in text and "': " not in text, (template, obj, text)
+    tilt, _ = lib.fsm("pour", "lab_bottle")["states"]["tilt"]["input_mappings"]
+    assert _mapping_text(tilt).startswith(
+        "tilt in the hand's frame, moving object.tip pointing at target.opening at"
+    )
+    assert "20°/s" in _mapping_text(tilt)
