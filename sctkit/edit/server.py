@@ -315,8 +315,15 @@ class EditorServer:
         """Point the camera (new pages' and open ones') at the state's target, the commanded
         pose and its constraints, from behind the chair's right, far enough to see them all."""
         m = self.model
-        points = [np.asarray(s.vertices, dtype=float).reshape(-1, 3) for s in shapes]
-        points += [np.asarray([s.pose[:3, 3]]) for s in shapes]
+        # a mesh, a line or an arrow is drawn in the base frame (its vertices); a frame at
+        # its pose
+        points = [
+            np.asarray(s.vertices, dtype=float).reshape(-1, 3)
+            if len(s.vertices)
+            else np.asarray([s.pose[:3, 3]])
+            for s in shapes
+            if s.kind != "boundary"  # the whole-body boundaries span the room
+        ]
         if m.x_command is not None:
             points.append(m.x_command[:3, 3][None, :])
         if not points:
@@ -325,7 +332,7 @@ class EditorServer:
         cloud = cloud[np.all(np.isfinite(cloud), axis=1)]
         if not len(cloud):
             return
-        lo, hi = np.percentile(cloud, 2, axis=0), np.percentile(cloud, 98, axis=0)
+        lo, hi = cloud.min(axis=0), cloud.max(axis=0)
         centre, radius = (lo + hi) / 2, max(0.15, float(np.linalg.norm(hi - lo)) / 2)
         away = np.array([-0.45, -0.75, 0.45]) / np.linalg.norm([-0.45, -0.75, 0.45])
         position = centre + away * (2.2 * radius + 0.2)
@@ -333,7 +340,10 @@ class EditorServer:
         cam.look_at, cam.position = tuple(centre), tuple(position)
         for client in self.server.get_clients().values():
             with contextlib.suppress(Exception):  # a page that closed meanwhile
-                client.camera.look_at, client.camera.position = tuple(centre), tuple(position)
+                # position first: setting it keeps the orientation (and so moves the point
+                # looked at); look_at then turns the camera to the centre
+                client.camera.position = tuple(position)
+                client.camera.look_at = tuple(centre)
 
     def apply(self, update: Update) -> None:
         """Show an update: the diagnostics and the state's shapes."""
@@ -349,7 +359,7 @@ class EditorServer:
             body = "\n".join(f"- {_md_text(self._short(line))}" for line in lines)
             text = f"**{counts}**, as {_md_text(self._short(cmd))} prints them:\n\n{body}"
         else:
-            text = f"valid: `{cmd}` reports no problems"
+            text = f"valid: {_md_text(self._short(cmd))} reports no problems"
         if update.problems:
             text += "\n\nnot drawn:\n" + "\n".join(f"- {p}" for p in update.problems)
         if self.validation_md.content != text:  # each change is a message to the page

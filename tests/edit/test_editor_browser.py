@@ -76,3 +76,62 @@ def test_edit_validate_and_save(library: Path, browser: Any, artefacts: Path) ->
             text=True,
         )
         assert done.returncode == 0, done.stdout + done.stderr
+
+
+def _inside_view(camera: Any, points: Any, aspect: float) -> list[bool]:
+    """Whether each point (base frame, as the scene draws it) projects inside the camera's
+    view (a pinhole at ``camera.position`` looking at ``camera.look_at``, z up)."""
+    import numpy as np
+
+    eye, look = np.asarray(camera.position, float), np.asarray(camera.look_at, float)
+    forward = (look - eye) / np.linalg.norm(look - eye)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    half = np.tan(float(camera.fov) / 2)
+    out = []
+    for p in np.asarray(points, float).reshape(-1, 3):
+        v = p - eye
+        depth = float(v @ forward)
+        ok = depth > 0 and abs(v @ up) <= half * depth and abs(v @ right) <= half * aspect * depth
+        out.append(bool(ok))
+    return out
+
+
+def test_every_state_is_framed_in_the_view(library: Path, browser: Any, artefacts: Path) -> None:
+    """Each state of two bundled templates selected in the page: the camera the page then has
+    sees the state's constraints (their frames' origins) and the commanded pose; a screenshot
+    of each is kept."""
+    import time
+
+    for template in ("pick", "open_door"):
+        path = library / "templates" / f"{template}.yaml"
+        model = EditorModel(path, library=library)
+        server = EditorServer(model, port=0, log=lambda _: None)
+        page = browser.new_page(viewport={"width": 1400, "height": 900})
+        try:
+            page.goto(server.url)
+            page.get_by_text("reports no problems", exact=False).first.wait_for(timeout=TIMEOUT_MS)
+            for state in model.states():
+                page.get_by_role("combobox").first.click()
+                page.get_by_role("option", name=state, exact=True).click()
+                deadline = time.monotonic() + 10
+                while model.state != state and time.monotonic() < deadline:
+                    time.sleep(0.05)
+                time.sleep(0.5)  # the camera's update reaches the page
+                shapes, _ = model.preview()
+                anchors = [  # where each is drawn: its first vertex, or its frame's origin
+                    s.vertices[0] if len(s.vertices) else s.pose[:3, 3]
+                    for s in shapes
+                    if s.kind != "boundary"
+                ]
+                if model.x_command is not None:
+                    anchors.append(model.x_command[:3, 3])
+                (client,) = server.server.get_clients().values()
+                seen = _inside_view(client.camera, anchors, aspect=1400 / 900)
+                assert all(seen), (template, state, seen)
+                page.screenshot(path=str(artefacts / f"editor_{template}_{state}.png"))
+        finally:
+            page.close()
+            server.close()
+            model.close()
