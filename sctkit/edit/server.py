@@ -558,6 +558,10 @@ class EditorServer:
                 np.asarray(self.gizmo.position), np.asarray(self.gizmo.wxyz)
             )
             self._show_constrained()
+            # the input mappings' arrows start at the commanded pose: they follow the gizmo
+            # (_draw sends only the shapes that changed)
+            shapes, _ = self.model.preview()
+            self._draw(tuple(shapes))
 
     def _reset_pose(self) -> None:
         with self.lock:

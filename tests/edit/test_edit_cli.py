@@ -169,3 +169,26 @@ def test_a_file_mended_on_disk_is_drawn_after_reload(library: Path) -> None:
     finally:
         server.close()
         model.close()
+
+
+def test_the_mapping_arrows_follow_the_gizmo(library: Path) -> None:
+    import numpy as np
+
+    from sctkit.edit.model import EditorModel
+    from sctkit.edit.server import EditorServer
+
+    model = EditorModel(library / "templates" / "pick.yaml", library=library)
+    server = EditorServer(model, port=0, scene=False, log=lambda _: None)
+    try:
+        assert model.x_command is not None
+        moved = np.asarray(model.x_command[:3, 3]) + np.array([0.1, -0.05, 0.02])
+        server.gizmo.position = tuple(moved)
+        server._gizmo_moved()
+        shapes, _ = model.preview()
+        arrows = [s for s in shapes if s.kind == "arrow"]
+        assert arrows and all(np.allclose(a.vertices[0], moved, atol=1e-6) for a in arrows)
+        for a in arrows:  # and what the page was sent is that
+            assert server._drawn[f"/preview/{a.name}"][4] == a.vertices.tobytes()
+    finally:
+        server.close()
+        model.close()
