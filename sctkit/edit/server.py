@@ -388,7 +388,7 @@ class EditorServer:
             spot = tuple(round(float(v) * 50) for v in (at if placed else s.pose[:3, 3]))
             k = taken.get(spot, 0)
             taken[spot] = k + 1
-            at = at + np.array([0.0, 0.0, 0.025 * k])
+            at = at + np.array([0.0, 0.0, -0.04 * k])  # stacked downwards, frames above
             key = (s.kind, s.label, s.color, s.opacity, s.vertices.tobytes(), s.pose.tobytes(), k)
             drawn[name] = key
             if self._drawn.get(name) == key:  # unchanged: not sent again
@@ -438,6 +438,9 @@ class EditorServer:
             return
         sc.add_frame("/frames", show_axes=False)  # parents: removed with their children
         sc.add_frame("/grasps", show_axes=False)
+        # frames at one point (a handle's grasp, push and slide frames) get one label naming
+        # them all, a little above the point: one label each overlapped until unreadable
+        spots: dict[tuple[int, ...], tuple[Array, list[str]]] = {}
         for name, pose in frames_preview(m.ctx, m.x_command):
             node = f"/frames/{name.replace('.', '/')}"
             if name in m.ctx.robot and name not in {"base", "mouth", "arm_base"}:
@@ -449,7 +452,11 @@ class EditorServer:
                 position=pose[:3, 3],
                 wxyz=_wxyz(pose),
             )
-            sc.add_label(f"{node}_label", name, position=pose[:3, 3])
+            spot = tuple(round(float(v) * 100) for v in pose[:3, 3])
+            spots.setdefault(spot, (pose[:3, 3], []))[1].append(name)
+        for i, (at, names) in enumerate(spots.values()):
+            where = np.asarray(at, dtype=float) + np.array([0.0, 0.0, 0.03])
+            sc.add_label(f"/frames/label_{i}", ", ".join(names), position=tuple(where))
         rl = m.validation.resolved
         from sctkit.compile.artefacts import object_json
 

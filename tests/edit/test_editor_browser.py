@@ -99,13 +99,13 @@ def _inside_view(camera: Any, points: Any, aspect: float) -> list[bool]:
 
 
 def test_every_state_is_framed_in_the_view(library: Path, browser: Any, artefacts: Path) -> None:
-    """Each state of two bundled templates selected in the page: the camera the page then has
-    sees the state's constraints (their frames' origins) and the commanded pose; a screenshot
-    of each is kept."""
+    """Each state of every bundled template selected in the page: the camera the page then
+    has sees the state's constraints (where each is drawn) and the commanded pose; a
+    screenshot of each is kept."""
     import time
 
-    for template in ("pick", "open_door"):
-        path = library / "templates" / f"{template}.yaml"
+    for path in sorted((library / "templates").glob("*.yaml")):
+        template = path.stem
         model = EditorModel(path, library=library)
         server = EditorServer(model, port=0, log=lambda _: None)
         page = browser.new_page(viewport={"width": 1400, "height": 900})
