@@ -114,6 +114,13 @@ def _angle(v: float) -> str:
     return f"{math.degrees(v):.0f}°"
 
 
+def _for(what: str, have: float, need: float, best: str = "") -> tuple[bool, str]:
+    """The result of a check that needs ``what`` for ``need`` seconds in all (``have``)."""
+    if have >= need - 1e-9:
+        return True, f"{what} for {have:.1f} s"
+    return False, f"{what} for only {have:.1f} s (needs {need:g} s{'; ' + best if best else ''})"
+
+
 class Check(abc.ABC):
     """One physical check of success (see the module docstring).
 
@@ -225,13 +232,9 @@ class Joint(Check):
             if self._holds(v):
                 return True, f"{word} {self.fmt(v)}"
             return False, f"'{self.inst}' {word} {self.fmt(v)}, needs {need}"
-        where = f"{'beyond' if self.above else 'within'} {self.fmt(self.bound)}"
-        if self.held_for >= duration - 1e-9:
-            return True, f"'{self.inst}' {where} for {self.held_for:.1f} s"
-        return False, (
-            f"'{self.inst}' {where} for only {self.held_for:.1f} s (needs {duration:g} s; "
-            f"{'furthest' if self.above else 'least'} {self.fmt(self.best)})"
-        )
+        where = f"'{self.inst}' {'beyond' if self.above else 'within'} {self.fmt(self.bound)}"
+        best = f"{'furthest' if self.above else 'least'} {self.fmt(self.best)}"
+        return _for(where, self.held_for, float(duration), best)
 
 
 class Near(Check):
@@ -250,12 +253,7 @@ class Near(Check):
         what = f"{self.name(self.spec['from'])} within {_length(self.spec['within'])} of " + (
             self.name(self.spec["to"])
         )
-        if self.near_for >= self.spec["for"] - 1e-9:
-            return True, f"{what} for {self.near_for:.1f} s"
-        return False, (
-            f"{what} for only {self.near_for:.1f} s (needs {self.spec['for']:g} s; "
-            f"closest {_length(self.closest)})"
-        )
+        return _for(what, self.near_for, self.spec["for"], f"closest {_length(self.closest)}")
 
 
 class Stream(Check):
@@ -282,12 +280,7 @@ class Stream(Check):
             self.poured += dt
 
     def result(self) -> tuple[bool, str]:
-        if self.poured >= self.spec["for"] - 1e-9:
-            return True, f"poured into '{self.target}' for {self.poured:.1f} s"
-        return False, (
-            f"poured into '{self.target}' for only {self.poured:.1f} s "
-            f"(needs {self.spec['for']:g} s)"
-        )
+        return _for(f"poured into '{self.target}'", self.poured, self.spec["for"])
 
 
 class Passed(Check):

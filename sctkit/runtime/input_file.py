@@ -265,21 +265,21 @@ def _rows(
                     for i in cols.force
                 ]
             )
-        sensors = no_values
-        if cols.sensors:
-            sensors = {
-                name: _value(path, lineno, cols.header, row, i)
-                for name, i in cols.sensors
-                if row[i].strip()
+
+        def named(columns: list[tuple[str, int]]) -> Mapping[str, float]:
+            if not columns:
+                return no_values
+            return {
+                n: _value(path, lineno, cols.header, row, i) for n, i in columns if row[i].strip()
             }
-        joints = no_values
-        if cols.joints:
-            joints = {
-                name: _value(path, lineno, cols.header, row, i)
-                for name, i in cols.joints
-                if row[i].strip()
-            }
-        readings = Readings(force=force, sensors=sensors, hand=hand, trigger=trigger, joints=joints)
+
+        readings = Readings(
+            force=force,
+            sensors=named(cols.sensors),
+            hand=hand,
+            trigger=trigger,
+            joints=named(cols.joints),
+        )
         yield InputRow(t, np.array(u), readings)
 
 
@@ -305,6 +305,13 @@ def _check_time_and_command(
                 f"{path}:{lineno}:{k + 1}: {cols.header[k]} is {row[k].strip()}; a user "
                 "command is within [-1, 1]"
             )
+
+
+def _named(
+    path: Path, lineno: int, header: list[str], row: list[str], columns: list[tuple[str, int]]
+) -> dict[str, float]:
+    """The values of a row's named columns (``sensor.tof`` -> ``tof``), empty cells left out."""
+    return {n: _value(path, lineno, header, row, i) for n, i in columns if row[i].strip()}
 
 
 def _value(path: Path, lineno: int, header: list[str], row: list[str], i: int) -> float:
