@@ -266,19 +266,12 @@ def _rows(
                 ]
             )
 
-        def named(columns: list[tuple[str, int]]) -> Mapping[str, float]:
-            if not columns:
-                return no_values
-            return {
-                n: _value(path, lineno, cols.header, row, i) for n, i in columns if row[i].strip()
-            }
-
         readings = Readings(
             force=force,
-            sensors=named(cols.sensors),
+            sensors=_named(path, lineno, cols.header, row, cols.sensors) or no_values,
             hand=hand,
             trigger=trigger,
-            joints=named(cols.joints),
+            joints=_named(path, lineno, cols.header, row, cols.joints) or no_values,
         )
         yield InputRow(t, np.array(u), readings)
 
