@@ -43,6 +43,13 @@ def check_loaded(lib: Library, report: Report, *, memo: TemplateMemo | None = No
         # unknown; the one line at `extends` says what is wrong
         return CheckResult(check_library(lib, Report(), memo=memo), report)
     resolved = check_library(lib, report, memo=memo)
+    scenarios = [d for d in lib.valid("scenario").values() if d.path in lib.user_files]
+    if scenarios and not report.errors:
+        # whether each task can start after those before it takes the runtime's world state
+        # (numpy, no MuJoCo): the one check above this layer, imported only when needed
+        from sctkit.runtime.sequence import scenario_diagnostics
+
+        report.extend(scenario_diagnostics(resolved, scenarios))
     return CheckResult(resolved, without_base_problems(lib, report))
 
 

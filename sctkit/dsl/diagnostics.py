@@ -84,6 +84,7 @@ CODES: dict[str, str] = {
     "W-effect": "a PDDL effect of the template that no state applies",
     "W-success": "a template that declares no success checks (its runs end 'done', never 'ok')",
     "E-goal": "a simulated person's goal in a state the trigger does not leave",
+    "E-precondition": "a scenario's task whose PDDL precondition cannot hold when its turn comes",
 }
 
 

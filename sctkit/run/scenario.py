@@ -36,6 +36,7 @@ from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.input_file import InputRow
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
+from sctkit.runtime.sequence import bind_task, first_unmet
 from sctkit.runtime.staging import check_placed, holding_hand, needs_held_object
 from sctkit.runtime.world_state import WorldState
 
@@ -100,31 +101,6 @@ def load_scenario(path: Path, library: Path | None = None) -> tuple[str, str, li
     return str(data["scenario"]), str(data["world"]), tasks
 
 
-def _bindings(lib: RuntimeLibrary, world: WorldState, spec: TaskSpec) -> dict[str, str]:
-    inst = world.object(spec.object)  # raises a one-line error for an unknown instance
-    lib.fsm(spec.template, inst.object)  # ... and for a template the object does not offer
-    params = lib.templates[spec.template].parameters[1:]
-    names = [n for n, _ in params]
-    for key in spec.arguments:
-        if key not in names:
-            raise UsageError(
-                f"{spec.template}: no argument '{key}'; its arguments: {', '.join(names)}"
-            )
-    out = {"object": spec.object}
-    for name, cls in params:
-        given = spec.arguments.get(name)
-        if given is not None:
-            if not world.object(given).derives_from(cls):
-                raise UsageError(f"{spec.template}: argument {name}='{given}' is not a {cls}")
-            out[name] = given
-            continue
-        choices = [o.name for o in world.objects_of(cls) if o.name != spec.object]
-        if not choices:
-            raise UsageError(f"the world has no {cls} for {spec.template}'s argument '{name}'")
-        out[name] = choices[0]
-    return out
-
-
 def plan_tasks(
     lib: RuntimeLibrary, world: WorldState, specs: Sequence[TaskSpec]
 ) -> list[dict[str, str]]:
@@ -141,7 +117,7 @@ def plan_tasks(
     arm_base = lib.robot_frames[ARM_BASE_FRAME][:3, 3]
     out = []
     for spec in specs:
-        bindings = _bindings(lib, world, spec)
+        bindings = bind_task(lib, world, spec.template, spec.object, spec.arguments)
         check_placed(lib, world, spec.template, bindings)
         pose = world.pose_in_base(spec.object)
         if pose is not None and not needs_held_object(lib, spec.template):
@@ -158,68 +134,12 @@ def plan_tasks(
                     "wherever the wheelchair stands"
                 )
         out.append(bindings)
-    _check_sequence(lib, world, specs, out)
-    return out
-
-
-def _check_sequence(
-    lib: RuntimeLibrary,
-    world: WorldState,
-    specs: Sequence[TaskSpec],
-    all_bindings: Sequence[Mapping[str, str]],
-) -> None:
-    """Each task's PDDL precondition holds when its turn comes, every task before it having
-    succeeded (its effects applied to a copy of the world state; a task that needs its object
-    in the hand starts with it there, as :func:`run_tasks` does). A task list that cannot run
-    as given is refused before the simulation: ``close_drawer`` alone, with the drawer shut,
-    used to reach for a minute and then fail on task inference's "not open kitchen_drawer"."""
-    from sctkit.runtime.staging import put_in_hand
-    from sctkit.runtime.world_state import format_fact
-
-    w = world.copy()
-    for i, (spec, bindings) in enumerate(zip(specs, all_bindings, strict=True)):
-        action = lib.templates[spec.template]
-        hand = holding_hand(lib, spec.template)
-        if hand is not None and not w.holds("grasped", spec.object, bindings[hand]):
-            put_in_hand(lib, w, spec.object, bindings[hand])
-        unmet: list[str] = []
-        makers: set[str] = set()
-        for lit in action.precondition:
-            args = tuple(bindings[a] for a in lit.args)
-            if w.holds(lit.predicate, *args) != lit.positive:
-                unmet.append(format_fact((lit.predicate, *args), not lit.positive))
-                makers.update(_makers(lib, w, lit.predicate, lit.positive, args))
-        if unmet:
-            where = f"{spec.where}: " if spec.where else f"task {i + 1}, " if len(specs) > 1 else ""
-            after = "after the tasks before it" if i else "in this world"
-            hint = (
-                f"run {' or '.join(sorted(makers))} before it (sct run --scenario FILE)"
-                if makers
-                else "the world file sets the facts the world starts with"
-            )
-            raise UsageError(
-                f"{where}{spec.template}({spec.object}) cannot start {after}: "
-                f"{'; '.join(unmet)}; {hint}"
-            )
-        for lit in action.effect:
-            w.apply(lit, bindings)
-
-
-def _makers(
-    lib: RuntimeLibrary, world: WorldState, predicate: str, positive: bool, args: tuple[str, ...]
-) -> list[str]:
-    """The templates whose effect makes ``predicate args`` true (false: ``positive`` False)
-    for these instances: their parameters' classes are the instances' classes or above."""
-    out = []
-    for name, action in lib.templates.items():
-        classes = dict(action.parameters)
-        for e in action.effect:
-            if (e.predicate, e.positive, len(e.args)) == (predicate, positive, len(args)) and all(
-                world.object(inst).derives_from(classes[a])
-                for a, inst in zip(e.args, args, strict=True)
-            ):
-                out.append(name)
-                break
+    unmet = first_unmet(lib, world, [(s.template, s.object) for s in specs], out)
+    if unmet is not None:
+        i, why = unmet
+        spec = specs[i]
+        where = f"{spec.where}: " if spec.where else f"task {i + 1}, " if len(specs) > 1 else ""
+        raise UsageError(f"{where}{why}")
     return out
 
 

@@ -239,8 +239,8 @@ HEAD = "scenario: bad\nworld: kitchen\n"
             HEAD + "tasks:\n  - {task: open_drawer, object: kitchen_drawer}\n"
             "  - {task: close_drawer, object: kitchen_drawer}\n"
             "  - {task: close_drawer, object: kitchen_drawer}\n",
-            "bad.yaml:6:5: close_drawer(kitchen_drawer) cannot start after the tasks before it: "
-            "not open kitchen_drawer",
+            "bad.yaml:6:5: error[E-precondition]: close_drawer(kitchen_drawer) cannot start "
+            "after the tasks before it: not open kitchen_drawer",
         ),
     ],
 )
