@@ -189,17 +189,20 @@ class EditorServer:
             "State", tuple(states), initial_value=m.state or states[0]
         )
         self.state_dropdown.on_update(lambda _: self._select(self.state_dropdown.value))
-        # saving and the status line first, then the validation: they stay in view while the
-        # parameters below are edited
         self.save_button = gui.add_button("Save", color="green")
         self.save_button.on_click(lambda _: self._save(confirm=False))
         self.confirm_button = gui.add_button("Save invalid anyway", color="red", visible=False)
         self.confirm_button.on_click(lambda _: self._save(confirm=True))
         self.reload_button = gui.add_button("Reload from disk")
         self.reload_button.on_click(lambda _: self._reload())
-        self.status_md = gui.add_markdown("")
-        with gui.add_folder("Validation"):
+        # the status line and the validation in a panel of their own, docked at the left:
+        # in view while the long parameter list of the main panel is scrolled and edited
+        self.check_panel = gui.add_panel()
+        with self.check_panel.add_tab("Validation"):
+            self.status_md = gui.add_markdown("")
             self.validation_md = gui.add_markdown("")
+        self.check_panel.dock_left()
+        self.check_panel.set_width(380)
         with gui.add_folder("Transitions"):
             self.transitions_md = gui.add_markdown("")
         self.params_folder = gui.add_folder("Parameters")

@@ -128,7 +128,8 @@ def test_every_state_is_framed_in_the_view(library: Path, browser: Any, artefact
                 if model.x_command is not None:
                     anchors.append(model.x_command[:3, 3])
                 (client,) = server.server.get_clients().values()
-                seen = _inside_view(client.camera, anchors, aspect=1400 / 900)
+                # the 3D view: the page less the validation panel docked at its left (380 px)
+                seen = _inside_view(client.camera, anchors, aspect=(1400 - 380) / 900)
                 assert all(seen), (template, state, seen)
                 page.screenshot(path=str(artefacts / f"editor_{template}_{state}.png"))
         finally:
