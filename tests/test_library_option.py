@@ -30,7 +30,7 @@ def test_a_folder_that_is_not_a_library_is_one_line_and_exit_2(
     assert code == 2, out + err
     assert err.strip() == (
         f"sct: error: --library {tmp_path}: not a library (it has none of object_db/, "
-        "templates/, domains/, robot/, worlds/ and no library.yaml)"
+        "templates/, domains/, robot/, worlds/, scenarios/ and no library.yaml)"
     )
 
 
