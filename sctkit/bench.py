@@ -12,10 +12,13 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from sctkit.errors import UsageError
 
 BUDGETS = {
     "validate_cold_s": 1.0,
@@ -28,6 +31,17 @@ BUDGETS = {
     "step_io_us": 20.0,
 }
 """The budgets of DESIGN.md that this module measures."""
+
+
+@dataclass(frozen=True)
+class Target:
+    """What the benchmarks run: a world, a task and its object, a scenario (``sct bench``'s
+    options, whose defaults its ``--help`` shows)."""
+
+    world: str
+    task: str
+    obj: str
+    scenario: str
 
 
 def validate_cold(runs: int = 7) -> dict[str, Any]:
@@ -49,29 +63,23 @@ def validate_cold(runs: int = 7) -> dict[str, Any]:
     }
 
 
-def fifty_objects(
-    lib: Any,
-    world: str = "kitchen",
-    extra: Sequence[tuple[str, int]] = (
-        ("red_mug", 15),
-        ("lab_bottle", 15),
-        ("table", 5),
-        ("kitchen_drawer", 4),
-        ("fridge", 2),
-        ("room_door", 2),
-    ),
-) -> Any:
-    """A world with more instances of its objects (``extra``: object, how many): by default the
-    kitchen's 7 and 43 more, 50 objects."""
+def fifty_objects(lib: Any, world: str, total: int = 50) -> Any:
+    """A world with more instances of its own objects, ``total`` in all: 15 more of each free
+    object that offers tasks, 2 more of each other one that does, the rest surfaces (objects
+    that offer none but stand in the world)."""
     from sctkit.runtime import se3
     from sctkit.runtime.world_state import WorldState
 
     ws = WorldState.from_world(lib, world)
-    i = 0
-    for obj, n in extra:
-        for _ in range(n):
-            ws.anchor(obj, pose=se3.make([0.8 + 0.15 * (i % 6), -0.6 + 0.2 * (i // 6), 0.75]))
-            i += 1
+    offered = {o for _, o in lib.fsms}
+    kinds = sorted({o.object for o in ws.objects.values() if o.pose is not None})
+    extra = [(o, 15 if _is_free(lib, o) else 2) for o in kinds if o in offered]
+    rest = [o for o in kinds if o not in offered]
+    plan = [o for o, n in extra for _ in range(n)]
+    while rest and len(ws.objects) + len(plan) < total:
+        plan.append(rest[len(plan) % len(rest)])
+    for i, obj in enumerate(plan[: max(0, total - len(ws.objects))]):
+        ws.anchor(obj, pose=se3.make([0.8 + 0.15 * (i % 6), -0.6 + 0.2 * (i // 6), 0.75]))
     tables = [o.name for o in ws.objects_of("_table")]
     for k, graspable in enumerate(ws.objects_of("_graspable")):
         if not any(f[0] == "on" for f in ws.facts_about(graspable.name)):
@@ -85,7 +93,7 @@ def _is_free(lib: Any, obj: str) -> bool:
     return bool(lib.is_subclass(cls, "_graspable"))
 
 
-def sct_steps(lib: Any, *, min_samples: int = 600, world: str = "kitchen") -> dict[str, Any]:
+def sct_steps(lib: Any, target: Target, *, min_samples: int = 600) -> dict[str, Any]:
     """Median µs of one SCT step per bundled template, over scripted runs to the end state."""
     from sctkit.runtime.scripted import ScriptedUser
     from sctkit.runtime.staging import start_scripted
@@ -95,7 +103,7 @@ def sct_steps(lib: Any, *, min_samples: int = 600, world: str = "kitchen") -> di
     for template, obj in sorted({t: (t, o) for t, o in sorted(lib.fsms)}.values()):
         samples: list[float] = []
         while len(samples) < min_samples:
-            run = start_scripted(lib, template, obj, WorldState.from_world(lib, world))
+            run = start_scripted(lib, template, obj, WorldState.from_world(lib, target.world))
             user = ScriptedUser(run.interpreter)
             for _ in range(3000):
                 u, readings = user.command()
@@ -114,12 +122,12 @@ def sct_steps(lib: Any, *, min_samples: int = 600, world: str = "kitchen") -> di
     }
 
 
-def inference_cycle(lib: Any, *, cycles: int = 400) -> dict[str, Any]:
+def inference_cycle(lib: Any, target: Target, *, cycles: int = 400) -> dict[str, Any]:
     """One task-inference cycle with 50 objects and all templates; steady and after a move."""
     from sctkit.runtime import se3
     from sctkit.runtime.inference import TaskInference
 
-    ws = fifty_objects(lib)
+    ws = fifty_objects(lib, target.world)
     moved_obj = next(o.name for o in ws.objects.values() if _is_free(lib, o.object))
     ti = TaskInference(lib, ws)
     x = se3.make([0.75, -0.3, 0.8])
@@ -143,14 +151,7 @@ def inference_cycle(lib: Any, *, cycles: int = 400) -> dict[str, Any]:
     }
 
 
-def control_loop(
-    lib: Any,
-    *,
-    ticks: int = 3000,
-    world_name: str = "kitchen",
-    task: str = "pick",
-    obj: str = "red_mug",
-) -> dict[str, Any]:
+def control_loop(lib: Any, target: Target, *, ticks: int = 3000) -> dict[str, Any]:
     """Bare ``mj_step`` of the kitchen scene, the 1 kHz control tick (interpolator + impedance
     controller, without ``mj_step``) side by side, their ratio, and the real-time factor of
     plant + control + SCT step (30 Hz) + task inference (10 Hz) on one core. The controller
@@ -170,7 +171,7 @@ def control_loop(
     from sctkit.sim.runner import ControlLoop
     from sctkit.sim.scene import build_scene
 
-    world = WorldState.from_world(lib, world_name)
+    world = WorldState.from_world(lib, target.world)
     scene = build_scene(lib, world)
     m, d = scene.model, scene.make_data("home")
     bare = []
@@ -226,10 +227,10 @@ def control_loop(
     inference = TaskInference(lib, world)
     # the steady state: the first SCT step and inference cycle of a process pay one-time
     # costs (~40 ms: lazy imports, first calls), which a 3 s run would count 13 times over
-    warm = start_scripted(lib, task, obj, world)
+    warm = start_scripted(lib, target.task, target.obj, world)
     warm.step(*ScriptedUser(warm.interpreter).command())
     inference.cycle(warm.interpreter.x)
-    run = start_scripted(lib, task, obj, world)
+    run = start_scripted(lib, target.task, target.obj, world)
     user = ScriptedUser(run.interpreter)
     dt = m.opt.timestep
     t_start, cpu_start = time.perf_counter(), time.thread_time()
@@ -249,7 +250,7 @@ def control_loop(
     tick_us = statistics.median(tick) * 1e6
     ratio = tick_us / step_us
     return {
-        "scene": world_name,
+        "scene": target.world,
         "nq": int(m.nq),
         "nv": int(m.nv),
         "mj_step_us": round(step_us, 2),
@@ -274,9 +275,7 @@ def control_loop(
     }
 
 
-def full_task(
-    lib: Any, *, world_name: str = "kitchen", task: str = "pick", obj: str = "red_mug"
-) -> dict[str, Any]:
+def full_task(lib: Any, target: Target) -> dict[str, Any]:
     """The closed-loop real-time factor of a whole ``pick`` with everything in the loop:
     reach in direct control, task inference (10 Hz), the SCT interpreter and simulated user
     (30 Hz), interpolator, controller and plant (1 kHz)."""
@@ -284,13 +283,13 @@ def full_task(
     from sctkit.run.scenario import TaskSpec, run_tasks
     from sctkit.runtime.world_state import WorldState
 
-    world = WorldState.from_world(lib, world_name)
+    world = WorldState.from_world(lib, target.world)
     sim, results = run_tasks(
-        lib, world, [TaskSpec(task, obj)], model=USER_MODELS["default"], seed=0
+        lib, world, [TaskSpec(target.task, target.obj)], model=USER_MODELS["default"], seed=0
     )
     rtf = sim.time / sim.wall
     return {
-        "task": f"{task}({obj})",
+        "task": f"{target.task}({target.obj})",
         "success": results[0].success,
         "simulated_s": round(sim.time, 2),
         "wall_s": round(sim.wall, 2),
@@ -304,21 +303,21 @@ def full_task(
 
 def seed_sweep(
     lib: Any,
+    target: Target,
     *,
     seeds: int = 10,
-    scenario: str = "kitchen",
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
-    """A bundled scenario (the whole ``kitchen`` by default) with the default user on ``seeds``
-    seeds: how often each task succeeds (issue 5: every task on at least 9 of 10 seeds), and
-    each failure with its seed and reason (what to trace next). A task that cannot run after
-    a failure (its precondition does not hold) counts as failed."""
+    """A bundled scenario (``--scenario``) with the default user on ``seeds`` seeds: how often
+    each task succeeds (issue 5: every task on at least 9 of 10 seeds), and each failure with
+    its seed and reason (what to trace next). A task that cannot run after a failure (its
+    precondition does not hold) counts as failed."""
     from sctkit.dsl.library import bundled_root
     from sctkit.run.person import USER_MODELS
     from sctkit.run.scenario import load_scenario, run_tasks
     from sctkit.runtime.world_state import WorldState
 
-    _, world_name, specs = load_scenario(bundled_root() / "scenarios" / f"{scenario}.yaml")
+    _, world_name, specs = load_scenario(bundled_root() / "scenarios" / f"{target.scenario}.yaml")
     wins: dict[str, int] = {f"{s.template}({s.object})": 0 for s in specs}
     failures: list[dict[str, Any]] = []
     simulated = wall = 0.0
@@ -334,7 +333,7 @@ def seed_sweep(
             progress(f"seed_sweep seed {seed}: {sum(r.success for r in results)}/{len(specs)}")
     worst = min(wins.values())
     return {
-        "scenario": scenario,
+        "scenario": target.scenario,
         "seeds": seeds,
         "successes": wins,
         "failures": failures,
@@ -344,12 +343,20 @@ def seed_sweep(
     }
 
 
-def editor_update(
-    *, updates: int = 40, template: str = "open_drawer", state: str = "approach"
-) -> dict[str, Any]:
+def _first_cone(template: Any) -> tuple[str | int, ...]:
+    """The path of the first constraint with a half angle (a cone) of a template's data."""
+    for state, data in template["states"].items():
+        for i, c in enumerate((data or {}).get("active_constraints") or []):
+            if "half_angle" in c:
+                return ("states", state, "active_constraints", i, "half_angle")
+    raise UsageError("sct bench --task: the editor's benchmark needs a template with a cone")
+
+
+def editor_update(target: Target, *, updates: int = 40) -> dict[str, Any]:
     """``sct edit``: server-side update after a parameter change (re-validate, re-compile and
     redraw the selected state in the viser scene), median over ``updates`` changes of the cone's
-    half angle of a copy of ``open_drawer``, each to a value not used before (issue 6: ≤ 50 ms)."""
+    half angle (its first cone) of a copy of the task's template, each to a value not used
+    before (issue 6: ≤ 50 ms)."""
     import tempfile
     from pathlib import Path
 
@@ -359,12 +366,12 @@ def editor_update(
     from sctkit.edit.server import EditorServer
 
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / f"{template}.yaml"
-        shutil.copy(bundled_root() / "templates" / f"{template}.yaml", path)
+        path = Path(tmp) / f"{target.task}.yaml"
+        shutil.copy(bundled_root() / "templates" / f"{target.task}.yaml", path)
         model = EditorModel(path)
         server = EditorServer(model, port=0, scene=False, log=lambda _: None)
         try:
-            key = ("states", state, "active_constraints", 0, "half_angle")
+            key = _first_cone(model.validation.document.data)
             param = Parameter(key, "half_angle", "20deg")
             times = []
             for k in range(updates):
@@ -379,7 +386,7 @@ def editor_update(
             model.close()
     median = statistics.median(times) * 1e3
     return {
-        "template": template,
+        "template": target.task,
         "updates": updates,
         "median_ms": round(median, 2),
         "max_ms": round(max(times) * 1e3, 2),
@@ -481,14 +488,7 @@ BENCHMARKS = (
 """The benchmarks of :func:`run_all`, in the order they run (``sct bench --only``)."""
 
 
-def step_stream(
-    lib: Any,
-    *,
-    rows: int = 200_000,
-    template: str = "pick",
-    obj: str = "red_mug",
-    world: str = "kitchen",
-) -> dict[str, Any]:
+def step_stream(lib: Any, target: Target, *, rows: int = 200_000) -> dict[str, Any]:
     """``sct step`` over input files of ``rows`` and ``rows // 4`` rows, written to a file as
     the command does: the time per row, its share outside the interpreter (reading, checking,
     formatting and writing the rows; the SCT step has its own budget), and the peak memory
@@ -507,7 +507,7 @@ def step_stream(
             fh.write("t,u0,u1,u2,trigger\n")
             for i in range(n):
                 fh.write(f"{i / 30:.5f},{math.sin(i / 50):.3f},{math.cos(i / 70):.3f},0.1,0\n")
-        stream = StepStream(lib, template, obj, world, path)
+        stream = StepStream(lib, target.task, target.obj, target.world, path)
         step = stream.run.step
         in_step = [0.0]
 
@@ -550,7 +550,9 @@ def step_stream(
 
 
 def run_all(
-    only: set[str] | None = None, progress: Callable[[str], None] | None = None
+    target: Target,
+    only: set[str] | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Every benchmark (or those named in ``only``), in one process, one after the other."""
     from sctkit.runtime.library import RuntimeLibrary
@@ -558,15 +560,15 @@ def run_all(
     lib = RuntimeLibrary.bundled()
     table: dict[str, Callable[[], dict[str, Any]]] = {
         "validate_cold": validate_cold,
-        "sct_step": lambda: sct_steps(lib),
-        "inference_cycle": lambda: inference_cycle(lib),
-        "control_loop": lambda: control_loop(lib),
-        "full_task": lambda: full_task(lib),
-        "seed_sweep": lambda: seed_sweep(lib, progress=progress),
-        "editor_update": editor_update,
+        "sct_step": lambda: sct_steps(lib, target),
+        "inference_cycle": lambda: inference_cycle(lib, target),
+        "control_loop": lambda: control_loop(lib, target),
+        "full_task": lambda: full_task(lib, target),
+        "seed_sweep": lambda: seed_sweep(lib, target, progress=progress),
+        "editor_update": lambda: editor_update(target),
         "emg_features": emg_features,
         "emg_decode": emg_decode,
-        "step_stream": lambda: step_stream(lib),
+        "step_stream": lambda: step_stream(lib, target),
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
     for name in BENCHMARKS:

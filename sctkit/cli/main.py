@@ -518,15 +518,27 @@ def scene(world: str, output: Path | None, library: Path | None) -> None:
     ),
     help="Run only these benchmarks.",
 )
+@click.option("--world", default="kitchen", show_default=True, help="World of the benchmarks.")
+@click.option("--task", default="pick", show_default=True, help="Template of the task benchmarks.")
+@click.option("--object", "obj", default="red_mug", show_default=True, help="Its object.")
+@click.option(
+    "--scenario", default="kitchen", show_default=True, help="Bundled scenario of seed_sweep."
+)
 @OUTPUT_FILE
 @_handle_errors
-def bench(only: tuple[str, ...], output: Path | None) -> None:
+def bench(
+    only: tuple[str, ...], output: Path | None, world: str, task: str, obj: str, scenario: str
+) -> None:
     """Measure the performance budgets side by side in one run; print JSON."""
     import json
 
-    from sctkit.bench import run_all
+    from sctkit.bench import Target, run_all
 
-    result = run_all(set(only) or None, progress=lambda n: click.echo(f"bench: {n} ...", err=True))
+    result = run_all(
+        Target(world, task, obj, scenario),
+        set(only) or None,
+        progress=lambda n: click.echo(f"bench: {n} ...", err=True),
+    )
     _emit(json.dumps(result, indent=2) + "\n", output)
 
 

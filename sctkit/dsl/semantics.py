@@ -587,8 +587,8 @@ def _worlds(rl: ResolvedLibrary, report: Report) -> None:
 def _scenarios(rl: ResolvedLibrary, report: Report) -> None:
     """Each scenario's world, and each task's template, object and arguments: known, and fit
     (the template is one the object's class offers; an argument's instance is of its class).
-    Whether each task's precondition holds when its turn comes is checked by ``sct run``.
-    Only the user's scenarios are checked."""
+    Whether each task's precondition holds when its turn comes is checked after these, by
+    :func:`sctkit.runtime.sequence.scenario_diagnostics`. Only the user's scenarios are checked."""
     for _sname, doc in sorted(rl.library.valid("scenario").items()):
         if doc.path not in rl.library.user_files:
             continue  # a scenario of the context library: how it uses the user's files is
@@ -602,7 +602,7 @@ def _scenarios(rl: ResolvedLibrary, report: Report) -> None:
                 doc.mark(("world",)),
                 did_you_mean(wname, rl.worlds),
             )
-        instances: dict[str, str | None] = {}  # instance -> its database object (None: invalid)
+        instances: dict[str, str] = {}  # instance -> its database object
         for iname, inst in _mapping(world.data.get("instances") if world else None).items():
             instances[iname] = _mapping(inst).get("object", iname)
         for i, task in enumerate(doc.data["tasks"]):
@@ -614,7 +614,7 @@ def _scenario_task(
     doc: Document,
     i: int,
     task: dict[str, Any],
-    instances: dict[str, str | None] | None,
+    instances: dict[str, str] | None,
     report: Report,
 ) -> None:
     tname, iname = task["task"], task["object"]

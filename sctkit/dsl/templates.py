@@ -572,29 +572,11 @@ class _Instance:
                 return {"sensor": {"name": name}}
             return {"sensor": {"name": name, **self._threshold(p, skind)}}
         if kind == "joint":
-            of = value["of"]
-            if of not in self.bindings:
-                self.report.error(
-                    "E-reference",
-                    f"unknown name '{of}'",
-                    self.doc.mark((*p, "of")),
-                    did_you_mean(of, self.bindings),
-                )
-                return {"joint": {"of": of}}
-            cands = self._candidates(of)
-            if not cands:  # no objects yet: what the class itself says
-                cls = self.rl.classes.get(self.bindings[of])
-                cands = [cls] if cls is not None else []
-            jointless = [o for o in cands if o.joint is None]
-            for o in jointless:
-                self.report.error(
-                    "E-reference", f"{self._who(o)} has no joint", self.doc.mark((*p, "of"))
-                )
-            if jointless:
-                return {"joint": {"of": of}}
-            types = {o.joint.value.get("type") for o in cands if o.joint is not None}
-            jkind = "length" if types == {"prismatic"} else "angle"
-            return {"joint": {"of": of, **self._threshold(p, jkind, signed=True)}}
+            jkind = self._joint_kind((*p, "of"))
+            if jkind is None:
+                return {"joint": {"of": value["of"]}}
+            unit = "length" if jkind == "prismatic" else "angle"
+            return {"joint": {"of": value["of"], **self._threshold(p, unit, signed=True)}}
         if kind == "timer":
             return {"timer": self.read.positive(p, "duration")}
         if kind in {"all", "any"}:
@@ -727,7 +709,7 @@ class _Instance:
             if jkind is not None:
                 unit = "length" if jkind == "prismatic" else "angle"
                 out.update(self._threshold(p, unit, signed=True))
-            out["for"] = self._optional((*p, "for"), "duration", 0.0) if "for" in value else None
+            out["for"] = r.positive((*p, "for"), "duration") if "for" in value else None
             return {"joint": out}
         if kind == "near":
             return {
@@ -818,14 +800,9 @@ class _Instance:
     def cost(self, path: Path_) -> list[dict[str, Any]]:
         terms = []
         for i, term in enumerate(get_path(self.doc.data, path) or []):
-            weight = term.get("weight", 1.0)
-            if not math.isfinite(float(weight)):
-                self.report.error(
-                    "E-value",
-                    f"a weight must be finite, got {weight}",
-                    self.doc.mark((*path, i, "weight")),
-                )
-            terms.append({"measure": self.measure((*path, i))[0], "weight": float(weight)})
+            # a number (the schema), finite (the loader refuses NaN and infinities)
+            weight = float(term.get("weight", 1.0))
+            terms.append({"measure": self.measure((*path, i))[0], "weight": weight})
         return terms
 
     def user(self, path: Path_, data: Mapping[str, Any]) -> dict[str, Any]:
@@ -876,15 +853,6 @@ class _Instance:
                 out["max_lead"] = lead
         if "user" in data:
             out["user"] = self.user((*path, "user"), data["user"])
-            if "goal" in data["user"] and not any(
-                _has_event(t.get("when"), "trigger") for t in data.get("transitions") or []
-            ):
-                self.report.error(
-                    "E-goal",
-                    f"state '{name}' has a goal but no transition on the trigger",
-                    self.doc.mark((*path, "user", "goal"), key=True),
-                    "a goal ends by pressing the trigger: add a transition 'when: {trigger: true}'",
-                )
         return out
 
     def compile(self) -> dict[str, Any]:
@@ -1022,6 +990,17 @@ def _structure(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
                     doc.mark(("states", s), key=True),
                     "add a transition that leads towards the end state",
                 )
+    for s, sdata in states.items():
+        transitions = (sdata or {}).get("transitions") or []
+        if "goal" in ((sdata or {}).get("user") or {}) and not any(
+            has_event(t.get("when"), "trigger") for t in transitions
+        ):
+            report.error(
+                "E-goal",
+                f"state '{s}' has a goal but no transition on the trigger",
+                doc.mark(("states", s, "user", "goal"), key=True),
+                "a goal ends by pressing the trigger: add a transition 'when: {trigger: true}'",
+            )
     if "success" not in data:
         report.warning(
             "W-success",
@@ -1058,12 +1037,13 @@ def _structure(rl: ResolvedLibrary, doc: Document, report: Report) -> None:
             )
 
 
-def _has_event(event: Any, kind: str) -> bool:
-    """Whether an event (as written) is, or contains in ``any``/``all``, one of ``kind``."""
+def has_event(event: Any, kind: str) -> bool:
+    """Whether an event (as written, or compiled: the same shape) is, or contains in its
+    ``any``/``all``, one of ``kind``."""
     if not isinstance(event, dict):
         return False
     return any(
-        k == kind or (k in ("any", "all") and any(_has_event(e, kind) for e in v or []))
+        k == kind or (k in ("any", "all") and any(has_event(e, kind) for e in v or []))
         for k, v in event.items()
     )
 

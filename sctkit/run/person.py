@@ -55,6 +55,7 @@ from typing import Any
 
 import numpy as np
 
+from sctkit.dsl.templates import has_event
 from sctkit.errors import UsageError
 from sctkit.run import measures
 from sctkit.run.measures import Measure
@@ -390,7 +391,7 @@ class IntentModel:
         best = min(spec, key=lambda t: self.to_end.get(t["to"], 10**6))
         event = best["when"]
         goal, aim = self._declared(it.state)
-        if goal is not None and _has(event, "trigger"):
+        if goal is not None and has_event(event, "trigger"):
             return self._pursue_goal(goal, state, time)
         if aim is not None and state.mappings:
             ctx = it.ctx
@@ -403,7 +404,7 @@ class IntentModel:
         found = self._cost(event)
         if found is None or not state.mappings:
             return Intent(
-                np.zeros(n), trigger=_has(event, "trigger") and goal is None, why="waiting"
+                np.zeros(n), trigger=has_event(event, "trigger") and goal is None, why="waiting"
             )
         cost, fires_at = found
         c = cost(it.x)
@@ -435,15 +436,6 @@ class IntentModel:
 
         remaining = goal.target - progress
         return Intent(self._direction(state, cost, remaining), why=f"goal {progress:.3f}")
-
-
-def _has(event: Mapping[str, Any], kind: str) -> bool:
-    ((k, v),) = event.items()
-    if k == kind:
-        return True
-    if k in ("any", "all"):
-        return any(_has(p, kind) for p in v)
-    return False
 
 
 class SimulatedUser:

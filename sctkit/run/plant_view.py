@@ -51,6 +51,7 @@ class PlantView:
                 for sub in _subtree(m, b):
                     body_parts.setdefault(sub, {"robot"}).add(part)
         self._parts = {b: frozenset(p) for b, p in body_parts.items()}
+        self._geom_names: dict[int, str] = {}
         self._bodies: dict[str, tuple[set[int], set[int]]] = {}
         """Instance -> (its fixed bodies, its moving bodies)."""
         for inst, so in sim.scene.objects.items():
@@ -99,12 +100,15 @@ class PlantView:
         return (data.get("attributes") or {}).get(name)
 
     def _geom(self, g: int) -> str:
-        m = self.sim.model
-        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
-        if name:
-            return str(name)
-        body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g]))
-        return f"a geom of {body}"
+        """A geom's name as a message gives it (looked up once per geom)."""
+        name = self._geom_names.get(g)
+        if name is None:
+            m = self.sim.model
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or (
+                f"a geom of {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g]))}"
+            )
+            self._geom_names[g] = name
+        return name
 
     def robot_contacts(self, instance: str) -> Iterator[Contact]:
         m, d = self.sim.model, self.sim.data

@@ -32,11 +32,12 @@ from sctkit.errors import DslError, UsageError
 from sctkit.run.driving import DOCK_X, DOCK_Y
 from sctkit.run.person import SimulatedUser, UserModel
 from sctkit.run.simulation import Replay, Simulation, TaskResult
+from sctkit.runtime import staging
 from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.input_file import InputRow
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
-from sctkit.runtime.sequence import bind_task, first_unmet
+from sctkit.runtime.sequence import first_unmet, scenario_arguments
 from sctkit.runtime.staging import check_placed, holding_hand, needs_held_object
 from sctkit.runtime.world_state import WorldState
 
@@ -96,7 +97,7 @@ def load_scenario(path: Path, library: Path | None = None) -> tuple[str, str, li
     data = doc.data
     tasks = []
     for i, entry in enumerate(data["tasks"]):
-        args = {k: v for k, v in entry.items() if k not in ("task", "object", "doc")}
+        args = scenario_arguments(entry)
         tasks.append(TaskSpec(entry["task"], entry["object"], args, str(doc.mark(("tasks", i)))))
     return str(data["scenario"]), str(data["world"]), tasks
 
@@ -117,7 +118,7 @@ def plan_tasks(
     arm_base = lib.robot_frames[ARM_BASE_FRAME][:3, 3]
     out = []
     for spec in specs:
-        bindings = bind_task(lib, world, spec.template, spec.object, spec.arguments)
+        bindings = staging.task_bindings(lib, world, spec.template, spec.object, spec.arguments)
         check_placed(lib, world, spec.template, bindings)
         pose = world.pose_in_base(spec.object)
         if pose is not None and not needs_held_object(lib, spec.template):

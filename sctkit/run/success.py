@@ -218,6 +218,8 @@ class Joint(Check):
         return v >= self.bound if self.above else v <= self.bound
 
     def update(self, dt: float, state: str) -> None:
+        if self.spec.get("for") is None:
+            return  # judged at the end alone
         v = self.plant.joint_position(self.inst)
         self.best = max(self.best, v) if self.above else min(self.best, v)
         if self._holds(v):

@@ -14,47 +14,10 @@ from sctkit.dsl.semantics import ResolvedLibrary
 from sctkit.dsl.yaml_loader import Document
 from sctkit.errors import UsageError
 from sctkit.runtime.library import RuntimeLibrary
-from sctkit.runtime.staging import holding_hand, put_in_hand
+from sctkit.runtime.staging import holding_hand, put_in_hand, task_bindings
 from sctkit.runtime.world_state import WorldState, format_fact
 
-__all__ = ["bind_task", "first_unmet", "scenario_diagnostics"]
-
-
-def bind_task(
-    lib: RuntimeLibrary,
-    world: WorldState,
-    template: str,
-    obj: str,
-    arguments: Mapping[str, str] | None = None,
-) -> dict[str, str]:
-    """``object`` -> ``obj`` and each argument -> the instance given, or the world's first of
-    its class (other than ``obj``).
-
-    Raises:
-        UsageError: An unknown instance, a template the object does not offer, an unknown
-            argument, an instance of the wrong class, or no instance of an argument's class.
-    """
-    arguments = arguments or {}
-    inst = world.object(obj)  # raises a one-line error for an unknown instance
-    lib.fsm(template, inst.object)  # ... and for a template the object does not offer
-    params = lib.templates[template].parameters[1:]
-    names = [n for n, _ in params]
-    for key in arguments:
-        if key not in names:
-            raise UsageError(f"{template}: no argument '{key}'; its arguments: {', '.join(names)}")
-    out = {"object": obj}
-    for name, cls in params:
-        given = arguments.get(name)
-        if given is not None:
-            if not world.object(given).derives_from(cls):
-                raise UsageError(f"{template}: argument {name}='{given}' is not a {cls}")
-            out[name] = given
-            continue
-        choices = [o.name for o in world.objects_of(cls) if o.name != obj]
-        if not choices:
-            raise UsageError(f"the world has no {cls} for {template}'s argument '{name}'")
-        out[name] = choices[0]
-    return out
+__all__ = ["first_unmet", "scenario_arguments", "scenario_diagnostics"]
 
 
 def first_unmet(
@@ -111,7 +74,7 @@ def _makers(
     return out
 
 
-def _arguments(task: Mapping[str, str]) -> dict[str, str]:
+def scenario_arguments(task: Mapping[str, str]) -> dict[str, str]:
     """A scenario task's arguments (its keys other than task, object and doc)."""
     return {k: v for k, v in task.items() if k not in ("task", "object", "doc")}
 
@@ -126,13 +89,7 @@ def scenario_diagnostics(resolved: ResolvedLibrary, docs: Sequence[Document]) ->
             world = WorldState.from_world(lib, str(doc.data["world"]))
             tasks = [(str(t["task"]), str(t["object"])) for t in doc.data["tasks"]]
             bindings = [
-                bind_task(
-                    lib,
-                    world,
-                    template,
-                    obj,
-                    {k: v for k, v in t.items() if k not in ("task", "object", "doc")},
-                )
+                task_bindings(lib, world, template, obj, scenario_arguments(t))
                 for (template, obj), t in zip(tasks, doc.data["tasks"], strict=True)
             ]
         except UsageError:

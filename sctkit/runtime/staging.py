@@ -28,14 +28,38 @@ __all__ = [
 
 
 def task_bindings(
-    lib: RuntimeLibrary, world: WorldState, template: str, obj: str
+    lib: RuntimeLibrary,
+    world: WorldState,
+    template: str,
+    obj: str,
+    arguments: Mapping[str, str] | None = None,
 ) -> dict[str, str]:
-    """``object`` -> ``obj``, and each argument -> the first other instance of its class."""
+    """``object`` -> ``obj`` and each argument -> the instance given, or the world's first of
+    its class (other than ``obj``).
+
+    Raises:
+        UsageError: An unknown instance, a template the object does not offer, an unknown
+            argument, an instance of the wrong class, or no instance of an argument's class.
+    """
+    arguments = arguments or {}
+    inst = world.object(obj)  # raises a one-line error for an unknown instance
+    lib.fsm(template, inst.object)  # ... and for a template the object does not offer
+    params = lib.templates[template].parameters[1:]
+    names = [n for n, _ in params]
+    for key in arguments:
+        if key not in names:
+            raise UsageError(f"{template}: no argument '{key}'; its arguments: {', '.join(names)}")
     out = {"object": obj}
-    for name, cls in lib.templates[template].parameters[1:]:
+    for name, cls in params:
+        given = arguments.get(name)
+        if given is not None:
+            if not world.object(given).derives_from(cls):
+                raise UsageError(f"{template}: argument {name}='{given}' is not a {cls}")
+            out[name] = given
+            continue
         choices = [o.name for o in world.objects_of(cls) if o.name != obj]
         if not choices:
-            raise ValueError(f"the world has no {cls} for {template}'s argument '{name}'")
+            raise UsageError(f"the world has no {cls} for {template}'s argument '{name}'")
         out[name] = choices[0]
     return out
 
@@ -94,7 +118,7 @@ def check_placed(
     fsm = lib.fsm(template, world.object(obj).object)
     for binding in sorted(_bindings_referred(dict(fsm))):
         inst = bindings.get(binding)
-        if inst is None or (binding in ("object",) and holding_hand(lib, template)):
+        if inst is None or (binding == "object" and holding_hand(lib, template)):
             continue  # the held object's pose comes from the hand
         if world.object(inst).pose is None:
             raise UsageError(

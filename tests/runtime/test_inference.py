@@ -116,7 +116,7 @@ def test_applicability_equals_unified_planning_on_random_kitchen_states(
 
 
 def test_applicability_equals_unified_planning_with_fifty_objects(lib: RuntimeLibrary) -> None:
-    ws = fifty_objects(lib)
+    ws = fifty_objects(lib, "kitchen")
     ti = TaskInference(lib, ws)
     oracle = UpOracle(ws)
     facts = possible_facts(ws)
@@ -394,7 +394,7 @@ def test_a_bad_ee_pose_is_refused(ti: TaskInference) -> None:
 
 
 def test_fifty_objects_and_all_templates(lib: RuntimeLibrary) -> None:
-    ws = fifty_objects(lib)
+    ws = fifty_objects(lib, "kitchen")
     assert len(ws.objects) == 50
     ti = TaskInference(lib, ws)
     assert {t.template for t in ti.tasks} == set(lib.templates)

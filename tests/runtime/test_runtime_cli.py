@@ -152,7 +152,9 @@ def test_the_seed_sweep_counts_each_task_and_says_why_one_failed(
         return SimpleNamespace(time=10.0, wall=2.0), results
 
     monkeypatch.setattr(sim_run, "run_tasks", fake_run_tasks)
-    out = bench.seed_sweep(RuntimeLibrary.bundled(), seeds=3, scenario="table")
+    out = bench.seed_sweep(
+        RuntimeLibrary.bundled(), bench.Target("kitchen", "pick", "red_mug", "table"), seeds=3
+    )
     assert out["failures"] == [{"seed": 1, "task": "place(lab_bottle)", "reason": "fell over"}]
     assert out["successes"]["place(lab_bottle)"] == 2
     assert all(n == 3 for task, n in out["successes"].items() if task != "place(lab_bottle)")
