@@ -587,10 +587,11 @@ class EditorServer:
         while not self._closed.wait(period):
             ticks += 1
             if ticks % int(INPUT_RATE_HZ) == 0:  # every second: did the file change on disk?
-                why = self.model.file.changed_on_disk()
+                why = self.model.file.changed_on_disk()  # reads and hashes the file
                 if why is not None and why != noticed:
-                    self._disk_changed(why)
-                noticed = why if self.model.file.changed_on_disk() else None
+                    self._disk_changed(why)  # a reload makes the file the opened one again
+                    why = None if not self.model.file.dirty and why != "was deleted" else why
+                noticed = why
             u = np.array([s.value for s in self.u_sliders], dtype=float)
             if not np.any(np.abs(u) > 1e-9):
                 continue

@@ -30,7 +30,7 @@ from __future__ import annotations
 import csv
 import math
 import re
-from collections.abc import Collection, Iterator, Mapping
+from collections.abc import Collection, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -234,7 +234,8 @@ def _rows(
             t = float(row[0])
             u = [float(row[i]) for i in u_cols]
         except ValueError:
-            raise _not_a_number(path, header_line + reader.line_num, cols.header, row) from None
+            lineno = header_line + reader.line_num
+            raise _not_a_number(path, lineno, cols.header, row, [0, *u_cols]) from None
         if not (last < t <= LIMIT and t >= -LIMIT and all(-1.0 <= v <= 1.0 for v in u)):
             _check_time_and_command(path, header_line + reader.line_num, cols, row, t, u, last)
         last = t
@@ -315,23 +316,22 @@ def _value(path: Path, lineno: int, header: list[str], row: list[str], i: int) -
     try:
         v = float(cell)
     except ValueError:
-        raise _not_a_number(path, lineno, header, row) from None
+        raise _not_a_number(path, lineno, header, row, [i]) from None
     if not -LIMIT <= v <= LIMIT:
         raise _out_of_range(path, lineno, header, row, i)
     return v
 
 
-def _not_a_number(path: Path, lineno: int, header: list[str], row: list[str]) -> InputFileError:
-    for i, cell in enumerate(row):
-        if header[i] == "hand" or (header[i] == "trigger" and not cell.strip()):
-            continue
+def _not_a_number(
+    path: Path, lineno: int, header: list[str], row: list[str], columns: Iterable[int]
+) -> InputFileError:
+    """The error of the first of ``columns`` whose cell is not a number."""
+    for i in columns:
         try:
-            float(cell)
+            float(row[i])
         except ValueError:
-            if not cell.strip() and header[i] not in ("t",) and not header[i].startswith("u"):
-                continue
             return InputFileError(
-                f"{path}:{lineno}:{i + 1}: '{cell.strip()}' in column {header[i]} is not a number"
+                f"{path}:{lineno}:{i + 1}: '{row[i].strip()}' in column {header[i]} is not a number"
             )
     return InputFileError(f"{path}:{lineno}: a value is not a number")
 
