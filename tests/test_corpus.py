@@ -342,6 +342,7 @@ def test_case_names_are_unique() -> None:
 def test_every_code_has_a_case() -> None:
     """Each diagnostic code is produced by at least one case of the corpus (or generated case)."""
     covered = {e.code for c in INVALID_CASES for e in c.expected} | GENERATED_CODES
+    covered |= set(ELSEWHERE)
     missing = sorted(set(CODES) - covered)
     assert not missing, f"no corpus case for: {', '.join(missing)}"
     unknown = sorted(covered - set(CODES))
@@ -579,6 +580,9 @@ def test_cli_json_matches_text(case: Case, cli_runs: dict[tuple[str, ...], Any])
 
 GENERATED_CODES = {"E-size", "E-io"}
 """Codes the generated cases below cover (counted by test_every_code_has_a_case)."""
+ELSEWHERE = {"W-scenario": "tests/test_scenario_reach.py"}
+"""Codes a corpus case cannot show, and the test that does: a W-scenario is in a scenario of
+the library a file is checked against, which a case's expectations cannot name."""
 
 
 def _huge(path: Path) -> None:

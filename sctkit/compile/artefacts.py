@@ -165,15 +165,22 @@ def problem_text(rl: ResolvedLibrary, world: str) -> str:
     return header + write_problem(domain_spec(rl), problem_spec(rl, world))
 
 
+def fsm_pairs(rl: ResolvedLibrary) -> list[tuple[str, str]]:
+    """Every (template, object) pair that has a state machine, in compile order."""
+    return [(t, obj.name) for t in sorted(rl.templates) for obj in rl.template_objects(t)]
+
+
+def compile_fsm(rl: ResolvedLibrary, template: str, obj: str) -> dict[str, Any]:
+    """The state machine of one of :func:`fsm_pairs`."""
+    doc = rl.templates[template]
+    fsm = instantiate(rl, doc, rl.objects[obj], Report())
+    fsm["source"] = _source(rl, doc)
+    return fsm
+
+
 def compile_fsms(rl: ResolvedLibrary) -> dict[str, dict[str, Any]]:
     """Every (template, object) state machine, keyed ``<template>/<object>``."""
-    out = {}
-    for tname, doc in sorted(rl.templates.items()):
-        for obj in rl.template_objects(tname):
-            fsm = instantiate(rl, doc, obj, Report())
-            fsm["source"] = _source(rl, doc)
-            out[f"{tname}/{obj.name}"] = fsm
-    return out
+    return {f"{t}/{o}": compile_fsm(rl, t, o) for t, o in fsm_pairs(rl)}
 
 
 def compile_library(

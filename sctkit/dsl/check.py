@@ -6,8 +6,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
-from sctkit.dsl.diagnostics import Report
-from sctkit.dsl.library import Library, display_name, load_library
+from sctkit.dsl.diagnostics import Diagnostic, Report
+from sctkit.dsl.library import Document, Library, display_name, load_library
 from sctkit.dsl.semantics import ResolvedLibrary, check_library
 
 if TYPE_CHECKING:
@@ -44,13 +44,66 @@ def check_loaded(lib: Library, report: Report, *, memo: TemplateMemo | None = No
         return CheckResult(check_library(lib, Report(), memo=memo), report)
     resolved = check_library(lib, report, memo=memo)
     scenarios = [d for d in lib.valid("scenario").values() if d.path in lib.user_files]
-    if scenarios and not report.errors:
+    affected = _affected_scenarios(lib)
+    if (scenarios or affected) and not report.errors:
         # whether each task can start after those before it takes the runtime's world state
         # (numpy, no MuJoCo): the one check above this layer, imported only when needed
         from sctkit.runtime.sequence import scenario_diagnostics
 
         report.extend(scenario_diagnostics(resolved, scenarios))
+        for doc in affected:
+            for d in scenario_diagnostics(resolved, [doc]):
+                if not _implicated(lib, doc, d):
+                    continue  # the scenario's own problem: validating it says so
+                report.warning(
+                    "W-scenario",
+                    d.message,
+                    d.mark,
+                    f"the scenario runs {_their_names(lib, doc)} of the files checked; "
+                    "validate it with them to make this an error",
+                )
     return CheckResult(resolved, without_base_problems(lib, report))
+
+
+def _user_names(lib: Library, kind: str) -> set[str]:
+    return {n for n, d in lib.valid(kind).items() if d.path in lib.user_files}
+
+
+def _their_names(lib: Library, doc: Document) -> str:
+    """The user's templates and worlds that a scenario uses, named for a hint."""
+    tasks = {t.get("task") for t in doc.data["tasks"] if isinstance(t, dict)}
+    used = (_user_names(lib, "template") & tasks) | (
+        _user_names(lib, "world") & {doc.data.get("world")}
+    )
+    return ", ".join(sorted(str(n) for n in used))
+
+
+def _implicated(lib: Library, doc: Document, d: Diagnostic) -> bool:
+    """Whether the user's files can be why the scenario's task at ``d`` cannot start: its world,
+    its template or one of a task before it is theirs."""
+    tasks = doc.data["tasks"]
+    at = next((i for i in range(len(tasks)) if doc.mark(("tasks", i)) == d.mark), len(tasks) - 1)
+    if doc.data.get("world") in _user_names(lib, "world"):
+        return True
+    mine = _user_names(lib, "template")
+    return any(isinstance(t, dict) and t.get("task") in mine for t in tasks[: at + 1])
+
+
+def _affected_scenarios(lib: Library) -> list[Document]:
+    """The library's scenarios, not among the user's files, that run a template or world
+    of the user's files: an edit of a template can stop a scenario's next task starting."""
+    templates, worlds = _user_names(lib, "template"), _user_names(lib, "world")
+    if not templates and not worlds:
+        return []
+    return [
+        d
+        for d in lib.valid("scenario").values()
+        if d.path not in lib.user_files
+        and (
+            d.data.get("world") in worlds
+            or any(isinstance(t, dict) and t.get("task") in templates for t in d.data["tasks"])
+        )
+    ]
 
 
 def without_base_problems(lib: Library, report: Report) -> Report:

@@ -85,6 +85,8 @@ CODES: dict[str, str] = {
     "W-success": "a template that declares no success checks (its runs end 'done', never 'ok')",
     "E-goal": "a simulated person's goal in a state the trigger does not leave",
     "E-precondition": "a scenario's task whose PDDL precondition cannot hold when its turn comes",
+    "W-scenario": "a scenario of the library, not among the files checked, whose next task can no "
+    "longer start with the templates or worlds checked",
 }
 
 

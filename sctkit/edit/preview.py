@@ -46,6 +46,7 @@ __all__ = [
     "constrained_pose",
     "frames_preview",
     "mapping_arrows",
+    "spread_labels",
     "state_preview",
 ]
 
@@ -494,6 +495,28 @@ def _why_not(exc: Exception) -> str:
     if isinstance(exc, ValueError | ArithmeticError) and str(exc):
         return f"cannot be drawn here: {exc}"
     return "not drawn until the error the Validation panel lists for it is fixed"
+
+
+LABEL_GAP = 0.035
+"""Closest two labels' anchors may be (m): a line of label text is about 3 cm at arm's length."""
+
+
+def spread_labels(
+    points: Sequence[Array], placed: list[Array] | None = None, gap: float = LABEL_GAP
+) -> list[Array]:
+    """Where to draw labels anchored at ``points`` (base frame) so that no two, nor any of
+    ``placed`` (labels already drawn, extended with these), lie closer than ``gap``: each keeps
+    its anchor or steps down by ``gap`` until it is clear (a column under a crowded point)."""
+    placed = [] if placed is None else placed
+    out = []
+    down = np.array([0.0, 0.0, -gap])
+    for p in points:
+        at = np.asarray(p, dtype=float)
+        while any(float(np.linalg.norm(at - q)) < gap - 1e-9 for q in placed):
+            at = at + down
+        placed.append(at)
+        out.append(at)
+    return out
 
 
 def frames_preview(ctx: FrameContext, x: Array) -> list[tuple[str, Array]]:

@@ -29,7 +29,7 @@ import numpy as np
 
 from sctkit.edit.document import SaveError, parse_value
 from sctkit.edit.model import EditorModel, Parameter, Update
-from sctkit.edit.preview import Shape, frames_preview
+from sctkit.edit.preview import Shape, frames_preview, spread_labels
 from sctkit.errors import UsageError
 from sctkit.runtime import se3
 from sctkit.runtime.se3 import Array
@@ -148,6 +148,9 @@ class EditorServer:
         self._param_handles: list[Any] = []
         self._shape_names: set[str] = set()
         self._drawn: dict[str, tuple[Any, ...]] = {}
+        self._frame_labels: list[Array] = []  # where the frames' labels are (base frame)
+        self.label_spots: dict[str, Array] = {}
+        """Where each label of the preview and the frames is drawn (base frame)."""
         self._gizmo_at: Array | None = None
         self._constrained_at: Array | None = None
         self._pending_invalid = False
@@ -379,20 +382,27 @@ class EditorServer:
         sc = self.server.scene
         names = set()
         drawn: dict[str, tuple[Any, ...]] = {}
-        taken: dict[tuple[int, ...], int] = {}  # label spots (2 cm): labels at one point stack
-        for s in shapes:
+        # labels near one point step apart, clear of the frames' labels too (base frame)
+        anchors = [
+            s.vertices[0] if s.faces is not None or len(s.vertices) >= 2 else s.pose[:3, 3]
+            for s in shapes
+        ]
+        spots = spread_labels(anchors, list(self._frame_labels))
+        self.label_spots = {
+            k: v for k, v in self.label_spots.items() if k.startswith("/frames/")
+        } | {f"/preview/{s.name}/label": spot for s, spot in zip(shapes, spots, strict=True)}
+        for s, spot in zip(shapes, spots, strict=True):
             name = f"/preview/{s.name}"
             label = f"{name}/label"
             names |= {name, label}
-            placed = s.faces is not None or len(s.vertices) >= 2
             # a label is a child of its shape's node: meshes and lines are drawn in the base
-            # frame (their node at the origin), a frame at its pose (the label at its origin)
-            at = np.asarray(s.vertices[0] if placed else (0.0, 0.0, 0.0), dtype=float)
-            spot = tuple(round(float(v) * 50) for v in (at if placed else s.pose[:3, 3]))
-            k = taken.get(spot, 0)
-            taken[spot] = k + 1
-            at = at + np.array([0.0, 0.0, -0.04 * k])  # stacked downwards, frames above
-            key = (s.kind, s.label, s.color, s.opacity, s.vertices.tobytes(), s.pose.tobytes(), k)
+            # frame (their node at the origin), a frame at its pose
+            framed = not (s.faces is not None or len(s.vertices) >= 2)
+            at = (se3.inverse(s.pose) @ np.append(spot, 1.0))[:3] if framed else spot
+            key = (
+                s.kind, s.label, s.color, s.opacity, s.vertices.tobytes(), s.pose.tobytes(),
+                spot.tobytes(),
+            )  # fmt: skip
             drawn[name] = key
             if self._drawn.get(name) == key:  # unchanged: not sent again
                 continue
@@ -457,8 +467,14 @@ class EditorServer:
             )
             spot = tuple(round(float(v) * 100) for v in pose[:3, 3])
             spots.setdefault(spot, (pose[:3, 3], []))[1].append(name)
-        for i, (at, names) in enumerate(spots.values()):
-            where = np.asarray(at, dtype=float) + np.array([0.0, 0.0, 0.03])
+        up = np.array([0.0, 0.0, 0.03])
+        self._frame_labels = spread_labels([np.asarray(at) + up for at, _ in spots.values()])
+        self.label_spots = {
+            k: v for k, v in self.label_spots.items() if not k.startswith("/frames/")
+        } | {f"/frames/label_{i}": at for i, at in enumerate(self._frame_labels)}
+        for i, ((_, names), where) in enumerate(
+            zip(spots.values(), self._frame_labels, strict=True)
+        ):
             sc.add_label(f"/frames/label_{i}", ", ".join(names), position=tuple(where))
         rl = m.validation.resolved
         from sctkit.compile.artefacts import object_json

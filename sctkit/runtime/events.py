@@ -39,6 +39,8 @@ class Readings:
 
     def problems(self) -> list[str]:
         """Non-finite readings (a step holds its pose when there are any)."""
+        if not self.sensors and not self.joints and self.force is None and self.ee is None:
+            return []  # most rows of a stream: nothing to look at
         out = []
         if self.force is not None and not se3.all_finite(self.force):
             out.append("force reading is not finite")

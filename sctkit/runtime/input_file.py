@@ -224,6 +224,7 @@ def _rows(
     u_cols = cols.u
     has_force = any(i is not None for i in cols.force)
     no_values: Mapping[str, float] = MappingProxyType({})
+    plain = {b: Readings(sensors=no_values, trigger=b, joints=no_values) for b in (False, True)}
     for row in reader:
         if len(row) != width:
             if not row or all(not c.strip() for c in row):
@@ -267,13 +268,18 @@ def _rows(
                 ]
             )
 
-        readings = Readings(
-            force=force,
-            sensors=_named(path, lineno, cols.header, row, cols.sensors) or no_values,
-            hand=hand,
-            trigger=trigger,
-            joints=_named(path, lineno, cols.header, row, cols.joints) or no_values,
-        )
+        sensors = _named(path, lineno, cols.header, row, cols.sensors) if cols.sensors else None
+        joints = _named(path, lineno, cols.header, row, cols.joints) if cols.joints else None
+        if force is None and not sensors and not joints and hand is None:
+            readings = plain[trigger]  # most rows: the trigger alone, one shared value each
+        else:
+            readings = Readings(
+                force=force,
+                sensors=sensors or no_values,
+                hand=hand,
+                trigger=trigger,
+                joints=joints or no_values,
+            )
         yield InputRow(t, np.array(u), readings)
 
 

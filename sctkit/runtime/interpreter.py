@@ -54,6 +54,9 @@ class CompiledState:
     """m: how far X_sct's position may lead the measured EE (None: unbounded)."""
 
 
+_NO_READINGS = Readings()
+
+
 class Step(NamedTuple):
     """What one step produced."""
 
@@ -207,7 +210,7 @@ class SctInterpreter:
         """One SCT step; see the module docstring. Never raises on bad input."""
         self.time += self.dt
         self.time_in_state += self.dt
-        readings = readings or Readings()
+        readings = readings or _NO_READINGS
         problems: list[str] = []
         uu = None if u is None else np.asarray(u, dtype=float)
         if uu is None or uu.shape != (self.n_inputs,):
@@ -232,7 +235,9 @@ class SctInterpreter:
             except (ValueError, ArithmeticError, LookupError) as exc:  # a degenerate pose
                 problems.append(f"step failed: {exc}")
             else:
-                if se3.all_finite(x):
+                if x is self.x:
+                    pass  # nothing moved it: it is as orthonormal as it was
+                elif se3.all_finite(x):
                     # re-orthonormalise: thousands of composed rotations drift off SO(3)
                     x = x.copy()
                     x[:3, :3] = se3.quat_to_matrix(se3.matrix_to_quat(x[:3, :3]))

@@ -9,7 +9,8 @@ by name; the compiled JSON values are shared, so treat them as read-only.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import threading
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from functools import cache
 from types import MappingProxyType
@@ -17,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from sctkit.compile.artefacts import compile_fsms, domain_spec, object_json
+from sctkit.compile.artefacts import compile_fsm, domain_spec, fsm_pairs, object_json
 from sctkit.compile.pddl import ActionSpec, DomainSpec
 from sctkit.dsl.diagnostics import did_you_mean
 from sctkit.dsl.semantics import ResolvedLibrary
@@ -41,6 +42,39 @@ def _frozen(t: Array) -> Array:
     out = np.array(t, dtype=float)
     out.flags.writeable = False
     return out
+
+
+class _CompiledFsms(Mapping[tuple[str, str], Mapping[str, Any]]):
+    """``(template, object)`` -> its state machine, each compiled when first asked for: a run
+    uses a few of a library's, and a scenario's order check none."""
+
+    def __init__(self, rl: ResolvedLibrary) -> None:
+        self._rl = rl
+        self._pairs = fsm_pairs(rl)
+        self._keys = frozenset(self._pairs)
+        self._done: dict[tuple[str, str], Mapping[str, Any]] = {}
+        self._lock = threading.Lock()
+
+    def __getitem__(self, key: tuple[str, str]) -> Mapping[str, Any]:
+        found = self._done.get(key)
+        if found is None:
+            if key not in self._keys:
+                raise KeyError(key)
+            with self._lock:  # the tablet view's threads ask too
+                found = self._done.get(key)
+                if found is None:
+                    found = MappingProxyType(compile_fsm(self._rl, *key))
+                    self._done[key] = found
+        return found
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._keys
+
+    def __iter__(self) -> Iterator[tuple[str, str]]:
+        return iter(self._pairs)
+
+    def __len__(self) -> int:
+        return len(self._pairs)
 
 
 @dataclass(frozen=True)
@@ -78,10 +112,7 @@ class RuntimeLibrary:
     @classmethod
     def from_resolved(cls, rl: ResolvedLibrary) -> RuntimeLibrary:
         """Compile a resolved library in memory; it must have checked without errors."""
-        fsms: dict[tuple[str, str], Mapping[str, Any]] = {}
-        for key, fsm in compile_fsms(rl).items():
-            template, obj = key.split("/", 1)
-            fsms[template, obj] = MappingProxyType(fsm)
+        fsms = _CompiledFsms(rl)
         domain = domain_spec(rl)
         robot_frames: dict[str, Array] = {"base": _frozen(se3.identity())}
         robot = rl.library.robot
@@ -101,7 +132,7 @@ class RuntimeLibrary:
                 {n: tuple(spec.get("bodies") or ()) for n, spec in sorted(parts)}
             ),
             vocabulary=rl.vocabulary_name,
-            fsms=MappingProxyType(fsms),
+            fsms=fsms,
             objects=MappingProxyType(
                 {n: MappingProxyType(object_json(o)) for n, o in sorted(rl.objects.items())}
             ),

@@ -43,7 +43,8 @@ def task_bindings(
     """
     arguments = arguments or {}
     inst = world.object(obj)  # raises a one-line error for an unknown instance
-    lib.fsm(template, inst.object)  # ... and for a template the object does not offer
+    if (template, inst.object) not in lib.fsms:
+        lib.fsm(template, inst.object)  # a one-line error for a template it does not offer
     params = lib.templates[template].parameters[1:]
     names = [n for n, _ in params]
     for key in arguments:

@@ -192,3 +192,29 @@ def test_the_mapping_arrows_follow_the_gizmo(library: Path) -> None:
     finally:
         server.close()
         model.close()
+
+
+@pytest.mark.parametrize("template", ["pick", "open_drawer", "pour"])
+def test_no_two_labels_touch_in_any_state(library: Path, template: str) -> None:
+    """Every state of a bundled template: the preview's and the frames' labels, wherever they
+    are anchored, lie at least a line of text apart."""
+    import numpy as np
+
+    from sctkit.edit.model import EditorModel
+    from sctkit.edit.preview import LABEL_GAP
+    from sctkit.edit.server import EditorServer
+
+    model = EditorModel(library / "templates" / f"{template}.yaml", library=library)
+    server = EditorServer(model, port=0, scene=False, log=lambda _: None)
+    try:
+        for state in model.states():
+            server._select(state)
+            spots = list(server.label_spots.items())
+            assert len(spots) > 3, state
+            for i, (a, pa) in enumerate(spots):
+                for b, pb in spots[i + 1 :]:
+                    gap = float(np.linalg.norm(pa - pb))
+                    assert gap >= LABEL_GAP - 1e-9, (state, a, b, gap)
+    finally:
+        server.close()
+        model.close()

@@ -210,3 +210,20 @@ def test_a_part_that_cannot_be_drawn_is_named_and_the_rest_drawn() -> None:
         "active constraint 1 (cone): not drawn until the error the Validation panel lists for "
         "it is fixed"
     ]
+
+
+def test_labels_near_one_point_step_apart_clear_of_those_already_drawn() -> None:
+    from sctkit.edit.preview import LABEL_GAP, spread_labels
+
+    # 1.1 cm apart across a 2 cm grid line, at one point, and one far away
+    points = [np.array([0.0, 0.0, 0.5]), np.array([0.011, 0.0, 0.5]), np.zeros(3) + [0, 0, 0.5]]
+    points.append(np.array([1.0, 1.0, 1.0]))
+    placed = [np.array([0.0, 0.0, 0.5 - LABEL_GAP])]  # a frame's label just under the point
+    out = spread_labels(points, placed)
+    everything = out + placed[:1]
+    for i, a in enumerate(everything):
+        for b in everything[i + 1 :]:
+            assert np.linalg.norm(a - b) >= LABEL_GAP - 1e-9
+    assert np.array_equal(out[3], points[3])  # a label with room keeps its anchor
+    assert all(np.allclose(o[:2], p[:2]) and o[2] <= p[2] for o, p in zip(out, points, strict=True))
+    assert len(placed) == 1 + len(points)  # the labels drawn so far, for the next ones
