@@ -193,6 +193,17 @@ class Plant:
         d = self.data
         return se3.make(d.xpos[self._base], d.xquat[self._base])  # make copies the values
 
+    def handle_pose(self, instance: str) -> Array:
+        """An articulated instance's handle frame (``MOVING_FRAME``) in the world, where its
+        moving part is now.
+
+        Raises:
+            KeyError: An instance without a moving part with a handle.
+        """
+        body, t_moving_handle, _ = self._moving[instance]
+        d = self.data
+        return se3.make(d.xpos[body], d.xquat[body]) @ t_moving_handle
+
     def ee_pose(self) -> Array:
         """The measured EE pose in the world frame."""
         d = self.data

@@ -1,0 +1,1 @@
+"""Perception: a simulated RGB-D camera, detection, localization and anchoring (§2.4)."""

@@ -1,0 +1,154 @@
+"""One perception cycle on a simulated scene: render, detect, localize (§2.4, Fig. 8).
+
+:class:`ScenePerception` puts the camera (:mod:`~sctkit.perception.camera`), the detector
+(:mod:`~sctkit.perception.detection`) and the localizer
+(:mod:`~sctkit.perception.localization`) on a :class:`~sctkit.sim.plant.Plant`'s scene. The
+simulator's ground truth reaches only what simulates the sensors: the rendering, and the
+rendered detector's error model (how much of each object is hidden, how far it is). Every
+pose the cycle returns comes from the depth image.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from sctkit.perception.camera import DepthNoise, Frame, RGBDCamera, world_to_optical
+from sctkit.perception.detection import (
+    Detection,
+    DetectorErrors,
+    RenderedDetector,
+    targets_of_scene,
+)
+from sctkit.perception.localization import Localization, Localizer, model_cloud
+from sctkit.runtime import se3
+from sctkit.runtime.se3 import Array
+
+__all__ = ["Cycle", "ScenePerception", "errors_of"]
+
+
+@dataclass
+class Cycle:
+    """What one cycle saw, and how long each stage took (ms)."""
+
+    frame: Frame
+    detections: list[Detection]
+    localizations: list[Localization]
+    ms: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def poses(self) -> list[Localization]:
+        """The localizations that gave a pose."""
+        return [loc for loc in self.localizations if loc.pose is not None]
+
+
+class ScenePerception:
+    """Camera, rendered detector and localizer on a plant's scene.
+
+    Args:
+        plant: A :class:`~sctkit.sim.plant.Plant` (its model, data, scene and library).
+        noise: The depth noise (None: the default model).
+        errors: The detector's error model (None: the default).
+        seed: Seeds the depth noise and the detector's errors.
+    """
+
+    def __init__(
+        self,
+        plant: Any,
+        *,
+        noise: DepthNoise | None = None,
+        errors: DetectorErrors | None = None,
+        seed: int = 0,
+    ) -> None:
+        self.plant = plant
+        lib, m = plant.lib, plant.model
+        root = int(m.body_rootid[plant._base])
+        robot = [g for g in range(m.ngeom) if int(m.body_rootid[m.geom_bodyid[g]]) == root]
+        self.camera = RGBDCamera(
+            m, lib.robot_frames["camera"], noise=noise, seed=seed, robot_geoms=robot
+        )
+        targets, similar = targets_of_scene(plant.scene, lib)
+        self.targets = {t.instance: t for t in targets}
+        self.detector = RenderedDetector(targets, errors=errors, similar=similar, seed=seed + 1)
+        geometries = {o: dict(spec.get("geometry") or {}) for o, spec in lib.objects.items()}
+        handles = {
+            o: float((spec.get("attributes") or {}).get("handle_diameter", 0.012)) / 2
+            for o, spec in lib.objects.items()
+        }
+        self.localizer = Localizer(geometries, handles)
+        self._silhouettes: dict[str, Array | None] = {}
+
+    def close(self) -> None:
+        self.camera.close()
+
+    def truth(self, instance: str) -> Array:
+        """Ground truth in the base frame, for evaluation: a free object's origin, a handle's
+        frame (what a localization of that part estimates)."""
+        p = self.plant
+        t_base_world = se3.inverse(p.base_pose())
+        target = self.targets[instance]
+        if target.part == "handle":
+            return t_base_world @ p.handle_pose(instance)
+        return t_base_world @ p.scene.object_pose(p.data, instance)
+
+    def _expected(self, frame: Frame) -> dict[str, float]:
+        """Instance -> pixels its silhouette would cover unoccluded, and its range (m): the
+        rendered detector's inputs for its miss model."""
+        p = self.plant
+        out: dict[str, float] = {}
+        t_world_base = p.base_pose()
+        for inst, target in self.targets.items():
+            if target.part != "object":
+                continue
+            cloud = self._silhouettes.get(target.category)
+            if target.category not in self._silhouettes:
+                spec = p.lib.objects[target.category].get("geometry") or {}
+                cloud = model_cloud(spec, n=6000, seed=1)
+                self._silhouettes[target.category] = cloud
+            if cloud is None:
+                continue
+            pose = p.scene.object_pose(p.data, inst)
+            world = cloud @ pose[:3, :3].T + pose[:3, 3]
+            opt = world_to_optical(frame.T_base_optical, t_world_base, world)
+            front = opt[:, 2] > 0.05
+            if not front.any():
+                continue
+            uv = np.floor(frame.intrinsics.project(opt[front])).astype(int)
+            h, w = frame.depth.shape
+            ok = (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
+            out[inst] = float(len(np.unique(uv[ok, 1] * w + uv[ok, 0])))
+        return out
+
+    def cycle(self) -> Cycle:
+        """Render, detect and localize once, on the plant's current state."""
+        t0 = time.perf_counter()
+        frame = self.camera.capture(self.plant.data)
+        t1 = time.perf_counter()
+        self.detector.expected_pixels = self._expected(frame)
+        for i, target in enumerate(self.detector.targets):  # the range, for the miss model
+            at = self.truth(target.instance)[:3, 3]
+            distance = float(np.linalg.norm(at - frame.T_base_optical[:3, 3]))
+            self.detector.targets[i] = replace(target, distance=distance)
+        detections = self.detector.detect(frame)
+        t2 = time.perf_counter()
+        localizations = [self.localizer.localize(frame, d) for d in detections]
+        t3 = time.perf_counter()
+        ms = {"render": (t1 - t0) * 1e3, "detect": (t2 - t1) * 1e3, "localize": (t3 - t2) * 1e3}
+        return Cycle(frame, detections, localizations, ms)
+
+
+def errors_of(cycle: Cycle, perception: ScenePerception) -> Mapping[str, tuple[float, float]]:
+    """Per detected instance: the position (m) and angle (rad) errors of its localization
+    against ground truth (false positives and failures left out)."""
+    out = {}
+    for loc in cycle.poses:
+        inst = loc.detection.truth
+        if inst is None or loc.pose is None:
+            continue
+        truth = perception.truth(inst)
+        out[inst] = se3.distance(loc.pose, truth)
+    return out
