@@ -29,6 +29,7 @@ BUDGETS = {
     "editor_update_ms": 50.0,
     "emg_decode_us": 200.0,
     "step_io_us": 20.0,
+    "perception_cycle_ms": 100.0,
 }
 """The budgets of DESIGN.md that this module measures."""
 
@@ -484,6 +485,7 @@ BENCHMARKS = (
     "emg_features",
     "emg_decode",
     "step_stream",
+    "perception_cycle",
 )
 """The benchmarks of :func:`run_all`, in the order they run (``sct bench --only``)."""
 
@@ -549,6 +551,43 @@ def step_stream(lib: Any, target: Target, *, rows: int = 200_000) -> dict[str, A
     }
 
 
+def perception_cycle(lib: Any, target: Target, *, cycles: int = 30) -> dict[str, Any]:
+    """One perception cycle (render colour, depth and segmentation; detect; localize each
+    detection) on the world's start view: wall time (Mesa's renderer draws on threads of its
+    own, which this thread's CPU time would leave out), median of ``cycles``."""
+    import sctkit.sim  # noqa: F401 - MUJOCO_GL before mujoco loads
+    from sctkit.perception.pipeline import ScenePerception
+    from sctkit.runtime.world_state import WorldState
+    from sctkit.sim.plant import Plant
+
+    perception = ScenePerception(Plant(lib, WorldState.from_world(lib, target.world)))
+    try:
+        perception.cycle()  # the renderer's first frame compiles its shaders
+        stages: dict[str, list[float]] = {}
+        totals, cpu, seen = [], [], 0
+        for _ in range(cycles):
+            t0, c0 = time.perf_counter(), time.thread_time()
+            cycle = perception.cycle()
+            totals.append((time.perf_counter() - t0) * 1e3)
+            cpu.append((time.thread_time() - c0) * 1e3)
+            seen = max(seen, len(cycle.poses))
+            for k, v in cycle.ms.items():
+                stages.setdefault(k, []).append(v)
+    finally:
+        perception.close()
+    median = statistics.median(totals)
+    return {
+        "world": target.world,
+        "objects_localized": seen,
+        "median_ms": round(median, 2),
+        "max_ms": round(max(totals), 2),
+        "median_thread_cpu_ms": round(statistics.median(cpu), 2),
+        **{f"{k}_ms": round(statistics.median(v), 2) for k, v in stages.items()},
+        "budget_ms": BUDGETS["perception_cycle_ms"],
+        "ok": median <= BUDGETS["perception_cycle_ms"],
+    }
+
+
 def run_all(
     target: Target,
     only: set[str] | None = None,
@@ -569,6 +608,7 @@ def run_all(
         "emg_features": emg_features,
         "emg_decode": emg_decode,
         "step_stream": lambda: step_stream(lib, target),
+        "perception_cycle": lambda: perception_cycle(lib, target),
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
     for name in BENCHMARKS:

@@ -514,6 +514,7 @@ def scene(world: str, output: Path | None, library: Path | None) -> None:
             "emg_features",
             "emg_decode",
             "step_stream",
+            "perception_cycle",
         ]
     ),
     help="Run only these benchmarks.",

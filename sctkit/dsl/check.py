@@ -7,7 +7,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
 from sctkit.dsl.diagnostics import Diagnostic, Report
-from sctkit.dsl.library import Document, Library, display_name, load_library
+from sctkit.dsl.library import Library, display_name, load_library
+from sctkit.dsl.yaml_loader import Document
 from sctkit.dsl.semantics import ResolvedLibrary, check_library
 
 if TYPE_CHECKING:

@@ -72,7 +72,7 @@ class Intrinsics:
         z = p[:, 2]
         return np.stack([self.fx * p[:, 0] / z + self.cx, self.fy * p[:, 1] / z + self.cy], 1)
 
-    def back_project(self, depth: Array, rows: Array, cols: Array) -> Array:
+    def back_project(self, depth: Any, rows: Any, cols: Any) -> Array:
         """The optical-frame points of pixels ``(rows, cols)`` with depths ``depth`` (N×3)."""
         z = np.asarray(depth, dtype=float)
         x = (np.asarray(cols, dtype=float) - self.cx) * z / self.fx
@@ -135,7 +135,7 @@ class DepthNoise:
             luminance = (rgb[..., :3].astype(float) @ np.array([0.299, 0.587, 0.114])) / 255.0
             lost |= (luminance < self.dark_luminance) & (rng.random(z.shape) < self.p_dark)
         if shiny is not None:
-            lost |= shiny & (rng.random(z.shape) < self.p_shiny)
+            lost |= np.asarray(shiny, dtype=bool) & (rng.random(z.shape) < self.p_shiny)
         z[lost] = np.nan
         return z
 
@@ -165,7 +165,8 @@ def optical_from_k(T_base_k: Array) -> Array:
     """The optical frame (x right, y down, z forward) of a camera frame K whose x is the
     optical axis and z up: optical z = K x, optical x = −K y, optical y = −K z."""
     turn = np.array([[0, 0, 1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 0, 0, 1.0]])
-    return np.asarray(T_base_k, dtype=float) @ turn
+    out: Array = np.asarray(T_base_k, dtype=float) @ turn
+    return out
 
 
 class RGBDCamera:
@@ -253,7 +254,8 @@ class RGBDCamera:
         """The base-frame points of ``frame``'s valid depth pixels within ``mask`` (N×3)."""
         rows, cols = np.nonzero(mask & np.isfinite(frame.depth))
         p = frame.intrinsics.back_project(frame.depth[rows, cols], rows, cols)
-        return p @ frame.T_base_optical[:3, :3].T + frame.T_base_optical[:3, 3]
+        out: Array = p @ frame.T_base_optical[:3, :3].T + frame.T_base_optical[:3, 3]
+        return out
 
 
 def world_to_optical(T_base_optical: Array, T_world_base: Array, points_world: Array) -> Array:
@@ -261,4 +263,5 @@ def world_to_optical(T_base_optical: Array, T_world_base: Array, points_world: A
     ``T_world_base``."""
     t = se3.inverse(T_world_base @ T_base_optical)
     p = np.asarray(points_world, dtype=float).reshape(-1, 3)
-    return p @ t[:3, :3].T + t[:3, 3]
+    out: Array = p @ t[:3, :3].T + t[:3, 3]
+    return out

@@ -122,7 +122,7 @@ class RenderedDetector:
         seen = frame.geom >= 0
         owner = np.full(frame.geom.shape, -1, dtype=np.int64)
         inside = seen & (frame.geom < len(self._owner))
-        owner[inside] = self._owner[frame.geom[inside]]
+        owner[inside] = self._owner[np.asarray(frame.geom, dtype=np.int64)[inside]]
         out: list[Detection] = []
         for i, t in enumerate(self.targets):
             rows, cols = np.nonzero(owner == i)

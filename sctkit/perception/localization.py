@@ -93,7 +93,7 @@ def model_cloud(geometry: Mapping[str, Any], n: int = 1500, seed: int = 0) -> Ar
     return None
 
 
-def _upright(yaw: float, xyz: Array) -> Array:
+def _upright(yaw: float, xyz: Any) -> Array:
     return se3.make(xyz, [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
 
 

@@ -91,9 +91,13 @@ class ScenePerception:
         p = self.plant
         t_base_world = se3.inverse(p.base_pose())
         target = self.targets[instance]
-        if target.part == "handle":
-            return t_base_world @ p.handle_pose(instance)
-        return t_base_world @ p.scene.object_pose(p.data, instance)
+        pose = (
+            p.handle_pose(instance)
+            if target.part == "handle"
+            else p.scene.object_pose(p.data, instance)
+        )
+        out: Array = t_base_world @ pose
+        return out
 
     def _expected(self, frame: Frame) -> dict[str, float]:
         """Instance -> pixels its silhouette would cover unoccluded, and its range (m): the

@@ -1,0 +1,92 @@
+"""Detection and localization on rendered kitchen views: boxes fit the masks, the error model
+does what it says, poses come out within the bounds the noise allows, and nothing the camera
+gives makes the pipeline raise."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+import pytest
+
+from sctkit.perception.detection import Detection, DetectorErrors, RenderedDetector
+
+
+def test_without_errors_every_box_is_its_mask_s(kitchen: Any) -> None:
+    frame = kitchen.camera.capture(kitchen.plant.data)
+    exact = RenderedDetector(kitchen.detector.targets, errors=DetectorErrors(enabled=False))
+    found = exact.detect(frame)
+    assert {d.truth for d in found} == {"red_mug", "lab_bottle"}  # what the chair faces
+    for d in found:
+        rows, cols = np.nonzero(np.isin(frame.geom, kitchen.targets[d.truth].geoms))
+        assert d.box == (cols.min(), rows.min(), cols.max() + 1, rows.max() + 1)
+        assert d.category == d.truth  # each instance is of its own database object here
+
+
+def test_misses_grow_with_occlusion_and_confusion_stays_among_similar(kitchen: Any) -> None:
+    frame = kitchen.camera.capture(kitchen.plant.data)
+    errors = DetectorErrors(p_confuse=0.3, fp_rate=0.0)
+    det = RenderedDetector(
+        kitchen.detector.targets, errors=errors, similar=kitchen.detector.similar, seed=3
+    )
+    full = np.isin(frame.geom, kitchen.targets["red_mug"].geoms).sum()
+
+    def rate(visible: float) -> float:
+        det.expected_pixels = {"red_mug": full / visible}
+        hits = [d for _ in range(400) for d in det.detect(frame) if d.truth == "red_mug"]
+        assert all(d.category in ("red_mug", "lab_bottle") for d in hits)
+        return len(hits) / 400
+
+    seen, half, little = rate(1.0), rate(0.5), rate(0.1)
+    assert seen > half > 0.5 and little == 0.0  # under min_visible: never
+    confused = [d for _ in range(200) for d in det.detect(frame) if d.truth == "lab_bottle"]
+    share = np.mean([d.category == "red_mug" for d in confused])
+    assert 0.15 < share < 0.45  # p_confuse 0.3, only with the similar category
+
+
+def test_false_positives_are_marked_as_such(kitchen: Any) -> None:
+    frame = kitchen.camera.capture(kitchen.plant.data)
+    det = RenderedDetector(kitchen.detector.targets, errors=DetectorErrors(fp_rate=2.0), seed=4)
+    ghosts = [d for _ in range(50) for d in det.detect(frame) if d.truth is None]
+    assert 50 < len(ghosts) < 160 and all(d.score <= 0.6 for d in ghosts)
+    # localizing a ghost never raises: it gives a pose or says why not
+    for d in ghosts[:20]:
+        loc = kitchen.localizer.localize(frame, d)
+        assert loc.pose is not None or loc.why_not
+
+
+def test_median_errors_over_random_views_stay_within_the_noise_bound(kitchen: Any) -> None:
+    """At 0.6-1.4 m the depth noise is 2-6 mm a pixel and the 4 mm voxels and 1.2 cm ICP
+    gate average it down: a median position error under 1.5 cm for objects (ICP over the
+    whole seen surface) and under 3 cm for handles (a dozen points on a 12 mm bar), tilt
+    and handle angles under 3 degrees. The note and docs/perception.md give 200 views."""
+    from sctkit.perception.accuracy import measure
+
+    for acc in measure(kitchen, 12, seed=5):
+        s = acc.stats()
+        assert acc.found == 12, acc
+        bound = 1.5 if acc.part == "object" else 3.0
+        assert s["median_cm"] < bound, (acc.instance, s)
+        assert s["median_deg"] < 3.0, (acc.instance, s)
+
+
+@pytest.mark.parametrize(
+    "what",
+    ["outside", "nan_depth", "empty_depth", "tiny_box", "no_geometry"],
+)
+def test_bad_camera_input_is_reported_not_raised(kitchen: Any, what: str) -> None:
+    frame = kitchen.camera.capture(kitchen.plant.data)
+    d = Detection("red_mug", (120.0, 100.0, 150.0, 130.0), 0.9)
+    if what == "outside":
+        d = replace(d, box=(400.0, 300.0, 480.0, 360.0))
+    elif what == "nan_depth":
+        frame.depth[:] = np.nan
+    elif what == "empty_depth":
+        frame.depth = np.full((0, 0), np.nan)
+    elif what == "tiny_box":
+        d = replace(d, box=(10.0, 10.0, 10.5, 10.5))
+    else:
+        d = replace(d, category="no_such_object")
+    loc = kitchen.localizer.localize(frame, d)
+    assert loc.pose is None and loc.why_not, loc
