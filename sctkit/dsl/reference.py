@@ -23,6 +23,7 @@ _FOLDERS = {
     "world": "worlds/",
     "scenario": "scenarios/",
     "controller": "robot/",
+    "perception": "robot/",
     "library": "library.yaml",
 }
 

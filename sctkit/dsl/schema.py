@@ -25,6 +25,7 @@ FILE_KINDS: dict[str, str] = {
     "world": "a world state",
     "scenario": "a sequence of tasks for sct run",
     "controller": "the controller's parameters",
+    "perception": "the perception parameters: anchoring and odometry",
     "library": "a library's manifest: the library it extends",
 }
 """Every file kind, by the first key of its files."""
@@ -52,6 +53,11 @@ def _schemas() -> tuple[dict[str, Any], Any]:
         resources.append((schema["$id"], Resource.from_contents(schema)))
     registry: Registry[Any] = Registry().with_resources(resources)
     return raw, registry
+
+
+def schema_of(kind: str) -> dict[str, Any]:
+    """The JSON Schema of a file kind, as written (shared: treat it as read-only)."""
+    return _schemas()[0][kind]
 
 
 @functools.cache

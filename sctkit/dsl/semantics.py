@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 from sctkit.dsl.diagnostics import Mark, Report, did_you_mean
 from sctkit.dsl.inheritance import ResolvedObject, resolve
 from sctkit.dsl.library import Library
+from sctkit.dsl.units import UNITS, parse_quantity
 from sctkit.dsl.values import LiteralRef, ValueReader, format_literal, parse_literal
 from sctkit.dsl.yaml_loader import Document
 
@@ -741,6 +742,56 @@ def _controllers(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
             report.error("E-value", "platform: y_min must be below y_max", doc.mark(("platform",)))
 
 
+_BOUNDS = {
+    "minimum": (lambda v, b: v >= b, "at least"),
+    "exclusiveMinimum": (lambda v, b: v > b, "above"),
+    "maximum": (lambda v, b: v <= b, "at most"),
+    "exclusiveMaximum": (lambda v, b: v < b, "below"),
+}
+"""JSON Schema's numeric bounds: the test, and how a message says it."""
+
+
+def _perceptions(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
+    """Perception files: every quantity written with a unit converts and keeps the bounds its
+    schema gives plain numbers (the schema's bounds are the only ones); ``match_distance`` is
+    not below ``min_distance``."""
+    from sctkit.dsl.schema import schema_of
+
+    schema = schema_of("perception")["properties"]
+    for _name, doc in sorted(lib.valid("perception").items()):
+        si: dict[tuple[str, str], float] = {}
+        for block, spec in schema.items():
+            values = doc.data.get(block)
+            if not isinstance(values, dict) or "properties" not in spec:
+                continue
+            for key, value in values.items():
+                prop = spec["properties"].get(key, {})
+                kind = prop.get("$ref", "").rpartition("/")[2]
+                if kind not in UNITS:
+                    continue
+                mark = doc.mark((block, key))
+                q = parse_quantity(value, kind)
+                if q.value is None:
+                    report.error(q.code, f"{block}.{key}: {q.error}", mark, q.hint)
+                    continue
+                si[block, key] = q.value
+                for bound, (ok, words) in _BOUNDS.items():
+                    if bound in prop and not ok(q.value, prop[bound]):
+                        report.error(
+                            "E-value",
+                            f"{block}.{key} is {q.value:g}, must be {words} {prop[bound]:g}",
+                            mark,
+                        )
+        lo, hi = si.get(("anchoring", "min_distance")), si.get(("anchoring", "match_distance"))
+        if lo is not None and hi is not None and hi < lo:
+            report.error(
+                "E-value",
+                f"anchoring: match_distance {hi:g} m is below min_distance {lo:g} m",
+                doc.mark(("anchoring", "match_distance")),
+                "a detection nearer than min_distance to an anchor must be able to match it",
+            )
+
+
 def check_library(
     lib: Library, report: Report, *, memo: TemplateMemo | None = None
 ) -> ResolvedLibrary:
@@ -791,5 +842,6 @@ def check_library(
     _worlds(rl, report)
     _scenarios(rl, report)
     _controllers(lib, rl, report)
+    _perceptions(lib, rl, report)
     check_templates(rl, report, memo)
     return rl

@@ -108,6 +108,11 @@ class RuntimeLibrary:
     """The library's controller file as written (``robot/controller.yaml``), and where it is
     (``controller_source``): the controller a run uses. None: the bundled one."""
     controller_source: str = ""
+    perception: Mapping[str, Any] | None = None
+    """The library's perception file as written (``robot/perception.yaml``), and where it is
+    (``perception_source``): anchoring and odometry parameters
+    (:mod:`sctkit.perception.parameters`). None: the defaults."""
+    perception_source: str = ""
 
     @classmethod
     def from_resolved(cls, rl: ResolvedLibrary) -> RuntimeLibrary:
@@ -124,7 +129,11 @@ class RuntimeLibrary:
         parts = ((robot.data.get("parts") or {}) if robot else {}).items()
         controllers = rl.library.definitions["controller"]
         ctl_doc = controllers[min(controllers)] if controllers else None
+        perceptions = rl.library.definitions["perception"]
+        per_doc = perceptions[min(perceptions)] if perceptions else None
         return cls(
+            perception=None if per_doc is None else MappingProxyType(dict(per_doc.data)),
+            perception_source="" if per_doc is None else str(per_doc.path),
             controller=None if ctl_doc is None else MappingProxyType(dict(ctl_doc.data)),
             controller_source="" if ctl_doc is None else str(ctl_doc.path),
             robot_sensors=frozenset((robot.data.get("sensors") or {}) if robot else {}),

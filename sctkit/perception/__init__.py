@@ -1,0 +1,1 @@
+"""World modeling (§2.4): camera, detection, localization, anchoring, odometry."""
