@@ -1,0 +1,106 @@
+"""Wheel odometry from quantised encoders, with a seeded error model, so that it drifts.
+
+The chair's pose in the world state comes from here, not from the simulator's ground truth
+(§2.4.4: anchors are tracked "taking into consideration wheelchair odometry"). Each update
+takes the two driven wheels' true absolute angles and
+
+1. quantises them as an encoder does: ``n = round(φ / Δ)``, ``Δ = 2π / ticks_per_rev``;
+2. adds slip to each wheel's increment ``Δn``: ``δφ = Δ (Δn + slip · sqrt(|Δn|) · N(0, 1))``
+   (independent per tick, so the variance grows with the distance rolled, not with time);
+3. integrates ``δφ`` through the differential-drive model of :mod:`sctkit.control.platform`
+   (:func:`~sctkit.control.platform.chair_twist`, then
+   :func:`~sctkit.control.platform.odometry_step` over one unit step) with *miscalibrated*
+   geometry: each wheel's radius ``r (1 + e_l)``, ``r (1 + e_r)`` and the track ``b (1 + e_b)``,
+   ``e_l, e_r ~ U(±radius_error)``, ``e_b ~ U(±track_error)``, drawn once from the seed.
+
+Unequal radii turn a straight drive into an arc and a wrong track scales every turn: the drift
+of real wheel odometry. With every error zero the pose is the platform's
+:class:`~sctkit.control.platform.Odometry` of the quantised angles.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sctkit.control.platform import DiffDrive, chair_twist, odometry_step
+from sctkit.perception.parameters import OdometryParameters
+from sctkit.runtime import se3
+from sctkit.runtime.se3 import Array
+
+__all__ = ["WheelOdometry"]
+
+
+def _planar(T: Array) -> tuple[float, float, float]:
+    """``(x, y, θ)`` of a pose (its heading about z)."""
+    return float(T[0, 3]), float(T[1, 3]), math.atan2(float(T[1, 0]), float(T[0, 0]))
+
+
+class WheelOdometry:
+    """The chair's pose integrated from the wheel encoders, with calibration error and slip."""
+
+    def __init__(
+        self,
+        drive: DiffDrive,
+        start: Array,
+        params: OdometryParameters | None = None,
+        *,
+        phi: tuple[float, float] = (0.0, 0.0),
+    ) -> None:
+        """Odometry starting at ``start``.
+
+        Args:
+            drive: The true wheel radius and track (the model's).
+            start: ``T_world_base`` at the start (4x4); the chair moves in the plane, level,
+                at the start's height.
+            params: Encoder resolution and error model (default: the defaults).
+            phi: The wheels' absolute angles at the start (rad), left and right.
+        """
+        self.drive = drive
+        self.params = params or OdometryParameters()
+        self._rng = np.random.default_rng(self.params.seed)
+        p = self.params
+        e_l, e_r = self._rng.uniform(-p.radius_error, p.radius_error, 2)
+        e_b = self._rng.uniform(-p.track_error, p.track_error)
+        self.radii = (drive.radius * (1.0 + float(e_l)), drive.radius * (1.0 + float(e_r)))
+        """The wheel radii the odometry believes (m), left and right."""
+        self.track = drive.track * (1.0 + float(e_b))
+        """The track the odometry believes (m)."""
+        self._tick = 2.0 * math.pi / p.ticks_per_rev
+        self._ticks = self._count(phi)
+        self._start = np.array(start, dtype=float)
+        self.x, self.y, self.theta = _planar(self._start)
+
+    def _count(self, phi: tuple[float, float]) -> tuple[int, int]:
+        return round(phi[0] / self._tick), round(phi[1] / self._tick)
+
+    def _travel(self, dn: int) -> float:
+        """A wheel's measured angle increment (rad) for ``dn`` ticks, with slip."""
+        slip = self.params.slip * math.sqrt(abs(dn)) * self._rng.standard_normal() if dn else 0.0
+        return self._tick * (dn + slip)
+
+    def update(self, phi_left: float, phi_right: float) -> Array:
+        """Advance to the wheels' new absolute angles (rad); returns :attr:`pose`.
+
+        A non-finite angle is ignored (the encoders keep their count).
+        """
+        if not (math.isfinite(phi_left) and math.isfinite(phi_right)):
+            return self.pose
+        ticks = self._count((phi_left, phi_right))
+        dl = self._travel(ticks[0] - self._ticks[0])
+        dr = self._travel(ticks[1] - self._ticks[1])
+        self._ticks = ticks
+        # chair_twist with unequal radii: v = (r_r dr + r_l dl)/2, ω = (r_r dr − r_l dl)/b
+        rl, rr = self.radii
+        v, omega = chair_twist(dl * rl, dr * rr, 1.0, self.track)
+        self.x, self.y, self.theta = odometry_step(self.x, self.y, self.theta, v, omega, 1.0)
+        return self.pose
+
+    @property
+    def pose(self) -> Array:
+        """``T_world_base`` as odometry has it (4x4: level, at the start pose's height)."""
+        T = se3.identity()
+        T[:3, :3] = se3.rpy_matrix(0.0, 0.0, self.theta)
+        T[:3, 3] = (self.x, self.y, self._start[2, 3])
+        return T
