@@ -1,1 +1,2 @@
-"""Perception: a simulated RGB-D camera, detection, localization and anchoring (§2.4)."""
+"""World modelling (§2.4): a simulated RGB-D camera, detection, localization, anchoring and
+odometry."""
