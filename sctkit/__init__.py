@@ -8,6 +8,12 @@ The public API is what this module re-exports; everything else is internal and m
 True
 """
 
+import os as _os
+
+# MuJoCo picks its OpenGL platform when first imported, by whatever module imports it first:
+# offscreen (the perception's camera) without a display, unless the user chose another
+_os.environ.setdefault("MUJOCO_GL", "egl")
+
 from sctkit.compile.artefacts import compile_library as compile_library
 from sctkit.compile.artefacts import domain_text as domain_text
 from sctkit.compile.artefacts import problem_text as problem_text

@@ -2,8 +2,3 @@
 
 Importing a module of this package imports mujoco; ``sctkit.dsl`` and ``sctkit.compile`` never do.
 """
-
-import os
-
-# offscreen rendering (sctkit.perception's camera) without a display; set before mujoco loads
-os.environ.setdefault("MUJOCO_GL", "egl")
