@@ -8,8 +8,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 from sctkit.dsl.diagnostics import Diagnostic, Report
 from sctkit.dsl.library import Library, display_name, load_library
-from sctkit.dsl.yaml_loader import Document
 from sctkit.dsl.semantics import ResolvedLibrary, check_library
+from sctkit.dsl.yaml_loader import Document
 
 if TYPE_CHECKING:
     from sctkit.dsl.templates import TemplateMemo

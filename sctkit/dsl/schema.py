@@ -57,7 +57,8 @@ def _schemas() -> tuple[dict[str, Any], Any]:
 
 def schema_of(kind: str) -> dict[str, Any]:
     """The JSON Schema of a file kind, as written (shared: treat it as read-only)."""
-    return _schemas()[0][kind]
+    schema: dict[str, Any] = _schemas()[0][kind]
+    return schema
 
 
 @functools.cache

@@ -8,7 +8,7 @@ result is usable by the compiler only when the report has no errors.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -742,7 +742,7 @@ def _controllers(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
             report.error("E-value", "platform: y_min must be below y_max", doc.mark(("platform",)))
 
 
-_BOUNDS = {
+_BOUNDS: dict[str, tuple[Callable[[float, float], bool], str]] = {
     "minimum": (lambda v, b: v >= b, "at least"),
     "exclusiveMinimum": (lambda v, b: v > b, "above"),
     "maximum": (lambda v, b: v <= b, "at most"),

@@ -216,7 +216,7 @@ def test_labels_near_one_point_step_apart_clear_of_those_already_drawn() -> None
     from sctkit.edit.preview import LABEL_GAP, spread_labels
 
     # 1.1 cm apart across a 2 cm grid line, at one point, and one far away
-    points = [np.array([0.0, 0.0, 0.5]), np.array([0.011, 0.0, 0.5]), np.zeros(3) + [0, 0, 0.5]]
+    points = [np.array([0.0, 0.0, 0.5]), np.array([0.011, 0.0, 0.5]), np.array([0.0, 0.0, 0.5])]
     points.append(np.array([1.0, 1.0, 1.0]))
     placed = [np.array([0.0, 0.0, 0.5 - LABEL_GAP])]  # a frame's label just under the point
     out = spread_labels(points, placed)

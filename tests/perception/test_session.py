@@ -1,0 +1,41 @@
+"""``sct perceive``'s session: the kitchen's movable objects, removed from the world state,
+are found, anchored under their names and placed within the localization's errors, while the
+chair turns and its pose comes from odometry."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from sctkit.runtime.library import RuntimeLibrary
+
+
+def test_the_kitchen_s_mug_and_bottle_are_found_and_anchored(
+    lib: RuntimeLibrary, tmp_path: Path
+) -> None:
+    from sctkit.perception.session import annotate, perceive
+
+    result = perceive(lib, "kitchen", seed=0, seconds=2.0, turn_deg=30.0)
+    rows = {r.name: r for r in result.rows}
+    assert set(rows) == {"red_mug", "lab_bottle"}, rows
+    for row in rows.values():
+        assert row.truth == row.name and row.position_error < 0.02, row
+    assert result.counts.get("created") == 2 and result.counts.get("updated", 0) >= 5
+    assert 0 < result.odometry_error < 0.01  # it drifts, a little, on the spot
+    png = tmp_path / "view.png"
+    annotate(result, png)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_in_view_is_the_camera_s_frustum(kitchen: object) -> None:
+    """Anchors age only in view: a point ahead of the camera is, one behind it or off to the
+    side is not."""
+    import numpy as np
+
+    from sctkit.perception.session import _in_view
+
+    frame = kitchen.camera.capture(kitchen.plant.data)  # type: ignore[attr-defined]
+    base = kitchen.plant.base_pose()  # type: ignore[attr-defined]
+    mug = base @ kitchen.truth("red_mug")  # type: ignore[attr-defined]
+    assert _in_view(frame, base, mug[:3, 3])
+    assert not _in_view(frame, base, base[:3, 3] - 2.0 * base[:3, 0])  # behind the chair
+    assert not _in_view(frame, base, mug[:3, 3] + np.array([0.0, 3.0, 0.0]))  # far left
