@@ -17,6 +17,7 @@ from typing import Any, TypeVar
 import click
 
 from sctkit import __version__
+from sctkit.cli.perceive_command import perceive
 from sctkit.errors import DslError, SctError, UsageError
 
 EXIT_OK, EXIT_WARNINGS, EXIT_ERRORS, EXIT_INTERNAL = 0, 1, 2, 3
@@ -732,6 +733,8 @@ def emg_eval(**options: Any) -> None:
 
     eval_command(**options)
 
+
+cli.add_command(perceive)  # sct perceive dataset (sctkit/cli/perceive_command.py)
 
 if __name__ == "__main__":
     main()

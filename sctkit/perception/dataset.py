@@ -56,6 +56,7 @@ __all__ = [
     "Randomisation",
     "SyntheticScenes",
     "annotate",
+    "check_output_folder",
     "write_dataset",
 ]
 
@@ -415,7 +416,7 @@ def _folder_mode() -> int:
     return 0o777 & ~mask
 
 
-def _check_out(out: Path, force: bool) -> None:
+def check_output_folder(out: Path, force: bool) -> None:
     """Refuse, before anything is rendered, an ``out`` that is a file or a non-empty folder
     (without ``force``)."""
     if out.is_symlink() or (out.exists() and not out.is_dir()):
@@ -473,7 +474,7 @@ def write_dataset(
     if not 1 <= images <= MAX_IMAGES:
         raise DatasetError(f"images {images}: expected 1 to {MAX_IMAGES}")
     out = Path(out).absolute()
-    _check_out(out, force)
+    check_output_folder(out, force)
     r = randomisation if randomisation is not None else Randomisation()
     start = time.perf_counter()
     scene = build_scene(lib, world)
