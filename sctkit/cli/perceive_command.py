@@ -9,6 +9,7 @@ runs, not at import (``python -m sctkit.cli.main`` would otherwise import in a c
 from __future__ import annotations
 
 import functools
+import math
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -31,9 +32,86 @@ def _handled(fn: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
-@click.group(invoke_without_command=False)
-def perceive() -> None:
-    """Perception (§2.4): synthetic training data for the object detector."""
+@click.group(invoke_without_command=True)
+@click.option(
+    "--world", "world", default="kitchen", show_default=True, help="World name or world file."
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seeds noise and errors.")
+@click.option(
+    "--seconds",
+    type=click.FloatRange(0.2, 60.0),
+    default=4.0,
+    show_default=True,
+    help="How long to perceive (simulated; 5 cycles a second).",
+)
+@click.option(
+    "--turn",
+    type=click.FloatRange(-180.0, 180.0),
+    default=40.0,
+    show_default=True,
+    help="How far the chair turns on the spot and back meanwhile (degrees).",
+)
+@click.option(
+    "--record",
+    type=click.Path(path_type=Path, file_okay=False),
+    default=None,
+    help="Folder to write the annotated last view into (view.png).",
+)
+@click.option(
+    "--library",
+    type=click.Path(path_type=Path, file_okay=False),
+    default=None,
+    help="Library the world and objects come from (default: the bundled one).",
+)
+@click.pass_context
+@_handled
+def perceive(
+    ctx: click.Context,
+    world: str,
+    seed: int,
+    seconds: float,
+    turn: float,
+    record: Path | None,
+    library: Path | None,
+) -> None:
+    """Perception (§2.4). Alone: the robot's view of a world, perceived while the chair turns
+    (the movable objects found, localized and anchored on odometry): a table of the anchored
+    objects and their errors against the simulator's truth. ``sct perceive dataset``:
+    synthetic training data for a detector."""
+    if ctx.invoked_subcommand is not None:
+        return
+    from sctkit.cli.main import _runtime_library
+    from sctkit.files import check_target
+    from sctkit.perception.session import annotate
+    from sctkit.perception.session import perceive as run
+
+    target = None
+    if record is not None:
+        record.mkdir(parents=True, exist_ok=True)
+        target = check_target(record / "view.png", record)
+    lib, name = _runtime_library(world, library)
+    result = run(lib, name, seed=seed, seconds=seconds, turn_deg=turn)
+    click.echo(f"{'object':<16} {'category':<16} {'error cm':>8} {'angle deg':>9} {'events':>6}")
+    for row in result.rows:
+        click.echo(
+            f"{row.name:<16} {row.category:<16} {row.position_error * 100:8.2f} "
+            f"{math.degrees(row.angle_error):9.2f} {row.detections:6d}"
+        )
+    counts = ", ".join(f"{k} {v}" for k, v in result.counts.items()) or "none"
+    click.echo(
+        f"{result.cycles} cycles, {result.ms_per_cycle:.0f} ms each; anchoring events: {counts}; "
+        f"odometry {result.odometry_error * 100:.2f} cm off the truth"
+    )
+    if target is not None:
+        import tempfile
+
+        from sctkit.files import write_atomic
+
+        with tempfile.TemporaryDirectory() as tmp:
+            png = Path(tmp) / "view.png"
+            annotate(result, png)
+            write_atomic(target, png.read_bytes(), record)
+        click.echo(f"wrote {target}")
 
 
 @perceive.command("dataset")

@@ -39,3 +39,21 @@ def test_in_view_is_the_camera_s_frustum(kitchen: object) -> None:
     assert _in_view(frame, base, mug[:3, 3])
     assert not _in_view(frame, base, base[:3, 3] - 2.0 * base[:3, 0])  # behind the chair
     assert not _in_view(frame, base, mug[:3, 3] + np.array([0.0, 3.0, 0.0]))  # far left
+
+
+def test_sct_perceive_prints_the_table_and_writes_the_view(tmp_path: Path) -> None:
+    from click.testing import CliRunner
+
+    from sctkit.cli.main import cli
+
+    out = CliRunner().invoke(
+        cli, ["perceive", "--seconds", "1", "--record", str(tmp_path)], catch_exceptions=False
+    )
+    assert out.exit_code == 0, out.output
+    lines = out.stdout.splitlines()
+    assert lines[0].split() == ["object", "category", "error", "cm", "angle", "deg", "events"]
+    assert {ln.split()[0] for ln in lines[1:3]} == {"red_mug", "lab_bottle"}
+    assert "anchoring events: created 2" in out.stdout
+    assert (tmp_path / "view.png").read_bytes()[:4] == b"\x89PNG"
+    bad = CliRunner().invoke(cli, ["perceive", "--world", "nowhere"], catch_exceptions=False)
+    assert bad.exit_code == 2 and bad.stderr.strip().startswith("sct: error: --world nowhere")
