@@ -584,6 +584,14 @@ def main(argv: Sequence[str] | None = None) -> None:
 )
 @click.option("--viewer", is_flag=True, help="Show the MuJoCo viewer (needs a display).")
 @click.option(
+    "--perception",
+    type=click.Choice(["truth", "sim"]),
+    default="truth",
+    show_default=True,
+    help="Where the world state comes from: the simulator's truth, or 'sim': the chair from "
+    "odometry, the objects from the camera, detection, localization and anchoring.",
+)
+@click.option(
     "--gui",
     is_flag=True,
     help="Serve the tablet view (§2.1.2, Fig. 5) at 127.0.0.1; URL on stderr.",

@@ -92,6 +92,7 @@ def run_command(
     viewer: bool,
     fmt: str,
     gui: bool = False,
+    perception: str = "truth",
     library: Path | None,
     runtime_library: Callable[[str, Path | None], tuple[Any, str]],
 ) -> int:
@@ -169,6 +170,10 @@ def run_command(
     from sctkit.run.simulation import Simulation
 
     sim = Simulation(lib, ws)
+    if perception == "sim":
+        from sctkit.run.perceived import PerceivedWorld
+
+        sim.perceived = PerceivedWorld(sim, seed=seed)
     if gui:  # the tablet view of §2.1.2, fed by the simulation's observer hook
         try:
             from sctkit.gui.tablet import TabletServer
@@ -228,6 +233,15 @@ def run_command(
             )
     table = [r.row() for r in results]
     rtf = sim.time / sim.wall if sim.wall > 0 else float("nan")
+    seen: dict[str, Any] = {}
+    if sim.perceived is not None:
+        seen = {
+            "objects": sim.perceived.errors(),
+            "anchoring_events": sim.perceived.events(),
+            "cycles": sim.perceived.cycles,
+            "ms_per_cycle": round(sim.perceived.ms / max(1, sim.perceived.cycles), 1),
+        }
+        meta_out["perception"] = "sim"
     if fmt == "json":
         click.echo(
             json.dumps(
@@ -236,6 +250,7 @@ def run_command(
                     "results": table,
                     "outcomes": {k: sum(r["outcome"] == k for r in table) for k in OUTCOME_WORDS},
                     "real_time_factor": round(rtf, 2),
+                    **({"perception": seen} if seen else {}),
                 },
                 indent=2,
             )
@@ -248,8 +263,28 @@ def run_command(
             + (f"; recorded in {record}" if record else ""),
             err=True,
         )
+        if seen:
+            click.echo(_perception_table(seen), err=True)
     if interrupted:
         click.echo("sct run: interrupted; the recording holds the run so far", err=True)
         return 130
     ok = len(table) == len(specs) and not any(r["outcome"] == "failed" for r in table)
     return 0 if ok else 1
+
+
+def _perception_table(seen: dict[str, Any]) -> str:
+    """The anchored objects' pose errors and the anchoring events of a perceived run."""
+    import math
+
+    lines = [f"{'anchored':<14} {'mean cm':>8} {'worst cm':>8} {'mean deg':>8} {'worst deg':>9}"]
+    for name, e in seen["objects"].items():
+        lines.append(
+            f"{name:<14} {e['position_mean_m'] * 100:8.2f} {e['position_worst_m'] * 100:8.2f} "
+            f"{math.degrees(e['angle_mean_rad']):8.2f} {math.degrees(e['angle_worst_rad']):9.2f}"
+        )
+    events = ", ".join(f"{k} {v}" for k, v in seen["anchoring_events"].items()) or "none"
+    lines.append(
+        f"perception: {seen['cycles']} cycles, {seen['ms_per_cycle']} ms each; "
+        f"anchoring events: {events}"
+    )
+    return "\n".join(lines)

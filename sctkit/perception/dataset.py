@@ -302,7 +302,7 @@ class SyntheticScenes:
         if p[2] >= -0.05:
             return False
         u, v = self.intrinsics.project(np.array([p[0], -p[1], -p[2]]))[0]
-        return 0 <= u < self.intrinsics.width and 0 <= v < self.intrinsics.height
+        return bool(0 <= u < self.intrinsics.width and 0 <= v < self.intrinsics.height)
 
     def _pose_chair(self, rng: np.random.Generator) -> int:
         """Face a random target; the index of the one faced (it covers enough pixels)."""
@@ -488,7 +488,8 @@ def write_dataset(
         try:
             os.chmod(tmp, _folder_mode())  # mkdtemp's 0700, as mkdir would have made it
             (tmp / IMAGES).mkdir()
-            image_rows, annotations = [], []
+            image_rows: list[dict[str, Any]] = []
+            annotations: list[dict[str, Any]] = []
             counts = dict.fromkeys(category_id, 0)
             for k in range(images):
                 rgb, owner = scenes.sample(np.random.default_rng([seed, k]))

@@ -67,6 +67,7 @@ from sctkit.run.park import (
     PARK_TIME,
     ArmPark,
 )
+from sctkit.run.perceived import PerceivedWorld
 from sctkit.run.person import Intent, IntentModel
 from sctkit.run.plant_view import PlantView
 from sctkit.run.success import Success
@@ -144,6 +145,9 @@ class Simulation(Plant):
         """The home button between tasks."""
         self.driving = Driver(self)
         """Docking and driving the chair."""
+        self.perceived: PerceivedWorld | None = None
+        """The world state from perception (odometry, camera, anchoring) instead of the
+        simulator's truth (:mod:`sctkit.run.perceived`); None: the truth."""
 
     # ------------------------------------------------------------------ parking and driving
     def park(self, seconds: float = PARK_TIME, *, back_out: bool = True) -> None:
@@ -176,15 +180,22 @@ class Simulation(Plant):
         """
         world = self.world
         t_base = self.base_pose()
+        perceived = self.perceived
+        # the world's chair pose: the simulator's, or the odometry's under perception
+        believed = t_base if perceived is None else perceived.base()
         # on floats: the chair moved by more than 1e-6 in any entry (three numpy calls cost more)
-        now, known = t_base.tolist(), world.T_world_base.tolist()
+        now, known = believed.tolist(), world.T_world_base.tolist()
         if any(
             abs(a - b) > 1e-6
             for ra, rb in zip(now, known, strict=True)
             for a, b in zip(ra, rb, strict=True)
         ):
-            world.move_base(t_base)
-        t_base_world = se3.inverse(t_base)
+            world.move_base(believed)
+        t_base_world = se3.inverse(t_base)  # the robot's own frame: commands, the arm's pose
+        t_believed_world = t_base_world
+        if perceived is not None:
+            t_believed_world = se3.inverse(believed)
+            perceived.step(run.bindings, believed)
         ctx = run.ctx
         ee = self.ee_pose()
         ee_base: Array | None = None  # the EE in the base frame, for a held object only
@@ -197,7 +208,7 @@ class Simulation(Plant):
                 # articulated object's handle moves with its joint
                 origin = world.object(inst).pose
                 if origin is not None:
-                    ctx.objects[binding] = t_base_world @ origin
+                    ctx.objects[binding] = t_believed_world @ origin
                 moving = self._moving.get(inst)
                 if moving is not None and binding in ctx.frames:
                     body, t_moving_handle, t_obj_world = moving
@@ -209,6 +220,11 @@ class Simulation(Plant):
                     seen = world.object(inst).frames.get(MOVING_FRAME)
                     if seen is None or se3.norm(seen[:3, 3] - handle[:3, 3]) > 1e-3:
                         world.move_frame(inst, MOVING_FRAME, handle)
+                continue
+            if perceived is not None:  # where anchoring put it; a held one at its grasp
+                anchored = world.object(inst).pose
+                if binding not in ctx.held and anchored is not None:
+                    ctx.objects[binding] = t_believed_world @ anchored
                 continue
             pose = t_base_world @ self.scene.object_pose(self.data, inst)
             if binding in ctx.held:

@@ -1,0 +1,178 @@
+"""A run's world state from perception (``sct run --perception sim``), not from the simulator.
+
+:class:`PerceivedWorld` gives the simulation (:meth:`Simulation._sync_world
+<sctkit.run.simulation.Simulation._sync_world>`) what it takes from the world at each SCT step:
+
+- **the chair's pose** from the wheel odometry (:class:`~sctkit.perception.odometry.WheelOdometry`
+  on the wheel hinges' angles: quantised, miscalibrated, slipping), so it drifts;
+- **the free objects' poses** from anchoring (:class:`~sctkit.perception.anchoring.Anchoring`)
+  of what the camera sees, at :data:`RATE_HZ` of simulated time: render, detect, localize,
+  anchor into the run's world state. The world file's instances are the prior map: adopted as
+  anchors, moved when seen (the scenario's tasks name them). An anchor the arm hides (its
+  projection on the robot's pixels) keeps its pose; one out of view does not age; one a task
+  binds is never forgotten. A held object follows the hand at the grasp the anchored pose gave;
+- **fixtures** (furniture, drawers, doors) where the world file maps them, through the
+  odometry; a moving part's handle where its articulation puts it at the measured joint
+  position (the object database's kinematics and the joint's encoder, not a pose).
+
+The control side is the robot's own: commands in the base frame reach the arm as they do
+without perception. :meth:`PerceivedWorld.errors` is what the run's summary reports: per
+object, the anchored pose's position and angle error against the truth over the run.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from sctkit.runtime import se3
+from sctkit.runtime.se3 import Array
+
+__all__ = ["RATE_HZ", "PerceivedWorld"]
+
+RATE_HZ = 5.0
+"""Perception cycles per simulated second (each ~40 ms on one core)."""
+
+
+class PerceivedWorld:
+    """Odometry and anchoring for a :class:`~sctkit.sim.plant.Plant` (see the module)."""
+
+    def __init__(self, plant: Any, *, seed: int = 0, rate_hz: float = RATE_HZ) -> None:
+        import mujoco
+
+        from sctkit.control.platform import DiffDrive
+        from sctkit.perception.anchoring import Anchoring
+        from sctkit.perception.odometry import WheelOdometry
+        from sctkit.perception.parameters import anchoring_parameters, odometry_parameters
+        from sctkit.perception.pipeline import ScenePerception
+
+        self.plant = plant
+        self.perception = ScenePerception(plant, seed=seed)
+        self.anchoring = Anchoring(plant.world, anchoring_parameters(plant.lib))
+        m = plant.model
+        self._wheels = [
+            int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)])
+            for n in ("wheel_l", "wheel_r")
+        ]
+        q = plant.data.qpos
+        self.odometry = WheelOdometry(
+            DiffDrive.from_model(m),
+            plant.base_pose(),
+            odometry_parameters(plant.lib),
+            phi=(float(q[self._wheels[0]]), float(q[self._wheels[1]])),
+        )
+        self.period = 1.0 / rate_hz
+        self._next = plant.time
+        self._errors: dict[str, list[tuple[float, float]]] = {}
+        self.cycles = 0
+        self.ms = 0.0
+        """Wall milliseconds spent in perception cycles."""
+
+    def close(self) -> None:
+        self.perception.close()
+
+    def base(self) -> Array:
+        """``T_world_base`` from odometry, the wheels read now."""
+        q = self.plant.data.qpos
+        return self.odometry.update(float(q[self._wheels[0]]), float(q[self._wheels[1]]))
+
+    def step(self, in_task: Mapping[str, str], t_world_base: Array) -> None:
+        """A perception cycle, if one is due (``in_task``: the running task's bindings)."""
+        plant = self.plant
+        if plant.time < self._next - 1e-9:
+            return
+        import time
+
+        from sctkit.perception.anchoring import Observation
+
+        self._next += self.period * max(1, math.floor((plant.time - self._next) / self.period) + 1)
+        t0 = time.perf_counter()
+        cycle = self.perception.cycle()
+        frame = cycle.frame
+        observations = [
+            Observation(
+                loc.detection.category, loc.pose, loc.fitness, loc.rmse, loc.detection.score
+            )
+            for loc in cycle.poses
+            if loc.pose is not None and loc.detection.part == "object"
+        ]
+        world = plant.world
+        occluded = []
+        for name, obj in world.objects.items():
+            if obj.pose is None or frame.robot is None:
+                continue
+            uv = _pixel(frame, t_world_base, obj.pose[:3, 3])
+            if uv is not None and frame.robot[uv[1], uv[0]]:
+                occluded.append(name)
+        t_base_ee = se3.inverse(plant.base_pose()) @ plant.ee_pose()  # the arm's kinematics
+
+        def in_view(xyz: Array) -> bool:
+            return _pixel(frame, t_world_base, xyz) is not None
+
+        self.anchoring.update(
+            plant.time,
+            t_world_base,
+            observations,
+            in_task=set(in_task.values()),
+            occluded=occluded,
+            in_view=in_view,
+            T_base_ee=t_base_ee,
+        )
+        self.ms += (time.perf_counter() - t0) * 1e3
+        self.cycles += 1
+        self._measure()
+
+    def _measure(self) -> None:
+        """The anchored free objects' errors against the truth, now."""
+        plant = self.plant
+        for inst, target in self.perception.targets.items():
+            if target.part != "object" or inst not in plant.world.objects:
+                continue
+            obj = plant.world.object(inst)
+            if obj.pose is None:
+                continue
+            truth = plant.scene.object_pose(plant.data, inst)
+            pose = obj.pose
+            if obj.held_by is not None and obj.T_ee_obj is not None:
+                pose = (
+                    plant.world.T_world_base
+                    @ se3.inverse(plant.base_pose())
+                    @ (plant.ee_pose() @ obj.T_ee_obj)
+                )
+            tilt = math.acos(float(np.clip(truth[:3, 2] @ pose[:3, 2], -1.0, 1.0)))
+            err = float(np.linalg.norm(truth[:3, 3] - pose[:3, 3]))
+            self._errors.setdefault(inst, []).append((err, tilt))
+
+    def errors(self) -> dict[str, dict[str, float]]:
+        """Per object: mean and worst position (m) and angle (rad) error of its anchored pose."""
+        out = {}
+        for inst, errs in sorted(self._errors.items()):
+            e = np.asarray(errs)
+            out[inst] = {
+                "position_mean_m": float(e[:, 0].mean()),
+                "position_worst_m": float(e[:, 0].max()),
+                "angle_mean_rad": float(e[:, 1].mean()),
+                "angle_worst_rad": float(e[:, 1].max()),
+                "samples": len(errs),
+            }
+        return out
+
+    def events(self) -> dict[str, int]:
+        """How many anchoring events of each kind the run had."""
+        return {str(k): v for k, v in sorted(self.anchoring.counts.items())}
+
+
+def _pixel(frame: Any, t_world_base: Array, xyz: Array) -> tuple[int, int] | None:
+    """The pixel a world point falls on, or None outside the image or behind the camera."""
+    from sctkit.perception.camera import world_to_optical
+
+    opt = world_to_optical(frame.T_base_optical, t_world_base, np.asarray(xyz)[None])[0]
+    if opt[2] <= 0.1:
+        return None
+    u, v = frame.intrinsics.project(opt[None])[0]
+    if not (0 <= u < frame.intrinsics.width and 0 <= v < frame.intrinsics.height):
+        return None
+    return int(u), int(v)
