@@ -23,3 +23,7 @@ odometry:
   track_error: 0.005
   slip: 0.02
   seed: 0
+  # The heading from a yaw gyro (MEMS, calibrated): bias (rad/s) and rate noise (rad/s/sqrt(Hz)).
+  gyro: true
+  gyro_bias: 5.0e-5
+  gyro_noise: 1.0e-4

@@ -37,7 +37,9 @@ def test_validating_the_template_warns_at_the_scenario_line(tmp_path: Path) -> N
     code, err = _validate("--library", str(root), str(root / "templates" / "drink_from_mug.yaml"))
     (line,) = [ln for ln in err.splitlines() if "W-scenario" in ln]
     assert code == 0, err
-    assert line.startswith(f"{root / 'scenarios' / 'kitchen.yaml'}:15:5: warning[W-scenario]: ")
+    where, _, rest = line.partition(":15:5: ")
+    assert Path(where).resolve() == (root / "scenarios" / "kitchen.yaml").resolve(), line
+    assert rest.startswith("warning[W-scenario]: ")
     assert "drink_from_mug(red_mug) cannot start after the tasks before it: filled red_mug" in line
     assert "the scenario runs drink_from_mug of the files checked" in line
     # with the scenario among the files checked it is the scenario's error

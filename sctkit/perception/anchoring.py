@@ -168,7 +168,12 @@ class Anchoring:
     """The anchoring process of §2.4.4 over one world state (see the module docstring)."""
 
     def __init__(
-        self, ws: WorldState, params: AnchoringParameters | None = None, *, history: int = 1000
+        self,
+        ws: WorldState,
+        params: AnchoringParameters | None = None,
+        *,
+        history: int = 1000,
+        categories: Collection[str] | None = None,
     ) -> None:
         """Anchor into ``ws``; the objects it holds with a pose become tracks (not yet seen).
 
@@ -176,7 +181,11 @@ class Anchoring:
             ws: The world state the anchors live in (its base pose is set every cycle).
             params: Distances and times (default: :class:`AnchoringParameters`'s defaults).
             history: How many of the latest events :attr:`events` keeps.
+            categories: The database objects the detector can report: only their instances
+                are tracked (and can be forgotten); the others (furniture the world file maps)
+                are left alone. None: every instance with a pose.
         """
+        self.categories = None if categories is None else frozenset(categories)
         self.ws = ws
         self.params = params or AnchoringParameters()
         self.events: deque[AnchoringEvent] = deque(maxlen=history)
@@ -276,6 +285,8 @@ class Anchoring:
                 track.pose = np.array(pose)  # others may have moved it (let go, pushed)
         tracked = {tr.name for tr in self._tracks}
         for name, obj in sorted(objects.items()):
+            if self.categories is not None and obj.object not in self.categories:
+                continue  # mapped, not perceived
             if name not in tracked and obj.pose is not None:
                 self._tracks.append(_Track(obj.object, np.array(obj.pose), name))
 

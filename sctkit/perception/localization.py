@@ -9,9 +9,10 @@ or more (the surface the object stands on) is removed with everything under it; 
 Euclidean cluster (DBSCAN, 1.5 cm) is the object. Its model, points sampled on the surface of
 the object database's geometry (origin at the bottom centre, z up), is registered to it by ICP
 (the cluster onto the model: every observed point has a model point, not the other way round),
-initialised from the cluster and the class's *resting prior*: upright, standing on the removed
-plane (or the cluster's lowest point), its axis behind the seen surface by ``2r/π`` (the
-centroid of a half cylinder's surface), its −x towards the camera. The prior also holds the
+initialised from the cluster and the class's *resting prior*: upright, standing on the
+support plane (found in the box stretched down: no support in view, no pose), its axis behind
+the seen surface by ``2r/π`` (the centroid of a half cylinder's surface), its −x towards the
+camera. The prior also holds the
 result: the pose is kept upright, and a shape symmetric about z (a cylinder) keeps the prior's
 yaw, which its points cannot tell.
 
@@ -211,11 +212,12 @@ class Localizer:
         model = self._model(detection.category)
         if model is None:
             return Localization(detection, None, why_not="not localizable (no geometry)")
-        cloud = self._cloud(pts)
+        if support is None:  # the resting prior stands it on a surface: none seen, no pose
+            return Localization(detection, None, why_not="no surface under it in view")
         floor = support
-        if floor is not None:  # the surface and everything under it
-            keep = np.nonzero(np.asarray(cloud.points)[:, 2] > floor + 0.006)[0]
-            cloud = cloud.select_by_index(keep)
+        cloud = self._cloud(pts)
+        keep = np.nonzero(np.asarray(cloud.points)[:, 2] > floor + 0.006)[0]
+        cloud = cloud.select_by_index(keep)  # the surface and everything under it
         if len(cloud.points) < MIN_POINTS:
             return Localization(detection, None, why_not="too few points off the surface")
         labels = np.asarray(cloud.cluster_dbscan(CLUSTER_EPS, 8))
@@ -235,8 +237,7 @@ class Localizer:
             float(v) for v in (geometry.get("size") or [0.1, 0.1])[:2]
         )
         centre = c.mean(0)[:2] + view[:2] * (2 * radius / math.pi)
-        bottom = floor if floor is not None else float(c[:, 2].min())
-        init = _upright(yaw, [centre[0], centre[1], bottom])
+        init = _upright(yaw, [centre[0], centre[1], floor])
         reg = o3d.pipelines.registration
         result = reg.registration_icp(
             cluster,
@@ -250,8 +251,7 @@ class Localizer:
         # the prior holds: upright; a shape symmetric about z keeps the prior's yaw
         if geometry.get("type") != "cylinder":
             yaw = math.atan2(found[1, 0], found[0, 0])
-        z = found[2, 3] if floor is None else floor
-        pose = _upright(yaw, [found[0, 3], found[1, 3], z])
+        pose = _upright(yaw, [found[0, 3], found[1, 3], floor])
         return Localization(
             detection, pose, float(result.fitness), float(result.inlier_rmse), len(c)
         )

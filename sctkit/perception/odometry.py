@@ -14,7 +14,10 @@ takes the two driven wheels' true absolute angles and
    ``e_l, e_r ~ U(±radius_error)``, ``e_b ~ U(±track_error)``, drawn once from the seed.
 
 Unequal radii turn a straight drive into an arc and a wrong track scales every turn: the drift
-of real wheel odometry. With every error zero the pose is the platform's
+of real wheel odometry. A four-wheeled chair turning on its casters scrubs, so that the wheels'
+difference overstates a docking's turn by degrees; with ``gyro`` (the default) the heading
+integrates a yaw gyro's rate instead, with its bias (drawn once, ± ``gyro_bias``) and white
+noise, as wheelchair robots do. With every error zero the pose is the platform's
 :class:`~sctkit.control.platform.Odometry` of the quantised angles.
 """
 
@@ -47,6 +50,7 @@ class WheelOdometry:
         params: OdometryParameters | None = None,
         *,
         phi: tuple[float, float] = (0.0, 0.0),
+        axle: float = 0.0,
     ) -> None:
         """Odometry starting at ``start``.
 
@@ -56,6 +60,8 @@ class WheelOdometry:
                 at the start's height.
             params: Encoder resolution and error model (default: the defaults).
             phi: The wheels' absolute angles at the start (rad), left and right.
+            axle: The driven axle's x in the base frame (m): the wheels move the axle's
+                midpoint, and the base frame is carried round it.
         """
         self.drive = drive
         self.params = params or OdometryParameters()
@@ -70,7 +76,12 @@ class WheelOdometry:
         self._tick = 2.0 * math.pi / p.ticks_per_rev
         self._ticks = self._count(phi)
         self._start = np.array(start, dtype=float)
-        self.x, self.y, self.theta = _planar(self._start)
+        self.axle = float(axle)
+        x, y, self.theta = _planar(self._start)  # the axle's midpoint from here on
+        self.x = x + self.axle * math.cos(self.theta)
+        self.y = y + self.axle * math.sin(self.theta)
+        sign = np.random.default_rng((self.params.seed, 1)).choice((-1.0, 1.0))  # own stream
+        self.gyro_bias = float(sign) * self.params.gyro_bias
 
     def _count(self, phi: tuple[float, float]) -> tuple[int, int]:
         return round(phi[0] / self._tick), round(phi[1] / self._tick)
@@ -80,8 +91,15 @@ class WheelOdometry:
         slip = self.params.slip * math.sqrt(abs(dn)) * self._rng.standard_normal() if dn else 0.0
         return self._tick * (dn + slip)
 
-    def update(self, phi_left: float, phi_right: float) -> Array:
+    def update(
+        self, phi_left: float, phi_right: float, turn: float | None = None, dt: float = 0.0
+    ) -> Array:
         """Advance to the wheels' new absolute angles (rad); returns :attr:`pose`.
+
+        Args:
+            turn: The chair's true heading change since the last update (rad), which the yaw
+                gyro measures over ``dt`` (s) with its bias and noise; with ``gyro`` on, the
+                heading integrates it instead of the wheels' difference. None: the wheels.
 
         A non-finite angle is ignored (the encoders keep their count).
         """
@@ -94,6 +112,10 @@ class WheelOdometry:
         # chair_twist with unequal radii: v = (r_r dr + r_l dl)/2, ω = (r_r dr − r_l dl)/b
         rl, rr = self.radii
         v, omega = chair_twist(dl * rl, dr * rr, 1.0, self.track)
+        p = self.params
+        if p.gyro and turn is not None and math.isfinite(turn) and dt >= 0:
+            noise = p.gyro_noise * math.sqrt(dt) * float(self._rng.standard_normal())
+            omega = turn + self.gyro_bias * dt + noise
         self.x, self.y, self.theta = odometry_step(self.x, self.y, self.theta, v, omega, 1.0)
         return self.pose
 
@@ -102,5 +124,9 @@ class WheelOdometry:
         """``T_world_base`` as odometry has it (4x4: level, at the start pose's height)."""
         T = se3.identity()
         T[:3, :3] = se3.rpy_matrix(0.0, 0.0, self.theta)
-        T[:3, 3] = (self.x, self.y, self._start[2, 3])
+        T[:3, 3] = (
+            self.x - self.axle * math.cos(self.theta),
+            self.y - self.axle * math.sin(self.theta),
+            self._start[2, 3],
+        )
         return T

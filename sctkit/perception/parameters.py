@@ -78,8 +78,20 @@ class OdometryParameters:
     """Standard deviation of a tick's travel, relative to a tick (slip noise)."""
     seed: int = 0
     """Seed of the random draws."""
+    gyro: bool = True
+    """The heading from the yaw gyro (True) or from the wheels' difference (False)."""
+    gyro_bias: float = 5e-5
+    """The gyro's rate bias (rad/s), drawn once with a random sign."""
+    gyro_noise: float = 1e-4
+    """The gyro's rate noise density (rad/s/sqrt(Hz))."""
 
     def __post_init__(self) -> None:
+        for name in ("gyro_bias", "gyro_noise"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and 0.0 <= value <= 0.1):
+                raise PerceptionParameterError(
+                    f"odometry.{name} must be in [0, 0.1], got {value!r}"
+                )
         for name in ("ticks_per_rev", "seed"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:

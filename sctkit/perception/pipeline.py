@@ -22,13 +22,18 @@ from sctkit.perception.detection import (
     Detection,
     DetectorErrors,
     RenderedDetector,
+    box_mask,
     targets_of_scene,
 )
 from sctkit.perception.localization import Localization, Localizer, model_cloud
 from sctkit.runtime import se3
 from sctkit.runtime.se3 import Array
 
-__all__ = ["Cycle", "ScenePerception", "errors_of"]
+__all__ = ["ACCEPT", "Cycle", "ScenePerception", "errors_of"]
+
+ACCEPT = {"score": 0.5, "fitness": 0.6, "rmse": 0.008, "arm_cover": 0.75}
+"""What a localization needs to be anchored: the detector's score (as detectors are
+thresholded), the ICP's fitness and RMSE (m), and at most this share of its box on the arm."""
 
 
 @dataclass
@@ -44,6 +49,25 @@ class Cycle:
     def poses(self) -> list[Localization]:
         """The localizations that gave a pose."""
         return [loc for loc in self.localizations if loc.pose is not None]
+
+    @property
+    def accepted(self) -> list[Localization]:
+        """The poses good enough to anchor (:data:`ACCEPT`): a detector score, a fit, and a
+        box the arm does not cover much (an object hidden by the arm keeps its anchor)."""
+        out = []
+        robot = self.frame.robot
+        for loc in self.poses:
+            d = loc.detection
+            if d.score < ACCEPT["score"] or loc.fitness < ACCEPT["fitness"]:
+                continue
+            if loc.rmse > ACCEPT["rmse"]:
+                continue
+            if robot is not None:
+                mask = box_mask(robot.shape, d.box)
+                if mask.any() and robot[mask].mean() > ACCEPT["arm_cover"]:
+                    continue
+            out.append(loc)
+        return out
 
 
 class ScenePerception:

@@ -86,7 +86,8 @@ def perceive(
     for inst, so in plant.scene.objects.items():
         if so.kind == "free" and inst in ws.objects:
             ws.remove(inst)
-    anchoring = Anchoring(ws, anchoring_parameters(lib))
+    free = {t.category for t in perception.targets.values() if t.part == "object"}
+    anchoring = Anchoring(ws, anchoring_parameters(lib), categories=free)
     drive = DiffDrive.from_model(plant.model)
     start = plant.base_pose()
     odometry = WheelOdometry(drive, start, odometry_parameters(lib))
@@ -118,7 +119,7 @@ def perceive(
                     loc.rmse,
                     loc.detection.score,
                 )
-                for loc in cycle.poses
+                for loc in cycle.accepted
                 if loc.pose is not None and loc.detection.part == "object"
             ]
             frame, t_world_base = cycle.frame, odometry.pose

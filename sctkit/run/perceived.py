@@ -4,7 +4,8 @@
 <sctkit.run.simulation.Simulation._sync_world>`) what it takes from the world at each SCT step:
 
 - **the chair's pose** from the wheel odometry (:class:`~sctkit.perception.odometry.WheelOdometry`
-  on the wheel hinges' angles: quantised, miscalibrated, slipping), so it drifts;
+  on the wheel hinges' angles: quantised, miscalibrated, slipping; the heading from a yaw
+  gyro's rate, biased and noisy), so it drifts;
 - **the free objects' poses** from anchoring (:class:`~sctkit.perception.anchoring.Anchoring`)
   of what the camera sees, at :data:`RATE_HZ` of simulated time: render, detect, localize,
   anchor into the run's world state. The world file's instances are the prior map: adopted as
@@ -12,8 +13,9 @@
   projection on the robot's pixels) keeps its pose; one out of view does not age; one a task
   binds is never forgotten. A held object follows the hand at the grasp the anchored pose gave;
 - **fixtures** (furniture, drawers, doors) where the world file maps them, through the
-  odometry; a moving part's handle where its articulation puts it at the measured joint
-  position (the object database's kinematics and the joint's encoder, not a pose).
+  odometry, corrected by each sighting of their handle (:meth:`PerceivedWorld._relocate_fixtures`);
+  a moving part's handle where its articulation puts it at the measured joint position (the
+  object database's kinematics and the joint's encoder, not a pose).
 
 The control side is the robot's own: commands in the base frame reach the arm as they do
 without perception. :meth:`PerceivedWorld.errors` is what the run's summary reports: per
@@ -35,6 +37,10 @@ __all__ = ["RATE_HZ", "PerceivedWorld"]
 
 RATE_HZ = 5.0
 """Perception cycles per simulated second (each ~40 ms on one core)."""
+RELOCATE_GAIN = 0.3
+"""How far a fixture moves towards where a sighting of its handle puts it."""
+MAX_RELOCATION = 0.25
+"""A handle sighting further than this (m) from where its fixture is mapped is not its."""
 
 
 class PerceivedWorld:
@@ -51,7 +57,8 @@ class PerceivedWorld:
 
         self.plant = plant
         self.perception = ScenePerception(plant, seed=seed)
-        self.anchoring = Anchoring(plant.world, anchoring_parameters(plant.lib))
+        free = {t.category for t in self.perception.targets.values() if t.part == "object"}
+        self.anchoring = Anchoring(plant.world, anchoring_parameters(plant.lib), categories=free)
         m = plant.model
         self._wheels = [
             int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)])
@@ -63,11 +70,16 @@ class PerceivedWorld:
             plant.base_pose(),
             odometry_parameters(plant.lib),
             phi=(float(q[self._wheels[0]]), float(q[self._wheels[1]])),
+            axle=plant._axle,
         )
+        self._yaw = _heading(plant.base_pose())
+        self._t = plant.time
         self.period = 1.0 / rate_hz
         self._next = plant.time
         self._errors: dict[str, list[tuple[float, float]]] = {}
         self.cycles = 0
+        self.relocations = 0
+        """Fixture corrections from their handles' sightings."""
         self.ms = 0.0
         """Wall milliseconds spent in perception cycles."""
 
@@ -76,8 +88,15 @@ class PerceivedWorld:
 
     def base(self) -> Array:
         """``T_world_base`` from odometry, the wheels read now."""
-        q = self.plant.data.qpos
-        return self.odometry.update(float(q[self._wheels[0]]), float(q[self._wheels[1]]))
+        plant = self.plant
+        q = plant.data.qpos
+        yaw = _heading(plant.base_pose())  # what the yaw gyro integrates, with its errors
+        turn = math.remainder(yaw - self._yaw, math.tau)
+        dt = max(0.0, plant.time - self._t)
+        self._yaw, self._t = yaw, plant.time
+        return self.odometry.update(
+            float(q[self._wheels[0]]), float(q[self._wheels[1]]), turn=turn, dt=dt
+        )
 
     def step(self, in_task: Mapping[str, str], t_world_base: Array) -> None:
         """A perception cycle, if one is due (``in_task``: the running task's bindings)."""
@@ -96,7 +115,7 @@ class PerceivedWorld:
             Observation(
                 loc.detection.category, loc.pose, loc.fitness, loc.rmse, loc.detection.score
             )
-            for loc in cycle.poses
+            for loc in cycle.accepted
             if loc.pose is not None and loc.detection.part == "object"
         ]
         world = plant.world
@@ -121,9 +140,49 @@ class PerceivedWorld:
             in_view=in_view,
             T_base_ee=t_base_ee,
         )
+        self._relocate_fixtures(cycle, t_world_base)
         self.ms += (time.perf_counter() - t0) * 1e3
         self.cycles += 1
         self._measure()
+
+    def _relocate_fixtures(self, cycle: Any, t_world_base: Array) -> None:
+        """A fixture whose handle is seen is moved to where the handle says it is: its origin
+        = the handle's world pose (through odometry) @ the handle's pose on the fixture at
+        its joint's position (the object database's kinematics). Upright, filtered
+        (:data:`RELOCATE_GAIN` of the way each sighting): the map corrected by what is seen."""
+        plant = self.plant
+        world = plant.world
+        for loc in cycle.accepted:
+            d = loc.detection
+            if d.part != "handle" or loc.pose is None:
+                continue
+            mine = [
+                n
+                for n, o in world.objects.items()
+                if o.object == d.category and o.pose is not None and n in plant._moving
+            ]
+            if not mine:
+                continue
+            seen = t_world_base @ loc.pose
+            name = min(mine, key=lambda n: se3.norm(world.object(n).pose[:3, 3] - seen[:3, 3]))
+            if plant.held == name:
+                continue  # in the hand: the hand says where the handle is
+            body, t_moving_handle, t_obj_world = plant._moving[name]
+            t_world_moving = se3.make(plant.data.xpos[body], plant.data.xquat[body])
+            t_obj_handle = t_obj_world @ t_world_moving @ t_moving_handle  # relative: kinematics
+            measured = seen @ se3.inverse(t_obj_handle)
+            old = world.object(name).pose
+            if se3.norm(measured[:3, 3] - old[:3, 3]) > MAX_RELOCATION:
+                continue  # not this fixture's handle, or a bad fit
+            yaw_old, yaw_new = _heading(old), _heading(measured)
+            yaw = yaw_old + RELOCATE_GAIN * math.remainder(yaw_new - yaw_old, math.tau)
+            pose = np.array(old, dtype=float)
+            pose[:3, :3] = (
+                se3.rpy_matrix(0.0, 0.0, yaw) @ se3.rpy_matrix(0.0, 0.0, -yaw_old) @ (old[:3, :3])
+            )
+            pose[:2, 3] = old[:2, 3] + RELOCATE_GAIN * (measured[:2, 3] - old[:2, 3])
+            world.move(name, pose)
+            self.relocations += 1
 
     def _measure(self) -> None:
         """The anchored free objects' errors against the truth, now."""
@@ -163,6 +222,10 @@ class PerceivedWorld:
     def events(self) -> dict[str, int]:
         """How many anchoring events of each kind the run had."""
         return {str(k): v for k, v in sorted(self.anchoring.counts.items())}
+
+
+def _heading(t: Array) -> float:
+    return math.atan2(float(t[1, 0]), float(t[0, 0]))
 
 
 def _pixel(frame: Any, t_world_base: Array, xyz: Array) -> tuple[int, int] | None:

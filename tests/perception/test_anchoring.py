@@ -153,6 +153,19 @@ def test_a_bottle_unseen_for_6s_is_kept_while_a_task_uses_it(ws: WorldState) -> 
     assert "lab_bottle" not in ws.objects
 
 
+def test_mapped_furniture_is_left_alone_and_only_detectable_objects_are_forgotten(
+    ws: WorldState,
+) -> None:
+    """The table and the fridge are no category the detector reports: never seen, they stay
+    where the world file maps them; the mug, which it reports, is forgotten unseen."""
+    anch = Anchoring(ws, categories={"red_mug", "lab_bottle"})
+    table = ws.object("table").pose.copy()
+    _unseen_for(anch, 6.0)
+    assert "table" in ws.objects and "fridge" in ws.objects
+    assert np.array_equal(ws.object("table").pose, table)
+    assert "red_mug" not in ws.objects
+
+
 def test_an_object_out_of_view_does_not_age(ws: WorldState) -> None:
     anch = Anchoring(ws)
     bottle = ws.object("lab_bottle").pose
