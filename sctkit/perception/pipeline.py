@@ -31,9 +31,10 @@ from sctkit.runtime.se3 import Array
 
 __all__ = ["ACCEPT", "Cycle", "ScenePerception", "errors_of"]
 
-ACCEPT = {"score": 0.5, "fitness": 0.6, "rmse": 0.008, "arm_cover": 0.75}
+ACCEPT = {"score": 0.5, "fitness": 0.6, "handle_fitness": 0.3, "rmse": 0.008, "arm_cover": 0.75}
 """What a localization needs to be anchored: the detector's score (as detectors are
-thresholded), the ICP's fitness and RMSE (m), and at most this share of its box on the arm."""
+thresholded), the ICP's fitness (an object's; a handle's is its face's share of the points
+round the bar, about half) and RMSE (m), and at most this share of its box on the arm."""
 
 
 @dataclass
@@ -58,7 +59,8 @@ class Cycle:
         robot = self.frame.robot
         for loc in self.poses:
             d = loc.detection
-            if d.score < ACCEPT["score"] or loc.fitness < ACCEPT["fitness"]:
+            least = ACCEPT["handle_fitness" if d.part == "handle" else "fitness"]
+            if d.score < ACCEPT["score"] or loc.fitness < least:
                 continue
             if loc.rmse > ACCEPT["rmse"]:
                 continue

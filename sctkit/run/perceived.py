@@ -77,6 +77,8 @@ class PerceivedWorld:
         self.period = 1.0 / rate_hz
         self._next = plant.time
         self._errors: dict[str, list[tuple[float, float]]] = {}
+        self.grasped: set[str] = set()
+        """Instances whose grasp was measured when the hand closed on them (the simulation's)."""
         self.cycles = 0
         self.relocations = 0
         """Fixture corrections from their handles' sightings."""

@@ -223,8 +223,20 @@ class Simulation(Plant):
                 continue
             if perceived is not None:  # where anchoring put it; a held one at its grasp
                 anchored = world.object(inst).pose
-                if binding not in ctx.held and anchored is not None:
-                    ctx.objects[binding] = t_believed_world @ anchored
+                if binding not in ctx.held:
+                    perceived.grasped.discard(inst)
+                    if anchored is not None:
+                        ctx.objects[binding] = t_believed_world @ anchored
+                elif self.held == inst and inst not in perceived.grasped:
+                    # the grasp as the hand closed on it: the measured EE against the object's
+                    # last anchored pose (not the commanded pose the interpreter had)
+                    perceived.grasped.add(inst)
+                    if binding in ctx.objects:
+                        grasp = se3.inverse(t_base_world @ ee) @ ctx.objects[binding]
+                        ctx.held[binding] = grasp
+                        hand = world.object(inst).held_by
+                        if hand is not None:
+                            world.attach(inst, hand, grasp)
                 continue
             pose = t_base_world @ self.scene.object_pose(self.data, inst)
             if binding in ctx.held:
