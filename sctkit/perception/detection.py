@@ -220,7 +220,7 @@ def targets_of_scene(scene: Any, lib: Any) -> tuple[list[Target], dict[str, list
     return targets, similar
 
 
-def box_mask(shape: tuple[int, int], box: tuple[float, float, float, float]) -> Array:
+def box_mask(shape: tuple[int, int], box: tuple[float, float, float, float]) -> Any:
     """The pixels of a box clipped to the image (empty when it lies outside)."""
     h, w = shape
     u0, v0, u1, v1 = (

@@ -66,7 +66,7 @@ class Cycle:
                 continue
             if robot is not None:
                 mask = box_mask(robot.shape, d.box)
-                if mask.any() and robot[mask].mean() > ACCEPT["arm_cover"]:
+                if mask.any() and np.asarray(robot, bool)[mask].mean() > ACCEPT["arm_cover"]:
                     continue
             out.append(loc)
         return out

@@ -77,6 +77,9 @@ class PerceivedWorld:
         self.period = 1.0 / rate_hz
         self._next = plant.time
         self._errors: dict[str, list[tuple[float, float]]] = {}
+        self.seen: Any = None
+        """The running task's frames as the simulator has them (a
+        :class:`~sctkit.runtime.frames.FrameContext`): what the simulated person sees."""
         self.grasped: set[str] = set()
         """Instances whose grasp was measured when the hand closed on them (the simulation's)."""
         self.cycles = 0

@@ -61,6 +61,7 @@ from sctkit.run import measures
 from sctkit.run.measures import Measure
 from sctkit.runtime import se3
 from sctkit.runtime.events import distance
+from sctkit.runtime.frames import FrameContext
 from sctkit.runtime.interpreter import CompiledState, SctInterpreter
 from sctkit.runtime.scripted import _steps_to_end
 from sctkit.runtime.se3 import Array
@@ -229,8 +230,12 @@ class IntentModel:
         spots: Mapping[str, Array] | None = None,
         slow_down: float = 0.05,
         min_speed: float = 0.3,
+        seen: FrameContext | None = None,
     ) -> None:
         self.it = interpreter
+        self.seen = interpreter.ctx if seen is None else seen
+        """Where the person's goals and aims are measured: the world as they see it (the
+        robot's own model, the interpreter's, unless the robot's world state is perceived)."""
         self.joints = dict(joints or {})
         self.spots = {b: np.asarray(p, float) for b, p in (spots or {}).items()}
         self._user: dict[str, tuple[Goal | None, Measure | None]] = {}
@@ -366,7 +371,7 @@ class IntentModel:
     ) -> Array:
         n = self.it.n_inputs
         grad = np.zeros(n)
-        with self.it.ctx.steady():  # nothing moves between the 2n predictions
+        with self.it.ctx.steady(), self.seen.steady():  # nothing moves between predictions
             for i in range(n):
                 e = np.zeros(n)
                 e[i] = 1.0
@@ -394,7 +399,7 @@ class IntentModel:
         if goal is not None and has_event(event, "trigger"):
             return self._pursue_goal(goal, state, time)
         if aim is not None and state.mappings:
-            ctx = it.ctx
+            ctx = self.seen
 
             def aimed(x: Array) -> float:
                 return aim(x, ctx)
@@ -415,7 +420,7 @@ class IntentModel:
         it = self.it
         n = it.n_inputs
         seen = it.x if self.measured_x is None else self.measured_x
-        value = goal.measure(seen, it.ctx)  # progress is judged by what the person sees
+        value = goal.measure(seen, self.seen)  # progress is judged by what the person sees
         if self._goal_start is None:
             self._goal_start = value if goal.relative else 0.0
         progress = value - self._goal_start
@@ -432,7 +437,7 @@ class IntentModel:
         steer = goal.steer
 
         def cost(x: Array) -> float:
-            return steer(x, it.ctx) if steer is not None else -goal.measure(x, it.ctx)
+            return steer(x, self.seen) if steer is not None else -goal.measure(x, self.seen)
 
         remaining = goal.target - progress
         return Intent(self._direction(state, cost, remaining), why=f"goal {progress:.3f}")

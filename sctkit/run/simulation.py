@@ -40,6 +40,7 @@ stuck), when the replay rows run out, or when the simulation diverges.
 
 from __future__ import annotations
 
+import copy
 import time as _time
 from collections.abc import Callable, Mapping
 from dataclasses import replace
@@ -246,7 +247,32 @@ class Simulation(Plant):
                     ctx.held[binding] = se3.inverse(ee_base) @ pose
                 continue
             ctx.objects[binding] = pose
+        if perceived is not None and perceived.seen is not None:
+            self._truth_into(perceived.seen, run, t_base_world, ee)
         return t_base, t_base_world, ee
+
+    def _truth_into(self, seen: Any, run: TaskRun, t_base_world: Array, ee: Array) -> None:
+        """The task's frames as the simulator has them, into ``seen``: what the simulated
+        person sees when the robot's world state is perceived (its goals are judged there);
+        held as the robot holds (``run.ctx.held``), at the grasp as it is."""
+        for binding, inst in run.bindings.items():
+            if inst not in self.scene.objects:
+                continue
+            pose = t_base_world @ self.scene.object_pose(self.data, inst)
+            moving = self._moving.get(inst)
+            if moving is not None and binding in seen.frames:
+                body, t_moving_handle, t_obj_world = moving
+                t_world_moving = se3.make(self.data.xpos[body], self.data.xquat[body])
+                frames = seen.frames[binding] = dict(seen.frames[binding])
+                frames[MOVING_FRAME] = t_obj_world @ t_world_moving @ t_moving_handle
+            if binding in run.ctx.held:
+                if self.held == inst:
+                    seen.held[binding] = se3.inverse(t_base_world @ ee) @ pose
+                elif binding not in seen.held:
+                    seen.held[binding] = run.ctx.held[binding]
+                continue
+            seen.held.pop(binding, None)
+            seen.objects[binding] = pose
 
     def _sample(
         self,
@@ -487,8 +513,12 @@ class Simulation(Plant):
         success = Success(run.fsm.get("success"), self.plant_view, run.bindings)
         spots_base = {b: (t_base_world @ np.append(p, 1.0))[:3] for b, p in (spots or {}).items()}
         model = _model_of(user)
+        if self.perceived is not None:  # the person sees the world itself, not the robot's model
+            self.perceived.seen = copy.deepcopy(run.ctx)
+            self._truth_into(self.perceived.seen, run, t_base_world, ee)
         intent = IntentModel(
             it,
+            seen=None if self.perceived is None else self.perceived.seen,
             joints=self._joint_frames(run, t_base_world),
             spots=spots_base,
             slow_down=model.slow_down,
