@@ -443,6 +443,10 @@ class TabletServer:
         gui.configure_theme(control_width="large")
         gui.add_markdown("**sctkit tablet view** (§2.1.2, Fig. 5)")
         self.md = {k: gui.add_markdown("") for k in "FABCDE"}
+        # panel E's camera image with the detections (a run with --perception sim)
+        self.camera = gui.add_image(
+            np.zeros((240, 320, 3), np.uint8), label="E · camera", format="jpeg", visible=False
+        )
         with gui.add_folder("2-DoF + trigger input"):
             buttons = {
                 "▲ up": (0.0, 1.0),
@@ -502,6 +506,7 @@ class TabletServer:
                 with self.lock:
                     self.model.world_model(sim)
                 self._draw_world()
+                self._draw_camera(sim)
             self.refresh()
 
     def refresh(self) -> None:
@@ -519,6 +524,18 @@ class TabletServer:
         for key, text in texts.items():
             if self.md[key].content != text:
                 self.md[key].content = text
+
+    def _draw_camera(self, sim: Any) -> None:
+        """Panel E's camera view: the latest perception cycle's image and boxes, when the run's
+        world state is perceived."""
+        perceived = getattr(sim, "perceived", None)
+        cycle = None if perceived is None else perceived.last
+        if cycle is None:
+            return
+        from sctkit.perception.pipeline import annotated
+
+        self.camera.image = annotated(cycle)
+        self.camera.visible = True
 
     def _draw_world(self) -> None:
         sc = self.server.scene

@@ -30,7 +30,6 @@ from typing import Any, Protocol
 import numpy as np
 
 from sctkit.perception.camera import Frame
-from sctkit.runtime.se3 import Array
 
 __all__ = ["Detection", "Detector", "DetectorErrors", "RenderedDetector", "Target"]
 

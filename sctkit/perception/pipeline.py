@@ -29,7 +29,7 @@ from sctkit.perception.localization import Localization, Localizer, model_cloud
 from sctkit.runtime import se3
 from sctkit.runtime.se3 import Array
 
-__all__ = ["ACCEPT", "Cycle", "ScenePerception", "errors_of"]
+__all__ = ["ACCEPT", "Cycle", "ScenePerception", "annotated", "errors_of"]
 
 ACCEPT = {"score": 0.5, "fitness": 0.6, "handle_fitness": 0.3, "rmse": 0.008, "arm_cover": 0.75}
 """What a localization needs to be anchored: the detector's score (as detectors are
@@ -182,3 +182,21 @@ def errors_of(cycle: Cycle, perception: ScenePerception) -> Mapping[str, tuple[f
         truth = perception.truth(inst)
         out[inst] = se3.distance(loc.pose, truth)
     return out
+
+
+def annotated(cycle: Cycle) -> Any:
+    """The cycle's colour image with its detections' boxes drawn in (green: anchored, amber:
+    detected but not good enough to anchor, :data:`ACCEPT`): the tablet's camera panel."""
+    img = np.array(cycle.frame.rgb, dtype=np.uint8, copy=True)
+    h, w = img.shape[:2]
+    accepted = {id(loc.detection) for loc in cycle.accepted}
+    for d in cycle.detections:
+        colour = (40, 220, 40) if id(d) in accepted else (250, 170, 20)
+        u0, v0, u1, v1 = (round(float(c)) for c in d.box)
+        u0, u1 = max(0, min(u0, w - 1)), max(0, min(u1 - 1, w - 1))
+        v0, v1 = max(0, min(v0, h - 1)), max(0, min(v1 - 1, h - 1))
+        if u1 <= u0 or v1 <= v0:
+            continue
+        img[v0, u0 : u1 + 1] = img[v1, u0 : u1 + 1] = colour
+        img[v0 : v1 + 1, u0] = img[v0 : v1 + 1, u1] = colour
+    return img

@@ -77,6 +77,8 @@ class PerceivedWorld:
         self.period = 1.0 / rate_hz
         self._next = plant.time
         self._errors: dict[str, list[tuple[float, float]]] = {}
+        self.last: Any = None
+        """The latest :class:`~sctkit.perception.pipeline.Cycle` (the tablet's camera panel)."""
         self.seen: Any = None
         """The running task's frames as the simulator has them (a
         :class:`~sctkit.runtime.frames.FrameContext`): what the simulated person sees."""
@@ -114,7 +116,7 @@ class PerceivedWorld:
 
         self._next += self.period * max(1, math.floor((plant.time - self._next) / self.period) + 1)
         t0 = time.perf_counter()
-        cycle = self.perception.cycle()
+        cycle = self.last = self.perception.cycle()
         frame = cycle.frame
         observations = [
             Observation(

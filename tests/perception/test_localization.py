@@ -90,3 +90,16 @@ def test_bad_camera_input_is_reported_not_raised(kitchen: Any, what: str) -> Non
         d = replace(d, category="no_such_object")
     loc = kitchen.localizer.localize(frame, d)
     assert loc.pose is None and loc.why_not, loc
+
+
+def test_the_tablet_s_camera_panel_draws_the_boxes(kitchen: Any) -> None:
+    from sctkit.perception.pipeline import annotated
+
+    cycle = kitchen.cycle()
+    img = annotated(cycle)
+    assert img.shape == cycle.frame.rgb.shape and img.dtype == np.uint8
+    assert cycle.detections
+    for d in cycle.detections:
+        u0, v0 = (round(float(c)) for c in d.box[:2])
+        assert tuple(img[v0, u0 + 1]) in {(40, 220, 40), (250, 170, 20)}
+    assert not np.array_equal(img, cycle.frame.rgb)  # a copy, drawn on

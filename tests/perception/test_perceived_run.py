@@ -25,3 +25,26 @@ def test_pick_runs_on_the_perceived_world_and_reports_its_errors() -> None:
     # seen from the chair: within the localization's and the odometry's errors on average
     assert 0 < mug["position_mean_m"] < 0.05 and mug["samples"] == seen["cycles"]
     assert seen["anchoring_events"]["updated"] > 20
+
+
+def test_the_tablet_shows_the_camera_with_the_detections() -> None:
+    """Panel E's camera image appears once a perceived run has had a perception cycle."""
+    from sctkit.gui.tablet import TabletServer
+    from sctkit.run.perceived import PerceivedWorld
+    from sctkit.run.simulation import Simulation
+    from sctkit.runtime.library import RuntimeLibrary
+    from sctkit.runtime.world_state import WorldState
+
+    lib = RuntimeLibrary.bundled()
+    sim = Simulation(lib, WorldState.from_world(lib, "kitchen"))
+    sim.perceived = PerceivedWorld(sim, seed=0)
+    tablet = TabletServer(sim, port=0)
+    try:
+        tablet._draw_camera(sim)
+        assert not tablet.camera.visible  # no cycle yet: nothing to show
+        sim.perceived.step({}, sim.perceived.base())
+        tablet._draw_camera(sim)
+        assert tablet.camera.visible and tablet.camera.image.shape == (240, 320, 3)
+    finally:
+        tablet.close()
+        sim.perceived.close()
