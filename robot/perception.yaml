@@ -16,6 +16,8 @@ anchoring:
   forget_after: 5s
   # Pose quality = fitness * score * exp(-rmse / rmse_scale).
   rmse_scale: 1cm
+  # A new object is created once seen this many times within detection_window.
+  confirm: 2
 odometry:
   ticks_per_rev: 4096
   # Calibration errors (relative bounds) and slip noise (relative std of a tick's travel).

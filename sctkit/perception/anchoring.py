@@ -22,8 +22,9 @@ from odometry, so an object seen again after the chair moved is found where it w
    :func:`arbitration_score`) wins, ties going to the anchored (older) track. The loser's
    instance is removed from the world state; the losing track stays, suppressed, so that it
    can win later if the detector keeps seeing it.
-5. **New instances**: an unanchored, unsuppressed track detected this cycle becomes a new
-   instance of its database object (and so of its class) with a unique name
+5. **New instances**: an unanchored, unsuppressed track detected this cycle, ``confirm``
+   times within ``detection_window``, becomes a new instance of its database object (and so of
+   its class) with a unique name
    (:meth:`WorldState.anchor <sctkit.runtime.world_state.WorldState.anchor>`: ``red_mug``,
    then ``red_mug_2``, ...).
 6. **Forgetting**: an anchor accrues *unseen* time only while it should have been seen: not
@@ -464,9 +465,12 @@ class Anchoring:
     def _anchor_new(
         self, detected: dict[int, tuple[_Track, float]], out: list[AnchoringEvent]
     ) -> None:
+        window = self._t - self.params.detection_window if self._t is not None else 0.0
         for track, q in detected.values():
             if track.name is not None or track.suppressed:
                 continue
+            if sum(1 for t, _ in track.detections if t > window) < self.params.confirm:
+                continue  # not yet confirmed: a lone false positive creates nothing
             try:
                 obj = self.ws.anchor(track.category, pose=track.pose, belief=min(max(q, 0.0), 1.0))
             except WorldStateError as e:

@@ -49,6 +49,9 @@ class AnchoringParameters:
     deleted."""
     rmse_scale: float = 0.01
     """ICP residual at which a pose's quality is ``1/e`` of ``fitness · score``."""
+    confirm: int = 1
+    """Detections within ``detection_window`` before a new track becomes an instance: one
+    false positive does not create an object."""
 
     def __post_init__(self) -> None:
         for f in fields(self):

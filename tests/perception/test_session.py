@@ -14,7 +14,7 @@ def test_the_kitchen_s_mug_and_bottle_are_found_and_anchored(
 ) -> None:
     from sctkit.perception.session import annotate, perceive
 
-    result = perceive(lib, "kitchen", seed=0, seconds=2.0, turn_deg=30.0)
+    result = perceive(lib, "kitchen", seed=0, seconds=3.0, turn_deg=30.0)
     rows = {r.name: r for r in result.rows}
     assert set(rows) == {"red_mug", "lab_bottle"}, rows
     for row in rows.values():
@@ -46,9 +46,7 @@ def test_sct_perceive_prints_the_table_and_writes_the_view(tmp_path: Path) -> No
 
     from sctkit.cli.main import cli
 
-    out = CliRunner().invoke(
-        cli, ["perceive", "--seconds", "1", "--record", str(tmp_path)], catch_exceptions=False
-    )
+    out = CliRunner().invoke(cli, ["perceive", "--record", str(tmp_path)], catch_exceptions=False)
     assert out.exit_code == 0, out.output
     lines = out.stdout.splitlines()
     assert lines[0].split() == ["object", "category", "error", "cm", "angle", "deg", "events"]
