@@ -28,7 +28,7 @@ BUDGETS = {
     "closed_loop_real_time_factor": 10.0,
     "editor_update_ms": 50.0,
     "emg_decode_us": 200.0,
-    "step_io_us": 20.0,
+    "step_row_us": 20.0,
     "perception_cycle_ms": 100.0,
 }
 """The budgets of DESIGN.md that this module measures."""
@@ -492,9 +492,9 @@ BENCHMARKS = (
 
 def step_stream(lib: Any, target: Target, *, rows: int = 200_000) -> dict[str, Any]:
     """``sct step`` over input files of ``rows`` and ``rows // 4`` rows, written to a file as
-    the command does: the time per row, its share outside the interpreter (reading, checking,
-    formatting and writing the rows; the SCT step has its own budget), and the peak memory
-    traced at both lengths (it must not grow with the file: the rows are streamed)."""
+    the command does: the time per row (the budget: all of it, on this file), its share outside
+    the interpreter (reading, checking, formatting and writing), and the peak memory traced at
+    both lengths (it must not grow with the file: the rows are streamed)."""
     import math
     import tempfile
     import tracemalloc
@@ -546,8 +546,8 @@ def step_stream(lib: Any, target: Target, *, rows: int = 200_000) -> dict[str, A
         "interpreter_us_per_row": round(total_us - io_us, 2),
         "peak_kib_rows_16th": round(short / 1024, 1),
         "peak_kib_rows_quarter": round(longer / 1024, 1),
-        "budget_io_us": BUDGETS["step_io_us"],
-        "ok": io_us <= BUDGETS["step_io_us"] and longer <= 1.5 * short + 2**20,
+        "budget_us": BUDGETS["step_row_us"],
+        "ok": total_us <= BUDGETS["step_row_us"] and longer <= 1.5 * short + 2**20,
     }
 
 
