@@ -22,6 +22,9 @@ turned towards the camera, gives the orientation (handle frame x into the face, 
 the bar is the points 1–6 cm proud of the face: its axis lies its radius behind their
 centroid.
 
+**Objects in the hand** (a prior pose given): ICP in 6D from where the hand holds it, on the
+points within 15 cm of it; nothing rests on a surface there.
+
 Quality: ``fitness`` (the share of observed points within the ICP's correspondence distance,
 or the plane's inlier share for a handle) and ``rmse`` (m), which the anchoring arbitrates on.
 Nothing here raises on what the camera gives: a box outside the image, an empty or all-NaN
@@ -48,6 +51,8 @@ VOXEL = 0.004
 CLUSTER_EPS = 0.015
 MIN_POINTS = 25
 ICP_DISTANCE = 0.012
+IN_HAND_RADIUS = 0.15
+"""Points this near a held object's believed origin (m) are registered to it."""
 
 
 @dataclass(frozen=True)
@@ -61,6 +66,8 @@ class Localization:
     points: int = 0
     """Observed points used."""
     why_not: str = ""
+    in_hand: bool = False
+    """Registered from a held pose (:meth:`Localizer.localize`'s ``prior``)."""
 
 
 def model_cloud(geometry: Mapping[str, Any], n: int = 1500, seed: int = 0) -> Array | None:
@@ -128,8 +135,16 @@ class Localizer:
             self._models[category] = found
         return found
 
-    def localize(self, frame: Frame, detection: Detection) -> Localization:
-        """The pose of one detection (never raises on what the camera gave)."""
+    def localize(
+        self, frame: Frame, detection: Detection, prior: Array | None = None
+    ) -> Localization:
+        """The pose of one detection (never raises on what the camera gave).
+
+        Args:
+            prior: Where the object is believed to be (base frame), for one that rests on
+                nothing: an object in the hand, registered in 6D by ICP from the hand's pose
+                (no support plane, no resting prior).
+        """
         mask = box_mask(frame.depth.shape, detection.box)
         if not mask.any():
             return Localization(detection, None, why_not="the box lies outside the image")
@@ -150,6 +165,8 @@ class Localizer:
                 face = frame.intrinsics.back_project(frame.depth[rows, cols], rows, cols)
                 face = face @ t[:3, :3].T + t[:3, 3]
                 return self._handle(detection, pts, face, t[:3, 3])
+            if prior is not None:
+                return self._in_hand(detection, pts, prior)
             return self._object(detection, pts, t[:3, 3], frame, self._support(frame, detection))
         except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:  # degenerate clouds
             return Localization(detection, None, why_not=f"registration failed ({exc})")
@@ -254,6 +271,35 @@ class Localizer:
         pose = _upright(yaw, [found[0, 3], found[1, 3], floor])
         return Localization(
             detection, pose, float(result.fitness), float(result.inlier_rmse), len(c)
+        )
+
+    def _in_hand(self, detection: Detection, pts: Array, prior: Array) -> Localization:
+        """ICP from ``prior`` onto the points near it (the robot's own pixels are already out
+        of the depth): the pose of an object in the hand, as it sits there now."""
+        model = self._model(detection.category)
+        if model is None:
+            return Localization(detection, None, why_not="not localizable (no geometry)")
+        near = pts[np.linalg.norm(pts - prior[:3, 3], axis=1) < IN_HAND_RADIUS]
+        cloud = self._cloud(near)
+        if len(cloud.points) < MIN_POINTS:
+            return Localization(detection, None, why_not="too few points near the hand")
+        reg = self._o3d.pipelines.registration
+        result = reg.registration_icp(
+            cloud,
+            model,
+            ICP_DISTANCE,
+            se3.inverse(prior),
+            reg.TransformationEstimationPointToPoint(),
+            reg.ICPConvergenceCriteria(max_iteration=30),
+        )
+        pose = se3.inverse(np.asarray(result.transformation))
+        return Localization(
+            detection,
+            pose,
+            float(result.fitness),
+            float(result.inlier_rmse),
+            len(cloud.points),
+            in_hand=True,
         )
 
     def _handle(self, detection: Detection, pts: Array, face: Array, eye: Array) -> Localization:

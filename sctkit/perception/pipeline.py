@@ -64,7 +64,7 @@ class Cycle:
                 continue
             if loc.rmse > ACCEPT["rmse"]:
                 continue
-            if robot is not None:
+            if robot is not None and not loc.in_hand:
                 mask = box_mask(robot.shape, d.box)
                 if mask.any() and np.asarray(robot, bool)[mask].mean() > ACCEPT["arm_cover"]:
                     continue
@@ -153,8 +153,13 @@ class ScenePerception:
             out[inst] = float(len(np.unique(uv[ok, 1] * w + uv[ok, 0])))
         return out
 
-    def cycle(self) -> Cycle:
-        """Render, detect and localize once, on the plant's current state."""
+    def cycle(self, held: Mapping[str, Array] | None = None) -> Cycle:
+        """Render, detect and localize once, on the plant's current state.
+
+        Args:
+            held: Database object -> where the hand holds one (base frame): its detections
+                are registered from there (in the hand, in 6D) when their box holds it.
+        """
         t0 = time.perf_counter()
         frame = self.camera.capture(self.plant.data)
         t1 = time.perf_counter()
@@ -165,10 +170,27 @@ class ScenePerception:
             self.detector.targets[i] = replace(target, distance=distance)
         detections = self.detector.detect(frame)
         t2 = time.perf_counter()
-        localizations = [self.localizer.localize(frame, d) for d in detections]
+        localizations = [
+            self.localizer.localize(frame, d, _prior(frame, d, held)) for d in detections
+        ]
         t3 = time.perf_counter()
         ms = {"render": (t1 - t0) * 1e3, "detect": (t2 - t1) * 1e3, "localize": (t3 - t2) * 1e3}
         return Cycle(frame, detections, localizations, ms)
+
+
+def _prior(frame: Frame, d: Detection, held: Mapping[str, Array] | None) -> Array | None:
+    """The held pose of ``d``'s category when it projects into ``d``'s box, else None."""
+    pose = None if held is None else held.get(d.category)
+    if pose is None:
+        return None
+    opt = se3.inverse(frame.T_base_optical) @ pose
+    if opt[2, 3] <= 0.1:
+        return None
+    u, v = frame.intrinsics.project(opt[:3, 3][None])[0]
+    u0, v0, u1, v1 = d.box
+    w, h = u1 - u0, v1 - v0
+    inside = u0 - w / 2 <= u <= u1 + w / 2 and v0 - h / 2 <= v <= v1 + h / 2
+    return pose if inside else None
 
 
 def errors_of(cycle: Cycle, perception: ScenePerception) -> Mapping[str, tuple[float, float]]:

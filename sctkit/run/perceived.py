@@ -39,6 +39,10 @@ RATE_HZ = 5.0
 """Perception cycles per simulated second (each ~40 ms on one core)."""
 RELOCATE_GAIN = 0.3
 """How far a fixture moves towards where a sighting of its handle puts it."""
+IN_HAND_GAIN = 0.3
+"""How far a held object's grasp moves towards where a sighting in the hand puts it."""
+MAX_IN_HAND = (0.03, math.radians(15))
+"""A sighting in the hand further than this (m, rad) from the believed grasp is not taken."""
 MAX_RELOCATION = 0.25
 """A handle sighting further than this (m) from where its fixture is mapped is not its."""
 
@@ -86,6 +90,8 @@ class PerceivedWorld:
         """Instances whose grasp was measured when the hand closed on them (the simulation's)."""
         self.cycles = 0
         self.relocations = 0
+        self.in_hand = 0
+        """Grasp corrections from sightings of the held object in the hand."""
         """Fixture corrections from their handles' sightings."""
         self.ms = 0.0
         """Wall milliseconds spent in perception cycles."""
@@ -116,7 +122,14 @@ class PerceivedWorld:
 
         self._next += self.period * max(1, math.floor((plant.time - self._next) / self.period) + 1)
         t0 = time.perf_counter()
-        cycle = self.last = self.perception.cycle()
+        t_base_ee = se3.inverse(plant.base_pose()) @ plant.ee_pose()  # the arm's kinematics
+        world = plant.world
+        held = {
+            o.object: (name, t_base_ee @ o.T_ee_obj)
+            for name, o in world.objects.items()
+            if o.held_by is not None and o.T_ee_obj is not None
+        }
+        cycle = self.last = self.perception.cycle({k: p for k, (_, p) in held.items()})
         frame = cycle.frame
         observations = [
             Observation(
@@ -125,7 +138,6 @@ class PerceivedWorld:
             for loc in cycle.accepted
             if loc.pose is not None and loc.detection.part == "object"
         ]
-        world = plant.world
         occluded = []
         for name, obj in world.objects.items():
             if obj.pose is None or frame.robot is None:
@@ -133,7 +145,6 @@ class PerceivedWorld:
             uv = _pixel(frame, t_world_base, obj.pose[:3, 3])
             if uv is not None and frame.robot[uv[1], uv[0]]:
                 occluded.append(name)
-        t_base_ee = se3.inverse(plant.base_pose()) @ plant.ee_pose()  # the arm's kinematics
 
         def in_view(xyz: Array) -> bool:
             return _pixel(frame, t_world_base, xyz) is not None
@@ -148,6 +159,19 @@ class PerceivedWorld:
             T_base_ee=t_base_ee,
         )
         self._relocate_fixtures(cycle, t_world_base)
+        for loc in cycle.accepted:  # an object seen in the hand: how it sits there now
+            if not loc.in_hand or loc.detection.category not in held or loc.pose is None:
+                continue
+            name, _ = held[loc.detection.category]
+            obj = world.object(name)
+            if obj.held_by is None or obj.T_ee_obj is None:
+                continue
+            seen = se3.inverse(t_base_ee) @ loc.pose
+            jump = se3.distance(seen, obj.T_ee_obj)
+            if jump[0] > MAX_IN_HAND[0] or jump[1] > MAX_IN_HAND[1]:
+                continue  # a fit that slid onto the fingers or the arm, not a slip in the hand
+            world.attach(name, obj.held_by, _blend(obj.T_ee_obj, seen, IN_HAND_GAIN))
+            self.in_hand += 1
         self.ms += (time.perf_counter() - t0) * 1e3
         self.cycles += 1
         self._measure()
@@ -229,6 +253,15 @@ class PerceivedWorld:
     def events(self) -> dict[str, int]:
         """How many anchoring events of each kind the run had."""
         return {str(k): v for k, v in sorted(self.anchoring.counts.items())}
+
+
+def _blend(a: Array, b: Array, gain: float) -> Array:
+    """``gain`` of the way from pose ``a`` to ``b`` (position linearly, rotation by slerp)."""
+    out = np.array(a, dtype=float)
+    out[:3, 3] = a[:3, 3] + gain * (b[:3, 3] - a[:3, 3])
+    q = se3.slerp(se3.matrix_to_quat(a[:3, :3]), se3.matrix_to_quat(b[:3, :3]), gain)
+    out[:3, :3] = se3.quat_to_matrix(q)
+    return out
 
 
 def _heading(t: Array) -> float:

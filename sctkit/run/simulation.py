@@ -228,7 +228,11 @@ class Simulation(Plant):
                     perceived.grasped.discard(inst)
                     if anchored is not None:
                         ctx.objects[binding] = t_believed_world @ anchored
-                elif self.held == inst and inst not in perceived.grasped:
+                elif inst in perceived.grasped:  # as sightings in the hand correct it
+                    grasp_now = world.object(inst).T_ee_obj
+                    if grasp_now is not None:
+                        ctx.held[binding] = grasp_now
+                elif self.held == inst:
                     # the grasp as the hand closed on it: the measured EE against the object's
                     # last anchored pose (not the commanded pose the interpreter had)
                     perceived.grasped.add(inst)

@@ -103,3 +103,20 @@ def test_the_tablet_s_camera_panel_draws_the_boxes(kitchen: Any) -> None:
         u0, v0 = (round(float(c)) for c in d.box[:2])
         assert tuple(img[v0, u0 + 1]) in {(40, 220, 40), (250, 170, 20)}
     assert not np.array_equal(img, cycle.frame.rgb)  # a copy, drawn on
+
+
+def test_an_object_in_the_hand_is_registered_from_where_the_hand_holds_it(kitchen: Any) -> None:
+    """With a prior (the hand's belief, 2 cm and 5 degrees off), ICP in 6D pulls the pose back
+    onto the points: no support plane, no resting prior."""
+    from sctkit.runtime import se3
+
+    frame = kitchen.camera.capture(kitchen.plant.data)
+    exact = RenderedDetector(kitchen.detector.targets, errors=DetectorErrors(enabled=False))
+    (mug,) = [d for d in exact.detect(frame) if d.truth == "red_mug"]
+    truth = kitchen.truth("red_mug")
+    off = truth @ se3.make([0.02, -0.01, 0.005], [np.cos(0.044), 0.0, 0.0, np.sin(0.044)])
+    loc = kitchen.localizer.localize(frame, mug, prior=off)
+    assert loc.in_hand and loc.pose is not None
+    before = np.linalg.norm(off[:3, 3] - truth[:3, 3])
+    after = np.linalg.norm(loc.pose[:3, 3] - truth[:3, 3])
+    assert after < 0.5 * before and after < 0.012, (before, after)
