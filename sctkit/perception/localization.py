@@ -224,7 +224,6 @@ class Localizer:
     def _object(
         self, detection: Detection, pts: Array, eye: Array, frame: Frame, support: float | None
     ) -> Localization:
-        o3d = self._o3d
         geometry = self.geometries.get(detection.category) or {}
         model = self._model(detection.category)
         if model is None:
@@ -255,16 +254,7 @@ class Localizer:
         )
         centre = c.mean(0)[:2] + view[:2] * (2 * radius / math.pi)
         init = _upright(yaw, [centre[0], centre[1], floor])
-        reg = o3d.pipelines.registration
-        result = reg.registration_icp(
-            cluster,
-            model,
-            ICP_DISTANCE,
-            se3.inverse(init),
-            reg.TransformationEstimationPointToPoint(),
-            reg.ICPConvergenceCriteria(max_iteration=30),
-        )
-        found = se3.inverse(np.asarray(result.transformation))
+        found, result = self._icp(cluster, model, init)
         # the prior holds: upright; a shape symmetric about z keeps the prior's yaw
         if geometry.get("type") != "cylinder":
             yaw = math.atan2(found[1, 0], found[0, 0])
@@ -272,6 +262,20 @@ class Localizer:
         return Localization(
             detection, pose, float(result.fitness), float(result.inlier_rmse), len(c)
         )
+
+    def _icp(self, observed: Any, model: Any, init: Array) -> tuple[Array, Any]:
+        """The model's pose (base frame) from point-to-point ICP of the observed points onto
+        it, started at ``init``; and Open3D's result (fitness, inlier RMSE)."""
+        reg = self._o3d.pipelines.registration
+        result = reg.registration_icp(
+            observed,
+            model,
+            ICP_DISTANCE,
+            se3.inverse(init),
+            reg.TransformationEstimationPointToPoint(),
+            reg.ICPConvergenceCriteria(max_iteration=30),
+        )
+        return se3.inverse(np.asarray(result.transformation)), result
 
     def _in_hand(self, detection: Detection, pts: Array, prior: Array) -> Localization:
         """ICP from ``prior`` onto the points near it (the robot's own pixels are already out
@@ -283,16 +287,7 @@ class Localizer:
         cloud = self._cloud(near)
         if len(cloud.points) < MIN_POINTS:
             return Localization(detection, None, why_not="too few points near the hand")
-        reg = self._o3d.pipelines.registration
-        result = reg.registration_icp(
-            cloud,
-            model,
-            ICP_DISTANCE,
-            se3.inverse(prior),
-            reg.TransformationEstimationPointToPoint(),
-            reg.ICPConvergenceCriteria(max_iteration=30),
-        )
-        pose = se3.inverse(np.asarray(result.transformation))
+        pose, result = self._icp(cloud, model, prior)
         return Localization(
             detection,
             pose,
