@@ -1,4 +1,5 @@
-"""Shared fixtures: the bundled library, checked once per session; the robot model and its
+"""Shared fixtures: the bundled library, checked once per session, its runtime library and a
+fresh kitchen world state; the robot model and its
 pinocchio kinematics (imported only by the tests that ask for them); Debian's chromium for the
 browser tests of the editor and the tablet view, and where their screenshots go."""
 
@@ -15,6 +16,22 @@ import pytest
 import sctkit
 
 REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def lib() -> Any:
+    """The bundled runtime library, compiled in memory once."""
+    from sctkit.runtime.library import RuntimeLibrary
+
+    return RuntimeLibrary.bundled()
+
+
+@pytest.fixture
+def ws(lib: Any) -> Any:
+    """The kitchen world state, new for every test."""
+    from sctkit.runtime.world_state import WorldState
+
+    return WorldState.from_world(lib, "kitchen")
 
 
 @pytest.fixture(scope="session")

@@ -39,7 +39,15 @@ import numpy as np
 from sctkit.runtime import se3
 from sctkit.runtime.se3 import Array
 
-__all__ = ["DepthNoise", "Frame", "Intrinsics", "RGBDCamera", "optical_from_k"]
+__all__ = [
+    "DepthNoise",
+    "Frame",
+    "Intrinsics",
+    "RGBDCamera",
+    "optical_from_k",
+    "pixel_of",
+    "world_to_optical",
+]
 
 WIDTH, HEIGHT, FOVY_DEG = 320, 240, 58.0
 """The rendered image and the depth stream's vertical field of view (D435)."""
@@ -265,3 +273,15 @@ def world_to_optical(T_base_optical: Array, T_world_base: Array, points_world: A
     p = np.asarray(points_world, dtype=float).reshape(-1, 3)
     out: Array = p @ t[:3, :3].T + t[:3, 3]
     return out
+
+
+def pixel_of(frame: Frame, T_world_base: Array, xyz: Array) -> tuple[int, int] | None:
+    """The pixel ``(u, v)`` a world point falls on in ``frame`` seen from a chair at
+    ``T_world_base``; None behind the camera (nearer than 0.1 m) or outside the image."""
+    opt = world_to_optical(frame.T_base_optical, T_world_base, np.asarray(xyz)[None])[0]
+    if opt[2] <= 0.1:
+        return None
+    u, v = frame.intrinsics.project(opt[None])[0]
+    if not (0 <= u < frame.intrinsics.width and 0 <= v < frame.intrinsics.height):
+        return None
+    return int(u), int(v)

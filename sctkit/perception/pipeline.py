@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from sctkit.perception.anchoring import Observation
 from sctkit.perception.camera import DepthNoise, Frame, RGBDCamera, world_to_optical
 from sctkit.perception.detection import (
     Detection,
@@ -29,7 +30,7 @@ from sctkit.perception.localization import Localization, Localizer, model_cloud
 from sctkit.runtime import se3
 from sctkit.runtime.se3 import Array
 
-__all__ = ["ACCEPT", "Cycle", "ScenePerception", "annotated", "errors_of"]
+__all__ = ["ACCEPT", "Cycle", "ScenePerception", "annotated"]
 
 ACCEPT = {"score": 0.5, "fitness": 0.6, "handle_fitness": 0.3, "rmse": 0.008, "arm_cover": 0.75}
 """What a localization needs to be anchored: the detector's score (as detectors are
@@ -50,6 +51,17 @@ class Cycle:
     def poses(self) -> list[Localization]:
         """The localizations that gave a pose."""
         return [loc for loc in self.localizations if loc.pose is not None]
+
+    def observations(self) -> list[Observation]:
+        """The accepted poses of whole objects, as anchoring takes them (handles are not
+        anchored: they correct their fixture)."""
+        return [
+            Observation(
+                loc.detection.category, loc.pose, loc.fitness, loc.rmse, loc.detection.score
+            )
+            for loc in self.accepted
+            if loc.pose is not None and loc.detection.part == "object"
+        ]
 
     @property
     def accepted(self) -> list[Localization]:
@@ -110,6 +122,11 @@ class ScenePerception:
 
     def close(self) -> None:
         self.camera.close()
+
+    @property
+    def movable(self) -> set[str]:
+        """The categories seen whole (free objects): what anchoring tracks."""
+        return {t.category for t in self.targets.values() if t.part == "object"}
 
     def truth(self, instance: str) -> Array:
         """Ground truth in the base frame, for evaluation: a free object's origin, a handle's
@@ -191,19 +208,6 @@ def _prior(frame: Frame, d: Detection, held: Mapping[str, Array] | None) -> Arra
     w, h = u1 - u0, v1 - v0
     inside = u0 - w / 2 <= u <= u1 + w / 2 and v0 - h / 2 <= v <= v1 + h / 2
     return pose if inside else None
-
-
-def errors_of(cycle: Cycle, perception: ScenePerception) -> Mapping[str, tuple[float, float]]:
-    """Per detected instance: the position (m) and angle (rad) errors of its localization
-    against ground truth (false positives and failures left out)."""
-    out = {}
-    for loc in cycle.poses:
-        inst = loc.detection.truth
-        if inst is None or loc.pose is None:
-            continue
-        truth = perception.truth(inst)
-        out[inst] = se3.distance(loc.pose, truth)
-    return out
 
 
 def annotated(cycle: Cycle) -> Any:

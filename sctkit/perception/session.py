@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from sctkit.perception.anchoring import Anchoring, AnchoringEvent, Observation
-from sctkit.perception.camera import world_to_optical
+from sctkit.perception.anchoring import Anchoring, AnchoringEvent
+from sctkit.perception.camera import pixel_of, world_to_optical
 from sctkit.perception.localization import model_cloud
 from sctkit.perception.pipeline import Cycle, ScenePerception
 from sctkit.runtime import se3
@@ -86,8 +86,7 @@ def perceive(
     for inst, so in plant.scene.objects.items():
         if so.kind == "free" and inst in ws.objects:
             ws.remove(inst)
-    free = {t.category for t in perception.targets.values() if t.part == "object"}
-    anchoring = Anchoring(ws, anchoring_parameters(lib), categories=free)
+    anchoring = Anchoring(ws, anchoring_parameters(lib), categories=perception.movable)
     drive = DiffDrive.from_model(plant.model)
     start = plant.base_pose()
     odometry = WheelOdometry(drive, start, odometry_parameters(lib))
@@ -111,23 +110,12 @@ def perceive(
             odometry.update(-wheel, wheel)
             t0 = time.perf_counter()
             cycle = perception.cycle()
-            observations = [
-                Observation(
-                    loc.detection.category,
-                    loc.pose,
-                    loc.fitness,
-                    loc.rmse,
-                    loc.detection.score,
-                )
-                for loc in cycle.accepted
-                if loc.pose is not None and loc.detection.part == "object"
-            ]
             frame, t_world_base = cycle.frame, odometry.pose
 
             def in_view(xyz: Array, f: Any = frame, b: Array = t_world_base) -> bool:
-                return _in_view(f, b, xyz)
+                return pixel_of(f, b, xyz) is not None
 
-            anchoring.update(t, t_world_base, observations, in_view=in_view)
+            anchoring.update(t, t_world_base, cycle.observations(), in_view=in_view)
             wall += time.perf_counter() - t0
             last = cycle
             if progress is not None:
@@ -147,14 +135,6 @@ def perceive(
         wall / n * 1e3,
         {"perception": perception, "ws": ws},
     )
-
-
-def _in_view(frame: Any, t_world_base: Array, xyz: Array) -> bool:
-    opt = world_to_optical(frame.T_base_optical, t_world_base, np.asarray(xyz)[None])[0]
-    if opt[2] <= 0.1:
-        return False
-    u, v = frame.intrinsics.project(opt[None])[0]
-    return bool(0 <= u < frame.intrinsics.width and 0 <= v < frame.intrinsics.height)
 
 
 def _rows(perception: ScenePerception, ws: Any, anchoring: Anchoring) -> list[AnchorRow]:

@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from sctkit.perception.camera import pixel_of
 from sctkit.runtime import se3
 from sctkit.runtime.se3 import Array
 
@@ -61,8 +62,9 @@ class PerceivedWorld:
 
         self.plant = plant
         self.perception = ScenePerception(plant, seed=seed)
-        free = {t.category for t in self.perception.targets.values() if t.part == "object"}
-        self.anchoring = Anchoring(plant.world, anchoring_parameters(plant.lib), categories=free)
+        self.anchoring = Anchoring(
+            plant.world, anchoring_parameters(plant.lib), categories=self.perception.movable
+        )
         m = plant.model
         self._wheels = [
             int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)])
@@ -118,8 +120,6 @@ class PerceivedWorld:
             return
         import time
 
-        from sctkit.perception.anchoring import Observation
-
         self._next += self.period * max(1, math.floor((plant.time - self._next) / self.period) + 1)
         t0 = time.perf_counter()
         t_base_ee = se3.inverse(plant.base_pose()) @ plant.ee_pose()  # the arm's kinematics
@@ -131,28 +131,21 @@ class PerceivedWorld:
         }
         cycle = self.last = self.perception.cycle({k: p for k, (_, p) in held.items()})
         frame = cycle.frame
-        observations = [
-            Observation(
-                loc.detection.category, loc.pose, loc.fitness, loc.rmse, loc.detection.score
-            )
-            for loc in cycle.accepted
-            if loc.pose is not None and loc.detection.part == "object"
-        ]
         occluded = []
         for name, obj in world.objects.items():
             if obj.pose is None or frame.robot is None:
                 continue
-            uv = _pixel(frame, t_world_base, obj.pose[:3, 3])
+            uv = pixel_of(frame, t_world_base, obj.pose[:3, 3])
             if uv is not None and frame.robot[uv[1], uv[0]]:
                 occluded.append(name)
 
         def in_view(xyz: Array) -> bool:
-            return _pixel(frame, t_world_base, xyz) is not None
+            return pixel_of(frame, t_world_base, xyz) is not None
 
         self.anchoring.update(
             plant.time,
             t_world_base,
-            observations,
+            cycle.observations(),
             in_task=set(in_task.values()),
             occluded=occluded,
             in_view=in_view,
@@ -198,9 +191,7 @@ class PerceivedWorld:
             name = min(mine, key=lambda n: se3.norm(world.object(n).pose[:3, 3] - seen[:3, 3]))
             if plant.held == name:
                 continue  # in the hand: the hand says where the handle is
-            body, t_moving_handle, t_obj_world = plant._moving[name]
-            t_world_moving = se3.make(plant.data.xpos[body], plant.data.xquat[body])
-            t_obj_handle = t_obj_world @ t_world_moving @ t_moving_handle  # relative: kinematics
+            t_obj_handle = plant.handle_in_object(name)  # the kinematics
             measured = seen @ se3.inverse(t_obj_handle)
             old = world.object(name).pose
             if se3.norm(measured[:3, 3] - old[:3, 3]) > MAX_RELOCATION:
@@ -266,16 +257,3 @@ def _blend(a: Array, b: Array, gain: float) -> Array:
 
 def _heading(t: Array) -> float:
     return math.atan2(float(t[1, 0]), float(t[0, 0]))
-
-
-def _pixel(frame: Any, t_world_base: Array, xyz: Array) -> tuple[int, int] | None:
-    """The pixel a world point falls on, or None outside the image or behind the camera."""
-    from sctkit.perception.camera import world_to_optical
-
-    opt = world_to_optical(frame.T_base_optical, t_world_base, np.asarray(xyz)[None])[0]
-    if opt[2] <= 0.1:
-        return None
-    u, v = frame.intrinsics.project(opt[None])[0]
-    if not (0 <= u < frame.intrinsics.width and 0 <= v < frame.intrinsics.height):
-        return None
-    return int(u), int(v)

@@ -212,10 +212,8 @@ class Simulation(Plant):
                     ctx.objects[binding] = t_believed_world @ origin
                 moving = self._moving.get(inst)
                 if moving is not None and binding in ctx.frames:
-                    body, t_moving_handle, t_obj_world = moving
-                    t_world_moving = se3.make(self.data.xpos[body], self.data.xquat[body])
                     frames = ctx.frames[binding] = dict(ctx.frames[binding])
-                    handle = frames[MOVING_FRAME] = t_obj_world @ t_world_moving @ t_moving_handle
+                    handle = frames[MOVING_FRAME] = self.handle_in_object(inst)
                     # the world model sees the handle where it is (task inference measures
                     # the distance to it there); a change under 1 mm is not news
                     seen = world.object(inst).frames.get(MOVING_FRAME)
@@ -265,10 +263,8 @@ class Simulation(Plant):
             pose = t_base_world @ self.scene.object_pose(self.data, inst)
             moving = self._moving.get(inst)
             if moving is not None and binding in seen.frames:
-                body, t_moving_handle, t_obj_world = moving
-                t_world_moving = se3.make(self.data.xpos[body], self.data.xquat[body])
                 frames = seen.frames[binding] = dict(seen.frames[binding])
-                frames[MOVING_FRAME] = t_obj_world @ t_world_moving @ t_moving_handle
+                frames[MOVING_FRAME] = self.handle_in_object(inst)
             if binding in run.ctx.held:
                 if self.held == inst:
                     seen.held[binding] = se3.inverse(t_base_world @ ee) @ pose

@@ -204,6 +204,18 @@ class Plant:
         d = self.data
         return se3.make(d.xpos[body], d.xquat[body]) @ t_moving_handle
 
+    def handle_in_object(self, instance: str) -> Array:
+        """The handle frame in the articulated instance's own frame, where its moving part is
+        now: the articulation's kinematics at the joint's position, no world pose in it.
+
+        Raises:
+            KeyError: An instance without a moving part with a handle.
+        """
+        body, t_moving_handle, t_obj_world = self._moving[instance]
+        d = self.data
+        out: Array = t_obj_world @ se3.make(d.xpos[body], d.xquat[body]) @ t_moving_handle
+        return out
+
     def ee_pose(self) -> Array:
         """The measured EE pose in the world frame."""
         d = self.data

@@ -1,5 +1,5 @@
-"""Fixtures of the perception tests: the bundled runtime library, a fresh kitchen world, and a
-kitchen plant with its perception (built once per module: rendering contexts are dear)."""
+"""Fixtures of the perception tests: a kitchen plant with its perception, built once per module
+(rendering contexts are dear); ``lib`` and ``ws`` are the shared ones of tests/conftest.py."""
 
 from __future__ import annotations
 
@@ -10,18 +10,6 @@ import pytest
 
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
-
-
-@pytest.fixture(scope="session")
-def lib() -> RuntimeLibrary:
-    """The bundled library, compiled in memory once."""
-    return RuntimeLibrary.bundled()
-
-
-@pytest.fixture
-def ws(lib: RuntimeLibrary) -> WorldState:
-    """The kitchen world state, new for every test."""
-    return WorldState.from_world(lib, "kitchen")
 
 
 @pytest.fixture(scope="module")

@@ -31,14 +31,14 @@ def test_in_view_is_the_camera_s_frustum(kitchen: object) -> None:
     side is not."""
     import numpy as np
 
-    from sctkit.perception.session import _in_view
+    from sctkit.perception.camera import pixel_of
 
     frame = kitchen.camera.capture(kitchen.plant.data)  # type: ignore[attr-defined]
     base = kitchen.plant.base_pose()  # type: ignore[attr-defined]
     mug = base @ kitchen.truth("red_mug")  # type: ignore[attr-defined]
-    assert _in_view(frame, base, mug[:3, 3])
-    assert not _in_view(frame, base, base[:3, 3] - 2.0 * base[:3, 0])  # behind the chair
-    assert not _in_view(frame, base, mug[:3, 3] + np.array([0.0, 3.0, 0.0]))  # far left
+    assert pixel_of(frame, base, mug[:3, 3]) is not None
+    assert pixel_of(frame, base, base[:3, 3] - 2.0 * base[:3, 0]) is None  # behind the chair
+    assert pixel_of(frame, base, mug[:3, 3] + np.array([0.0, 3.0, 0.0])) is None  # far left
 
 
 def test_sct_perceive_prints_the_table_and_writes_the_view(tmp_path: Path) -> None:
