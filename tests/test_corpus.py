@@ -666,7 +666,9 @@ def test_mesh_next_to_a_loose_file(tmp_path: Path) -> None:
     path = tmp_path / "green_mug.yaml"
     path.write_text("object: green_mug\nclass: _mug\ngeometry: {mesh: {file: green_mug.stl}}\n")
     outcome = run_check(str(path))
-    assert outcome.crash is None and not outcome.diagnostics, _describe(outcome)
+    # the path is fine; the one note is that perception has no model of a mesh to register
+    assert outcome.crash is None, _describe(outcome)
+    assert [d.code for d in outcome.diagnostics] == ["W-geometry"], _describe(outcome)
 
 
 def test_check_keeps_no_yaml_nodes(tmp_path: Path) -> None:

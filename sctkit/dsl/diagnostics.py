@@ -83,6 +83,7 @@ CODES: dict[str, str] = {
     "E-path": "a file path outside the library or to a missing file",
     "W-effect": "a PDDL effect of the template that no state applies",
     "W-success": "a template that declares no success checks (its runs end 'done', never 'ok')",
+    "W-geometry": "a graspable object with no geometry perception can register (none, or a mesh)",
     "E-goal": "a simulated person's goal in a state the trigger does not leave",
     "E-precondition": "a scenario's task whose PDDL precondition cannot hold when its turn comes",
     "W-scenario": "a scenario of the library, not among the files checked, whose next task can no "

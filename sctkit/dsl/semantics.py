@@ -356,6 +356,17 @@ def _check_odb_entry(
                 reader.positive(("geometry", shape, "size", i), "length")
         if shape == "mesh":
             _check_mesh(rl.library.allowed_roots, doc, spec["file"], report)
+    if not obj.is_class and "_graspable" in obj.lineage:
+        shape = next(iter(obj.geometry.value), None) if obj.geometry is not None else None
+        if shape is None or shape == "mesh":
+            what = "no geometry" if shape is None else "a mesh geometry"
+            report.warning(
+                "W-geometry",
+                f"{obj.name} has {what}: perception cannot register a model of it "
+                "(not localizable), and the simulation leaves it out",
+                doc.mark(("geometry",), key=True) if shape else doc.mark(("object",), key=True),
+                "give it a cylinder, box or sphere (or its class one)",
+            )
     joint = data.get("joint")
     if joint:
         if joint["frame"] not in obj.frames:

@@ -39,13 +39,18 @@ __all__ = ["RATE_HZ", "PerceivedWorld"]
 RATE_HZ = 5.0
 """Perception cycles per simulated second (each ~40 ms on one core)."""
 RELOCATE_GAIN = 0.3
-"""How far a fixture moves towards where a sighting of its handle puts it."""
+"""How far a fixture moves towards where a sighting of its handle puts it, once it has been
+in view a while; the first sightings after :data:`REACQUIRE` s unseen are averaged (the n-th
+moves it 1/n of the way): the chair drifted meanwhile, by up to tens of centimetres."""
+REACQUIRE = 2.0
+"""A fixture's handle unseen this long (s) is reacquired (see :data:`RELOCATE_GAIN`)."""
 IN_HAND_GAIN = 0.3
 """How far a held object's grasp moves towards where a sighting in the hand puts it."""
 MAX_IN_HAND = (0.03, math.radians(15))
 """A sighting in the hand further than this (m, rad) from the believed grasp is not taken."""
-MAX_RELOCATION = 0.25
-"""A handle sighting further than this (m) from where its fixture is mapped is not its."""
+MAX_RELOCATION = 0.5
+"""A handle sighting further than this (m) from where its fixture is mapped is not its (the
+odometry drifts 5-10 % of the way driven: 15-30 cm from the table to the door)."""
 
 
 class PerceivedWorld:
@@ -92,6 +97,8 @@ class PerceivedWorld:
         """Instances whose grasp was measured when the hand closed on them (the simulation's)."""
         self.cycles = 0
         self.relocations = 0
+        self._sighted: dict[str, tuple[float, int]] = {}
+        """Fixture -> when its handle was last sighted, and sightings since reacquired."""
         self.in_hand = 0
         """Grasp corrections from sightings of the held object in the hand."""
         """Fixture corrections from their handles' sightings."""
@@ -173,7 +180,7 @@ class PerceivedWorld:
         """A fixture whose handle is seen is moved to where the handle says it is: its origin
         = the handle's world pose (through odometry) @ the handle's pose on the fixture at
         its joint's position (the object database's kinematics). Upright, filtered
-        (:data:`RELOCATE_GAIN` of the way each sighting): the map corrected by what is seen."""
+        (:data:`RELOCATE_GAIN`): the map corrected by what is seen."""
         plant = self.plant
         world = plant.world
         for loc in cycle.accepted:
@@ -196,13 +203,17 @@ class PerceivedWorld:
             old = world.object(name).pose
             if se3.norm(measured[:3, 3] - old[:3, 3]) > MAX_RELOCATION:
                 continue  # not this fixture's handle, or a bad fit
+            last, n = self._sighted.get(name, (-math.inf, 0))
+            n = 1 if plant.time - last > REACQUIRE else n + 1
+            self._sighted[name] = (plant.time, n)
+            gain = max(RELOCATE_GAIN, 1.0 / n)
             yaw_old, yaw_new = _heading(old), _heading(measured)
-            yaw = yaw_old + RELOCATE_GAIN * math.remainder(yaw_new - yaw_old, math.tau)
+            yaw = yaw_old + gain * math.remainder(yaw_new - yaw_old, math.tau)
             pose = np.array(old, dtype=float)
             pose[:3, :3] = (
                 se3.rpy_matrix(0.0, 0.0, yaw) @ se3.rpy_matrix(0.0, 0.0, -yaw_old) @ (old[:3, :3])
             )
-            pose[:2, 3] = old[:2, 3] + RELOCATE_GAIN * (measured[:2, 3] - old[:2, 3])
+            pose[:2, 3] = old[:2, 3] + gain * (measured[:2, 3] - old[:2, 3])
             world.move(name, pose)
             self.relocations += 1
 

@@ -253,6 +253,17 @@ class Simulation(Plant):
             self._truth_into(perceived.seen, run, t_base_world, ee)
         return t_base, t_base_world, ee
 
+    def _person_view(self, run: TaskRun, t_base_world: Array, ee: Array) -> Any:
+        """The task's frames as the simulated person sees them: the robot's own
+        (``run.ctx``) on the simulator's truth; under perception the truth
+        (:meth:`_truth_into`). The person drives and reaches to the door they see, not to
+        where the robot's drifting world model has it."""
+        if self.perceived is None:
+            return run.ctx
+        seen = copy.deepcopy(run.ctx)
+        self._truth_into(seen, run, t_base_world, ee)
+        return seen
+
     def _truth_into(self, seen: Any, run: TaskRun, t_base_world: Array, ee: Array) -> None:
         """The task's frames as the simulator has them, into ``seen``: what the simulated
         person sees when the robot's world state is perceived (its goals are judged there);
@@ -361,10 +372,11 @@ class Simulation(Plant):
         model = _model_of(user)
         _, t_base_world, ee = self._sync_world(run)
         x = t_base_world @ ee
-        target = run.ctx.resolve(run.fsm["target"], x)
+        view = self._person_view(run, t_base_world, ee)
+        target = view.resolve(run.fsm["target"], x)
         on_line = "dock" in run.fsm  # the template says where the chair stands (a door's)
         if on_line:
-            stops = self.stand(self.base_pose() @ run.ctx.resolve(run.fsm["dock"], x))
+            stops = self.stand(self.base_pose() @ view.resolve(run.fsm["dock"], x))
         else:
             dock = self.dock(self.base_pose() @ target)
             stops = [] if dock is None else [dock]
@@ -378,7 +390,7 @@ class Simulation(Plant):
         if stops:
             _, t_base_world, ee = self._sync_world(run)
             x = t_base_world @ ee
-            target = run.ctx.resolve(run.fsm["target"], x)
+            target = self._person_view(run, t_base_world, ee).resolve(run.fsm["target"], x)
         approach = target[:3, 0]
         aim = target[:3, 3] - REACH_BACK * approach
         # first back out along the approach axis to the plane of the aim, then slide across in

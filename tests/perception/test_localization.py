@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from sctkit.perception.detection import Detection, DetectorErrors, RenderedDetector
+from sctkit.perception.localization import model_cloud
 
 
 def test_without_errors_every_box_is_its_mask_s(kitchen: Any) -> None:
@@ -120,3 +121,39 @@ def test_an_object_in_the_hand_is_registered_from_where_the_hand_holds_it(kitche
     before = np.linalg.norm(off[:3, 3] - truth[:3, 3])
     after = np.linalg.norm(loc.pose[:3, 3] - truth[:3, 3])
     assert after < 0.5 * before and after < 0.012, (before, after)
+
+
+@pytest.mark.parametrize(
+    "geometry",
+    [
+        {"type": "cylinder", "radius": 0.04, "height": 0.1},
+        {"type": "box", "size": [0.3, 0.2, 0.1]},
+        {"type": "sphere", "radius": 0.05},
+    ],
+)
+def test_model_clouds_lie_on_the_surface_the_scene_builds(geometry: dict) -> None:
+    """Every point is on the primitive standing on the origin (as sctkit.sim.scene builds it),
+    and the points cover it: the extremes reach its bounds."""
+    pts = model_cloud(geometry, n=2000)
+    assert pts is not None and len(pts) > 1500
+    kind = geometry["type"]
+    if kind == "cylinder":
+        r, h = geometry["radius"], geometry["height"]
+        rho = np.hypot(pts[:, 0], pts[:, 1])
+        on_side = np.isclose(rho, r, atol=1e-9)
+        on_cap = np.isclose(pts[:, 2], 0.0) | np.isclose(pts[:, 2], h)
+        assert np.all(on_side | (on_cap & (rho <= r + 1e-9)))
+        assert on_side.any() and on_cap.any()
+    elif kind == "box":
+        half = np.array(geometry["size"]) / 2
+        centred = pts - [0.0, 0.0, half[2]]
+        on_face = np.isclose(np.abs(centred), half, atol=1e-9).any(axis=1)
+        assert np.all(on_face) and np.all(np.abs(centred) <= half + 1e-9)
+    else:
+        r = geometry["radius"]
+        assert np.allclose(np.linalg.norm(pts - [0.0, 0.0, r], axis=1), r)
+    assert pts[:, 2].min() < 0.01 * pts[:, 2].max() + 1e-3  # down to the base
+
+
+def test_a_mesh_has_no_model_to_register() -> None:
+    assert model_cloud({"type": "mesh", "file": "vase.obj"}) is None
