@@ -82,7 +82,7 @@ def perceive(
         return
     from sctkit.cli.main import _runtime_library
     from sctkit.files import check_target
-    from sctkit.perception.session import annotate
+    from sctkit.perception.session import annotate, shortfalls
     from sctkit.perception.session import perceive as run
 
     target = None
@@ -97,6 +97,8 @@ def perceive(
             f"{row.name:<16} {row.category:<16} {row.position_error * 100:8.2f} "
             f"{math.degrees(row.angle_error):9.2f} {row.detections:6d}"
         )
+    for line in shortfalls(result):
+        click.echo(f"  {line}")
     counts = ", ".join(f"{k} {v}" for k, v in result.counts.items()) or "none"
     click.echo(
         f"{result.cycles} cycles, {result.ms_per_cycle:.0f} ms each; anchoring events: {counts}; "

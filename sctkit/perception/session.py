@@ -27,7 +27,7 @@ from sctkit.perception.pipeline import Cycle, ScenePerception
 from sctkit.runtime import se3
 from sctkit.runtime.se3 import Array
 
-__all__ = ["AnchorRow", "PerceiveResult", "annotate", "perceive"]
+__all__ = ["AnchorRow", "PerceiveResult", "annotate", "perceive", "shortfalls"]
 
 RATE_HZ = 5.0
 """Perception cycles per simulated second."""
@@ -135,6 +135,34 @@ def perceive(
         wall / n * 1e3,
         {"perception": perception, "ws": ws},
     )
+
+
+def shortfalls(result: PerceiveResult) -> list[str]:
+    """What the last cycle could not do, one line each: the targets of the scene it did not
+    detect (out of view, hidden or missed), the detections it could not localize (and why),
+    and those it localized too poorly to anchor."""
+    cycle = result.last
+    if cycle is None:
+        return ["no cycle ran"]
+    perception = result.extra["perception"]
+    detected = {(d.category, d.part) for d in cycle.detections}
+    out = [
+        f"{inst} ({t.part}): not detected in the last view (out of view, hidden or missed)"
+        for inst, t in sorted(perception.targets.items())
+        if (t.category, t.part) not in detected
+    ]
+    accepted = {id(loc) for loc in cycle.accepted}
+    for loc in cycle.localizations:
+        d = loc.detection
+        what = f"{d.category} ({d.part}, score {d.score:.2f})"
+        if loc.pose is None:
+            out.append(f"{what}: not localized: {loc.why_not or 'no pose'}")
+        elif id(loc) not in accepted:
+            out.append(
+                f"{what}: not anchored: fit {loc.fitness:.2f}, rmse {loc.rmse * 1e3:.1f} mm "
+                "(a poor fit, a low score or mostly behind the arm)"
+            )
+    return out
 
 
 def _rows(perception: ScenePerception, ws: Any, anchoring: Anchoring) -> list[AnchorRow]:

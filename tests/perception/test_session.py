@@ -55,3 +55,22 @@ def test_sct_perceive_prints_the_table_and_writes_the_view(tmp_path: Path) -> No
     assert (tmp_path / "view.png").read_bytes()[:4] == b"\x89PNG"
     bad = CliRunner().invoke(cli, ["perceive", "--world", "nowhere"], catch_exceptions=False)
     assert bad.exit_code == 2 and bad.stderr.strip().startswith("sct: error: --world nowhere")
+
+
+def test_what_the_last_view_could_not_do_is_said(lib: RuntimeLibrary) -> None:
+    """Facing the table, the fixtures' handles behind and beside the chair are not detected,
+    and a detection with no pose is named with the localizer's reason."""
+    from dataclasses import replace
+
+    from sctkit.perception.localization import Localization
+    from sctkit.perception.session import perceive, shortfalls
+
+    result = perceive(lib, "kitchen", seed=0, seconds=0.2, turn_deg=0.0)
+    lines = shortfalls(result)
+    missed = {ln.split()[0] for ln in lines if "not detected" in ln}
+    assert missed == {"fridge", "kitchen_drawer", "room_door"}, lines
+    assert result.last is not None and result.last.detections
+    lost = Localization(result.last.detections[0], None, why_not="too few points (12)")
+    result.last = replace(result.last, localizations=[*result.last.localizations, lost])
+    assert any(ln.endswith("not localized: too few points (12)") for ln in shortfalls(result))
+    assert shortfalls(replace(result, last=None)) == ["no cycle ran"]
