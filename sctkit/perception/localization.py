@@ -101,7 +101,8 @@ def model_cloud(geometry: Mapping[str, Any], n: int = 1500, seed: int = 0) -> Ar
     if kind == "sphere":  # standing on the origin, as the scene builds it
         r = float(geometry["radius"])
         v = rng.normal(size=(n, 3))
-        return r * v / np.linalg.norm(v, axis=1, keepdims=True) + [0.0, 0.0, r]
+        on: Array = r * v / np.linalg.norm(v, axis=1, keepdims=True) + [0.0, 0.0, r]
+        return on
     return None
 
 
