@@ -30,6 +30,7 @@ BUDGETS = {
     "emg_decode_us": 200.0,
     "step_row_us": 20.0,
     "perception_cycle_ms": 100.0,
+    "perceived_real_time_factor": 3.0,
 }
 """The budgets of DESIGN.md that this module measures."""
 
@@ -307,15 +308,20 @@ def seed_sweep(
     target: Target,
     *,
     seeds: int = 10,
+    perceived: bool = False,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """A bundled scenario (``--scenario``) with the default user on ``seeds`` seeds: how often
     each task succeeds (issue 5: every task on at least 9 of 10 seeds), and each failure with
     its seed and reason (what to trace next). A task that cannot run after a failure (its
-    precondition does not hold) counts as failed."""
+    precondition does not hold) counts as failed. ``perceived``: the world state from
+    perception (``sct run --perception sim``; issue 23: the same rates, at >= 3x real time on
+    one core)."""
     from sctkit.dsl.library import bundled_root
+    from sctkit.run.perceived import PerceivedWorld
     from sctkit.run.person import USER_MODELS
     from sctkit.run.scenario import load_scenario, run_tasks
+    from sctkit.run.simulation import Simulation
     from sctkit.runtime.world_state import WorldState
 
     _, world_name, specs = load_scenario(bundled_root() / "scenarios" / f"{target.scenario}.yaml")
@@ -324,24 +330,37 @@ def seed_sweep(
     simulated = wall = 0.0
     for seed in range(seeds):
         world = WorldState.from_world(lib, world_name)
-        sim, results = run_tasks(lib, world, specs, model=USER_MODELS["default"], seed=seed)
+        sim = Simulation(lib, world)
+        if perceived:
+            sim.perceived = PerceivedWorld(sim, seed=seed)
+        sim, results = run_tasks(
+            lib, world, specs, model=USER_MODELS["default"], seed=seed, sim=sim
+        )
+        if sim.perceived is not None:
+            sim.perceived.close()
         simulated, wall = simulated + sim.time, wall + sim.wall
         for r in results:
             wins[r.task] += int(r.success)
             if not r.success:
                 failures.append({"seed": seed, "task": r.task, "reason": r.reason})
         if progress:
-            progress(f"seed_sweep seed {seed}: {sum(r.success for r in results)}/{len(specs)}")
+            name = "perceived_sweep" if perceived else "seed_sweep"
+            progress(f"{name} seed {seed}: {sum(r.success for r in results)}/{len(specs)}")
     worst = min(wins.values())
-    return {
+    rtf = simulated / wall
+    out = {
         "scenario": target.scenario,
         "seeds": seeds,
         "successes": wins,
         "failures": failures,
-        "real_time_factor": round(simulated / wall, 2),
+        "real_time_factor": round(rtf, 2),
         "budget": "every task on >= 90 % of the seeds",
         "ok": worst >= 0.9 * seeds,
     }
+    if perceived:
+        out["budget"] += f", >= {BUDGETS['perceived_real_time_factor']:g}x real time"
+        out["ok"] = out["ok"] and rtf >= BUDGETS["perceived_real_time_factor"]
+    return out
 
 
 def _first_cone(template: Any) -> tuple[str | int, ...]:
@@ -486,6 +505,7 @@ BENCHMARKS = (
     "emg_decode",
     "step_stream",
     "perception_cycle",
+    "perceived_sweep",
 )
 """The benchmarks of :func:`run_all`, in the order they run (``sct bench --only``)."""
 
@@ -609,6 +629,7 @@ def run_all(
         "emg_decode": emg_decode,
         "step_stream": lambda: step_stream(lib, target),
         "perception_cycle": lambda: perception_cycle(lib, target),
+        "perceived_sweep": lambda: seed_sweep(lib, target, perceived=True, progress=progress),
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
     for name in BENCHMARKS:

@@ -516,6 +516,7 @@ def scene(world: str, output: Path | None, library: Path | None) -> None:
             "emg_decode",
             "step_stream",
             "perception_cycle",
+            "perceived_sweep",
         ]
     ),
     help="Run only these benchmarks.",
