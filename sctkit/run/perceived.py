@@ -48,6 +48,9 @@ IN_HAND_GAIN = 0.3
 """How far a held object's grasp moves towards where a sighting in the hand puts it."""
 MAX_IN_HAND = (0.03, math.radians(15))
 """A sighting in the hand further than this (m, rad) from the believed grasp is not taken."""
+HAND_NEAR = 0.2
+"""A handle sighting with the hand this near (m) is not taken: the hand hides part of the
+thin bar, and the fit slides along what is left (the fridge 4-10 cm off after its swing)."""
 MAX_RELOCATION = 0.5
 """A handle sighting further than this (m) from where its fixture is mapped is not its (the
 odometry drifts 5-10 % of the way driven: 15-30 cm from the table to the door)."""
@@ -158,7 +161,7 @@ class PerceivedWorld:
             in_view=in_view,
             T_base_ee=t_base_ee,
         )
-        self._relocate_fixtures(cycle, t_world_base)
+        self._relocate_fixtures(cycle, t_world_base, t_base_ee)
         for loc in cycle.accepted:  # an object seen in the hand: how it sits there now
             if not loc.in_hand or loc.detection.category not in held or loc.pose is None:
                 continue
@@ -176,11 +179,12 @@ class PerceivedWorld:
         self.cycles += 1
         self._measure()
 
-    def _relocate_fixtures(self, cycle: Any, t_world_base: Array) -> None:
+    def _relocate_fixtures(self, cycle: Any, t_world_base: Array, t_base_ee: Array) -> None:
         """A fixture whose handle is seen is moved to where the handle says it is: its origin
         = the handle's world pose (through odometry) @ the handle's pose on the fixture at
         its joint's position (the object database's kinematics). Upright, filtered
-        (:data:`RELOCATE_GAIN`): the map corrected by what is seen."""
+        (:data:`RELOCATE_GAIN`): the map corrected by what is seen. Not while the hand holds the
+        handle or is at it (:data:`HAND_NEAR`)."""
         plant = self.plant
         world = plant.world
         for loc in cycle.accepted:
@@ -196,8 +200,8 @@ class PerceivedWorld:
                 continue
             seen = t_world_base @ loc.pose
             name = min(mine, key=lambda n: se3.norm(world.object(n).pose[:3, 3] - seen[:3, 3]))
-            if plant.held == name:
-                continue  # in the hand: the hand says where the handle is
+            if plant.held == name or se3.norm(loc.pose[:3, 3] - t_base_ee[:3, 3]) < HAND_NEAR:
+                continue  # in the hand, or at it: the hand says where the handle is
             t_obj_handle = plant.handle_in_object(name)  # the kinematics
             measured = seen @ se3.inverse(t_obj_handle)
             old = world.object(name).pose
