@@ -348,19 +348,19 @@ def seed_sweep(
             progress(f"{name} seed {seed}: {sum(r.success for r in results)}/{len(specs)}")
     worst = min(wins.values())
     rtf = simulated / wall
-    out = {
+    budget, ok = "every task on >= 90 % of the seeds", worst >= 0.9 * seeds
+    if perceived:
+        budget += f", >= {BUDGETS['perceived_real_time_factor']:g}x real time"
+        ok = ok and rtf >= BUDGETS["perceived_real_time_factor"]
+    return {
         "scenario": target.scenario,
         "seeds": seeds,
         "successes": wins,
         "failures": failures,
         "real_time_factor": round(rtf, 2),
-        "budget": "every task on >= 90 % of the seeds",
-        "ok": worst >= 0.9 * seeds,
+        "budget": budget,
+        "ok": ok,
     }
-    if perceived:
-        out["budget"] += f", >= {BUDGETS['perceived_real_time_factor']:g}x real time"
-        out["ok"] = out["ok"] and rtf >= BUDGETS["perceived_real_time_factor"]
-    return out
 
 
 def _first_cone(template: Any) -> tuple[str | int, ...]:

@@ -586,11 +586,12 @@ def main(argv: Sequence[str] | None = None) -> None:
 @click.option("--viewer", is_flag=True, help="Show the MuJoCo viewer (needs a display).")
 @click.option(
     "--perception",
-    type=click.Choice(["truth", "sim"]),
-    default="truth",
+    type=click.Choice(["sim", "truth"]),
+    default="sim",
     show_default=True,
-    help="Where the world state comes from: the simulator's truth, or 'sim': the chair from "
-    "odometry, the objects from the camera, detection, localization and anchoring.",
+    help="Where the world state comes from: 'sim', as the robot perceives it (the chair from "
+    "odometry, the objects from the camera, detection, localization and anchoring), or the "
+    "simulator's ground 'truth' (about 4x faster).",
 )
 @click.option(
     "--gui",
@@ -608,7 +609,13 @@ def run(**options: Any) -> None:
     """
     from sctkit.cli.run_command import run_command  # MuJoCo and pinocchio load there
 
-    sys.exit(run_command(runtime_library=_runtime_library, **options))
+    ctx = click.get_current_context()
+    given = {
+        name
+        for name in ("perception", "seed")
+        if ctx.get_parameter_source(name) not in (None, click.core.ParameterSource.DEFAULT)
+    }
+    sys.exit(run_command(runtime_library=_runtime_library, given=given, **options))
 
 
 @cli.command()

@@ -92,11 +92,15 @@ def run_command(
     viewer: bool,
     fmt: str,
     gui: bool = False,
-    perception: str = "truth",
+    perception: str = "sim",
+    given: frozenset[str] | set[str] = frozenset(),
     library: Path | None,
     runtime_library: Callable[[str, Path | None], tuple[Any, str]],
 ) -> int:
-    """Run, print the table, write the recording; the exit code (0 ok, 1 a task failed)."""
+    """Run, print the table, write the recording; the exit code (0 ok, 1 a task failed).
+
+    ``given``: the options set on the command line; a replay takes the recording's
+    ``perception`` and ``seed`` for those not given (its world state as recorded)."""
     from sctkit.run.person import parse_user_model
     from sctkit.run.scenario import TaskSpec, load_scenario, plan_tasks, run_tasks
     from sctkit.runtime.input_file import open_input_file
@@ -139,6 +143,17 @@ def run_command(
                     f"{replay}: recorded for {key} '{meta[key]}', not '{want}'; "
                     "replay it with the task and object it was recorded with"
                 )
+        # a replay runs on the world state it was recorded on (one from before perception
+        # existed, on the truth): the same inputs on another world state make another run
+        was = str(meta.get("perception", "truth"))
+        if "perception" in given and was != perception:
+            raise UsageError(
+                f"{replay}: recorded with --perception {was}; replay it with --perception {was} "
+                "(or leave the option out)"
+            )
+        perception = was if was in ("sim", "truth") else perception
+        if "seed" not in given and str(meta.get("seed", "")).isdigit():
+            seed = int(meta["seed"])  # the camera's noise and the detector's errors drawn again
         n = int(lib.fsm(specs[0].template, ws.object(specs[0].object).object)["inputs"])
         rows = recorded.rows(n)
     if viewer and not (
@@ -166,6 +181,7 @@ def run_command(
         "world": world_name,
         "user": user_model if replay is None else f"replay of {replay}",
         "seed": seed,
+        "perception": perception,
     }
     from sctkit.run.simulation import Simulation
 
@@ -173,7 +189,13 @@ def run_command(
     if perception == "sim":
         from sctkit.run.perceived import PerceivedWorld
 
-        sim.perceived = PerceivedWorld(sim, seed=seed)
+        try:
+            sim.perceived = PerceivedWorld(sim, seed=seed)
+        except ImportError as exc:
+            raise UsageError(
+                f"sct run --perception sim needs {exc.name or 'open3d'}: "
+                "pip install 'sctkit[sim]', or run on the ground truth with --perception truth"
+            ) from exc
     if gui:  # the tablet view of §2.1.2, fed by the simulation's observer hook
         try:
             from sctkit.gui.tablet import TabletServer
@@ -241,7 +263,6 @@ def run_command(
             "cycles": sim.perceived.cycles,
             "ms_per_cycle": round(sim.perceived.ms / max(1, sim.perceived.cycles), 1),
         }
-        meta_out["perception"] = "sim"
     if fmt == "json":
         click.echo(
             json.dumps(
@@ -250,7 +271,8 @@ def run_command(
                     "results": table,
                     "outcomes": {k: sum(r["outcome"] == k for r in table) for k in OUTCOME_WORDS},
                     "real_time_factor": round(rtf, 2),
-                    **({"perception": seen} if seen else {}),
+                    # the mode, and under perception what it saw (the summary's table)
+                    "perception": {"mode": perception, **seen},
                 },
                 indent=2,
             )

@@ -1,7 +1,11 @@
 """6D localization of a detection from the depth image (§2.4.3), with Open3D.
 
-Open3D does the geometry: its RANSAC plane segmentation, DBSCAN clustering and point-to-point
-ICP are maintained, tested and several times faster than anything we would write in numpy.
+Open3D does the point-cloud geometry it does the same way every time: voxel downsampling and
+DBSCAN clustering. ICP (:func:`icp`: point to point, SciPy's k-d tree, a Kabsch step) and the
+RANSAC plane (:func:`plane_ransac`) are ours, a few lines of numpy each: Open3D's
+``registration_icp`` and ``segment_plane`` gave different bits for the same points from one
+process to the next (its RMSE in the last digits, a plane one time in three, seeded or not,
+on one thread or two), and a seed's run must repeat itself to the bit.
 
 **Objects** (``part == "object"``): the depth inside the box is back-projected to a point cloud
 (base frame) and downsampled (4 mm voxels); a horizontal plane holding a fifth of the points
@@ -51,6 +55,10 @@ VOXEL = 0.004
 CLUSTER_EPS = 0.015
 MIN_POINTS = 25
 ICP_DISTANCE = 0.012
+RANSAC_BATCH = 25
+RANSAC_CONFIDENCE = 0.999999
+"""RANSAC stops once a better plane than its best has less than this chance of being missed
+(the 3-point draws so far, at the best plane's inlier share)."""
 IN_HAND_RADIUS = 0.15
 """Points this near a held object's believed origin (m) are registered to it."""
 
@@ -106,6 +114,106 @@ def model_cloud(geometry: Mapping[str, Any], n: int = 1500, seed: int = 0) -> Ar
     return None
 
 
+def plane_ransac(
+    pts: Array, distance: float, iterations: int = 200, seed: int = 0
+) -> tuple[Array, Any]:
+    """The plane ``(a, b, c, d)`` (unit normal, ``a x + b y + c z + d = 0``) through the most of
+    ``pts`` (N×3) within ``distance``, and the indices of those points: the best of up to
+    ``iterations`` planes through 3 points drawn with ``seed`` (in batches; it stops once the
+    best plane's inlier share makes a better one unlikely, :data:`RANSAC_CONFIDENCE`),
+    refitted by least squares to its inliers. Deterministic."""
+    n = len(pts)
+    if n < 3:
+        return np.zeros(4), np.zeros(0, dtype=int)
+    draw = np.random.default_rng(seed).integers(0, n, size=(iterations, 3))
+    best, most = None, 0
+    for first in range(0, iterations, RANSAC_BATCH):
+        d = draw[first : first + RANSAC_BATCH]
+        a, b, c = pts[d[:, 0]], pts[d[:, 1]], pts[d[:, 2]]
+        normal = np.cross(b - a, c - a)
+        length = np.linalg.norm(normal, axis=1)
+        fine = length > 1e-12
+        normal[fine] /= length[fine, None]
+        offset = -np.einsum("ij,ij->i", normal, a)
+        near = np.abs(pts @ normal.T + offset) < distance
+        counts = np.where(fine, near.sum(axis=0), -1)
+        k = int(np.argmax(counts))
+        if counts[k] > most:
+            best, most = near[:, k], int(counts[k])
+        share = (most / n) ** 3  # of drawing 3 inliers
+        needed = (
+            0.0
+            if share >= 1.0
+            else math.log(1.0 - RANSAC_CONFIDENCE) / math.log(1.0 - share)
+            if share > 0.0
+            else math.inf
+        )
+        if first + RANSAC_BATCH >= needed:
+            break
+    if best is None or most < 3:
+        return np.zeros(4), np.zeros(0, dtype=int)
+    q = pts[best]
+    centre = q.mean(axis=0)
+    unit = np.linalg.svd(q - centre, full_matrices=False)[2][2]
+    plane = np.append(unit, -float(unit @ centre))
+    return plane, np.nonzero(np.abs(pts @ unit + plane[3]) < distance)[0]
+
+
+@dataclass(frozen=True)
+class IcpResult:
+    """:func:`icp`'s registration, as Open3D's ``RegistrationResult`` names it."""
+
+    transformation: Array
+    """Moves the source points onto the target."""
+    fitness: float
+    """The share of source points with a target point within the correspondence distance."""
+    inlier_rmse: float
+    """Their RMS distance (m)."""
+
+
+def icp(
+    source: Array,
+    target: Any,
+    max_distance: float,
+    init: Array,
+    iterations: int = 30,
+    tolerance: float = 1e-6,
+) -> IcpResult:
+    """Point-to-point ICP of ``source`` (N×3) onto ``target`` (a :class:`scipy.spatial.cKDTree`
+    of its points), from ``init``: each iteration pairs every source point with its nearest
+    target point within ``max_distance`` and takes the rigid motion that best maps the pairs
+    (Kabsch, by SVD); it stops once fitness and RMSE change by less than ``tolerance``.
+    Deterministic: the same inputs give the same bits."""
+    pts = np.asarray(target.data, dtype=float)
+    t = np.array(init, dtype=float)
+    last: tuple[float, float] | None = None
+    for k in range(iterations + 1):
+        moved = source @ t[:3, :3].T + t[:3, 3]
+        dist, index = target.query(moved, distance_upper_bound=max_distance)
+        inlier = np.isfinite(dist)
+        n = int(inlier.sum())
+        fitness = n / max(1, len(source))
+        rmse = float(np.sqrt(np.mean(dist[inlier] ** 2))) if n else 0.0
+        if n < 3 or k == iterations:
+            break
+        if (
+            last is not None
+            and abs(fitness - last[0]) < tolerance
+            and abs(rmse - last[1]) < tolerance
+        ):
+            break
+        last = (fitness, rmse)
+        p, q = moved[inlier], pts[index[inlier]]
+        pc, qc = p.mean(0), q.mean(0)
+        u, _, vt = np.linalg.svd((p - pc).T @ (q - qc))
+        flip = np.diag([1.0, 1.0, float(np.sign(np.linalg.det(vt.T @ u.T))) or 1.0])
+        r = vt.T @ flip @ u.T
+        step = np.eye(4)
+        step[:3, :3], step[:3, 3] = r, qc - r @ pc
+        t = step @ t
+    return IcpResult(t, fitness, rmse)
+
+
 def _upright(yaw: float, xyz: Any) -> Array:
     return se3.make(xyz, [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
 
@@ -131,13 +239,15 @@ class Localizer:
         self._models: dict[str, Any] = {}
 
     def _model(self, category: str) -> Any:
+        """The category's model points in a k-d tree (None: nothing to register)."""
         found = self._models.get(category)
         if found is None:
+            from scipy.spatial import cKDTree
+
             pts = model_cloud(self.geometries.get(category) or {})
             if pts is None:
                 return None
-            found = self._o3d.geometry.PointCloud(self._o3d.utility.Vector3dVector(pts))
-            self._models[category] = found
+            found = self._models[category] = cKDTree(pts)
         return found
 
     def localize(
@@ -176,11 +286,9 @@ class Localizer:
         except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:  # degenerate clouds
             return Localization(detection, None, why_not=f"registration failed ({exc})")
 
-    def _plane(self, cloud: Any, distance: float) -> tuple[Array, list[int]]:
+    def _plane(self, cloud: Any, distance: float) -> tuple[Array, Any]:
         """RANSAC's plane ``(a, b, c, d)`` and its inliers, the same for the same cloud."""
-        self._o3d.utility.random.seed(0)
-        plane, inliers = cloud.segment_plane(distance, 3, 200)
-        return np.asarray(plane, dtype=float), list(inliers)
+        return plane_ransac(np.asarray(cloud.points), distance)
 
     def _cloud(self, pts: Array) -> Any:
         o3d = self._o3d
@@ -268,19 +376,11 @@ class Localizer:
             detection, pose, float(result.fitness), float(result.inlier_rmse), len(c)
         )
 
-    def _icp(self, observed: Any, model: Any, init: Array) -> tuple[Array, Any]:
-        """The model's pose (base frame) from point-to-point ICP of the observed points onto
-        it, started at ``init``; and Open3D's result (fitness, inlier RMSE)."""
-        reg = self._o3d.pipelines.registration
-        result = reg.registration_icp(
-            observed,
-            model,
-            ICP_DISTANCE,
-            se3.inverse(init),
-            reg.TransformationEstimationPointToPoint(),
-            reg.ICPConvergenceCriteria(max_iteration=30),
-        )
-        return se3.inverse(np.asarray(result.transformation)), result
+    def _icp(self, observed: Any, model: Any, init: Array) -> tuple[Array, IcpResult]:
+        """The model's pose (base frame) from point-to-point ICP of the observed points (an
+        Open3D cloud) onto it, started at ``init``; and the fit (fitness, inlier RMSE)."""
+        result = icp(np.asarray(observed.points), model, ICP_DISTANCE, se3.inverse(init))
+        return se3.inverse(result.transformation), result
 
     def _in_hand(self, detection: Detection, pts: Array, prior: Array) -> Localization:
         """ICP from ``prior`` onto the points near it (the robot's own pixels are already out

@@ -217,6 +217,8 @@ def run_tasks(
                 if t_ee_obj is None:  # put_in_hand attaches it at the first grasp
                     raise UsageError(f"'{spec.object}' has no grasp to hold it by")
                 sim.put_in_hand(spec.object, t_ee_obj)
+                if sim.perceived is not None:  # put there at the database's grasp: known
+                    sim.perceived.grasped.add(spec.object)
             # the home button between tasks: with the hand free, or after a task whose template
             # asks for it (park_after: drinking leaves the wrist turned half round); a held
             # object rides along

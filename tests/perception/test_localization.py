@@ -157,3 +157,99 @@ def test_model_clouds_lie_on_the_surface_the_scene_builds(geometry: dict) -> Non
 
 def test_a_mesh_has_no_model_to_register() -> None:
     assert model_cloud({"type": "mesh", "file": "vase.obj"}) is None
+
+
+def _cylinder_scene(seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """A noisy table top and the seen half of a mug standing on it (base frame, m)."""
+    rng = np.random.default_rng(seed)
+    top = np.c_[
+        rng.uniform(0.6, 1.2, 3000), rng.uniform(-0.3, 0.3, 3000), rng.normal(0.75, 0.002, 3000)
+    ]
+    a = rng.uniform(np.pi / 2, 3 * np.pi / 2, 600)  # the side facing the camera at -x
+    mug = np.c_[0.9 + 0.04 * np.cos(a), -0.1 + 0.04 * np.sin(a), rng.uniform(0.75, 0.85, 600)]
+    return top, mug + rng.normal(0.0, 0.001, mug.shape)
+
+
+def test_icp_recovers_a_known_motion_as_open3d_does() -> None:
+    """Our ICP moves a displaced copy of the seen points back onto the model, and lands where
+    Open3D's point-to-point ICP lands from the same start."""
+    import open3d as o3d
+    from scipy.spatial import cKDTree
+
+    from sctkit.perception.localization import icp
+    from sctkit.runtime import se3
+
+    model = model_cloud({"type": "box", "size": [0.3, 0.2, 0.1]}, n=3000)
+    assert model is not None
+    seen = model[model[:, 0] < 0.1][::3]  # the part towards the camera
+    truth = se3.make([0.006, -0.004, 0.002], se3.matrix_to_quat(se3.rpy_matrix(0.0, 0.0, 0.05)))
+    source = seen @ truth[:3, :3].T + truth[:3, 3]  # displaced; ICP must undo it
+    ours = icp(source, cKDTree(model), 0.02, np.eye(4), iterations=60)
+    back = se3.inverse(truth)
+    assert np.abs(ours.transformation[:3, 3] - back[:3, 3]).max() < 1e-3
+    assert ours.fitness > 0.99 and ours.inlier_rmse < 1e-3
+    reg = o3d.pipelines.registration
+    theirs = reg.registration_icp(
+        o3d.geometry.PointCloud(o3d.utility.Vector3dVector(source)),
+        o3d.geometry.PointCloud(o3d.utility.Vector3dVector(model)),
+        0.02,
+        np.eye(4),
+        reg.TransformationEstimationPointToPoint(),
+        reg.ICPConvergenceCriteria(max_iteration=60),
+    )
+    assert np.abs(np.asarray(theirs.transformation) - ours.transformation).max() < 1e-4
+    assert abs(theirs.fitness - ours.fitness) < 1e-3
+
+
+def test_the_ransac_plane_is_the_table_as_open3d_finds_it() -> None:
+    import open3d as o3d
+
+    from sctkit.perception.localization import plane_ransac
+
+    top, mug = _cylinder_scene()
+    pts = np.r_[top, mug]
+    plane, inliers = plane_ransac(pts, 0.006)
+    assert np.isclose(np.linalg.norm(plane[:3]), 1.0)
+    assert abs(plane[2]) > np.cos(np.radians(1.0)) and abs(-plane[3] / plane[2] - 0.75) < 1e-3
+    assert len(inliers) > 0.95 * len(top)
+    assert np.all(pts[inliers, 2] < 0.75 + 0.007)  # the mug's foot at most, never its side
+    theirs, their_inliers = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts)).segment_plane(
+        0.006, 3, 200
+    )
+    theirs = np.asarray(theirs) * np.sign(theirs[2]) * np.sign(plane[2])
+    assert np.degrees(np.arccos(min(1.0, abs(theirs[:3] @ plane[:3])))) < 1.0
+    assert abs(len(their_inliers) - len(inliers)) < 0.02 * len(top)
+    same = plane_ransac(pts, 0.006)  # the same points, the same bits
+    assert np.array_equal(same[0], plane) and np.array_equal(same[1], inliers)
+    assert plane_ransac(pts[:2], 0.006)[1].size == 0  # too few points: no plane, no raise
+
+
+def test_a_cycle_gives_the_same_bits_in_another_process() -> None:
+    """A seed's run repeats itself: three perception cycles of the kitchen, in three
+    processes, give identical poses and fits (Open3D's own ICP and RANSAC did not)."""
+    import subprocess
+    import sys
+
+    script = (
+        "import hashlib, numpy as np\n"
+        "from sctkit.runtime.library import RuntimeLibrary\n"
+        "from sctkit.runtime.world_state import WorldState\n"
+        "from sctkit.sim.plant import Plant\n"
+        "from sctkit.perception.pipeline import ScenePerception\n"
+        "lib = RuntimeLibrary.bundled()\n"
+        "p = ScenePerception(Plant(lib, WorldState.from_world(lib, 'kitchen')), seed=0)\n"
+        "h = hashlib.md5()\n"
+        "for _ in range(3):\n"
+        "    for loc in p.cycle().localizations:\n"
+        "        h.update(repr((loc.fitness, loc.rmse)).encode())\n"
+        "        h.update(b'' if loc.pose is None else loc.pose.tobytes())\n"
+        "print(h.hexdigest())\n"
+    )
+    env = {**__import__("os").environ, "OPENBLAS_NUM_THREADS": "1"}
+    runs = {
+        subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True
+        ).stdout
+        for _ in range(3)
+    }
+    assert len(runs) == 1, runs

@@ -4,6 +4,7 @@ still succeeds, and the summary says how far the anchored poses were from the tr
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 from click.testing import CliRunner
 
@@ -11,15 +12,15 @@ from sctkit.cli.main import cli
 
 
 def test_pick_runs_on_the_perceived_world_and_reports_its_errors() -> None:
+    """The default world state is the perceived one."""
     out = CliRunner().invoke(
-        cli,
-        ["run", "pick", "--object", "red_mug", "--perception", "sim", "--format", "json"],
-        catch_exceptions=False,
+        cli, ["run", "pick", "--object", "red_mug", "--format", "json"], catch_exceptions=False
     )
     assert out.exit_code == 0, out.output
     report = json.loads(out.stdout)
     assert report["results"][0]["outcome"] == "ok", report["results"]
     seen = report["perception"]
+    assert seen["mode"] == "sim"
     assert seen["cycles"] >= 5 * 15  # 5 Hz over the reach and the task
     mug = seen["objects"]["red_mug"]
     # seen from the chair: within the localization's and the odometry's errors on average
@@ -48,3 +49,18 @@ def test_the_tablet_shows_the_camera_with_the_detections() -> None:
     finally:
         tablet.close()
         sim.perceived.close()
+
+
+def test_a_replay_runs_on_the_world_state_it_was_recorded_on(tmp_path: Path) -> None:
+    """Asked for another world state than the recording's, a replay is refused before it runs
+    (the same inputs on another world state make another run)."""
+    rows = "t,u0,u1,u2,trigger\n0,0,0,0,0\n"
+    truth = tmp_path / "truth.csv"
+    truth.write_text("# template: pick\n# object: red_mug\n# perception: truth\n" + rows)
+    out = CliRunner().invoke(
+        cli,
+        ["run", "pick", "--object", "red_mug", "--replay", str(truth), "--perception", "sim"],
+        catch_exceptions=False,
+    )
+    assert out.exit_code == 2
+    assert f"{truth}: recorded with --perception truth; replay it with" in out.stderr

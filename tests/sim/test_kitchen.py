@@ -29,7 +29,12 @@ def test_every_kitchen_task_succeeds_on_nine_of_ten_seeds() -> None:
     for seed in SEEDS:
         result = CliRunner().invoke(
             cli,
-            ["run", "--scenario", "kitchen", "--seed", str(seed), "--format", "json"],
+            # the control's check on the simulator's truth (issue 5); on the perceived world
+            # it is sct bench --only perceived_sweep (4x slower: a benchmark, not a test)
+            [
+                *("run", "--scenario", "kitchen", "--seed", str(seed), "--format", "json"),
+                *("--perception", "truth"),
+            ],
             catch_exceptions=False,
         )
         results = json.loads(result.stdout)["results"]
