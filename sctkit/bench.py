@@ -330,14 +330,14 @@ def seed_sweep(
     simulated = wall = 0.0
     for seed in range(seeds):
         world = WorldState.from_world(lib, world_name)
-        sim = Simulation(lib, world)
+        model = USER_MODELS["default"]
         if perceived:
-            sim.perceived = PerceivedWorld(sim, seed=seed)
-        sim, results = run_tasks(
-            lib, world, specs, model=USER_MODELS["default"], seed=seed, sim=sim
-        )
-        if sim.perceived is not None:
-            sim.perceived.close()
+            sim = Simulation(lib, world)
+            sim.perceived = seen = PerceivedWorld(sim, seed=seed)
+            sim, results = run_tasks(lib, world, specs, model=model, seed=seed, sim=sim)
+            seen.close()
+        else:
+            sim, results = run_tasks(lib, world, specs, model=model, seed=seed)
         simulated, wall = simulated + sim.time, wall + sim.wall
         for r in results:
             wins[r.task] += int(r.success)

@@ -18,6 +18,12 @@ import sctkit
 REPO = Path(__file__).resolve().parents[1]
 
 
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The slow tests first: on two workers (pytest-xdist, the README's command) the longest
+    file (the kitchen over ten seeds) runs beside the rest, not after it."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+
+
 @pytest.fixture(scope="session")
 def lib() -> Any:
     """The bundled runtime library, compiled in memory once."""
