@@ -36,10 +36,12 @@ from typing import Any
 
 import numpy as np
 
+from sctkit.errors import SctError
 from sctkit.runtime import se3
 from sctkit.runtime.se3 import Array
 
 __all__ = [
+    "CameraUnavailable",
     "DepthNoise",
     "Frame",
     "Intrinsics",
@@ -177,6 +179,22 @@ def optical_from_k(T_base_k: Array) -> Array:
     return out
 
 
+class CameraUnavailable(SctError):
+    """The camera cannot render on this machine (no OpenGL for MuJoCo's offscreen renderer):
+    the CLI says so in one line, exit 2."""
+
+
+def _no_gl(exc: BaseException) -> str:
+    backend = os.environ.get("MUJOCO_GL", "egl")
+    text = str(exc).strip()
+    first = text.splitlines()[0].split(". ")[0] if text else type(exc).__name__
+    return (
+        f"the robot's camera cannot render here (MUJOCO_GL={backend}: {first}); "
+        "install Mesa's EGL (bash .ci/system-packages: libegl1 libegl-mesa0 libgl1-mesa-dri), "
+        "or run on the simulator's ground truth (sct run --perception truth)"
+    )
+
+
 class RGBDCamera:
     """Renders MuJoCo's ``camera`` camera of a scene offscreen (``MUJOCO_GL=egl`` when unset).
 
@@ -214,7 +232,10 @@ class RGBDCamera:
         self.T_base_optical = optical_from_k(T_base_k)
         self.noise = noise if noise is not None else DepthNoise()
         self.rng = np.random.default_rng(seed)
-        self._renderer = mujoco.Renderer(model, height, width)
+        try:
+            self._renderer = mujoco.Renderer(model, height, width)
+        except Exception as exc:  # no OpenGL here: MuJoCo's and PyOpenGL's errors alike
+            raise CameraUnavailable(_no_gl(exc)) from exc
         # per geom: shiny (its material's specular), for the noise model
         spec = np.zeros(model.ngeom)
         has = model.geom_matid >= 0

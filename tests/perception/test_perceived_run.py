@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
 from sctkit.cli.main import cli
@@ -64,3 +65,21 @@ def test_a_replay_runs_on_the_world_state_it_was_recorded_on(tmp_path: Path) -> 
     )
     assert out.exit_code == 2
     assert f"{truth}: recorded with --perception truth; replay it with" in out.stderr
+
+
+def test_a_machine_without_opengl_gets_one_line_not_a_traceback(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """No OpenGL for MuJoCo's offscreen renderer (Mesa's EGL not installed): sct run says what
+    to install, or how to run without the camera, and exits 2 before anything runs."""
+    import mujoco
+
+    def no_gl(*args: object, **kwargs: object) -> None:
+        raise RuntimeError("Attempt to call an undefined function eglGetDisplay. More text")
+
+    monkeypatch.setattr(mujoco, "Renderer", no_gl)
+    out = CliRunner().invoke(cli, ["run", "pick", "--object", "red_mug"], catch_exceptions=False)
+    assert out.exit_code == 2, out.output
+    (line,) = out.stderr.strip().splitlines()
+    assert line.startswith("sct: error: the robot's camera cannot render here")
+    assert "eglGetDisplay)" in line and "--perception truth" in line
