@@ -31,6 +31,7 @@ states:
       damping: 0.8
       elbow: outward
       hand: hold
+      gates: [mouth]   # the rim to the lips; the rest of the body stays closed
     input_mappings:
       - type: linear
         frame: base
@@ -50,6 +51,7 @@ states:
       damping: 0.9
       elbow: outward
       hand: hold
+      gates: [mouth]   # the rim to the lips; the rest of the body stays closed
     input_mappings:
       - type: tilt
         frame: local
@@ -72,6 +74,7 @@ states:
       damping: 0.8
       elbow: outward
       hand: hold
+      gates: [mouth]   # the rim to the lips; the rest of the body stays closed
     effects: [drunk object]
     input_mappings:
       - type: linear

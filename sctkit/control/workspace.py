@@ -33,7 +33,16 @@ from numpy.typing import NDArray
 
 from sctkit.control.gains import ControllerConfigError, WorkspaceGains
 
-__all__ = ["Boundary", "Cylinder", "Plane", "Sphere", "WorkspaceBoundaries", "boundary_from_dict"]
+__all__ = [
+    "Boundary",
+    "BoundaryFile",
+    "Cylinder",
+    "Plane",
+    "Sphere",
+    "WorkspaceBoundaries",
+    "boundary_file",
+    "boundary_from_dict",
+]
 
 Array = NDArray[np.float64]
 
@@ -142,6 +151,96 @@ def boundary_from_dict(spec: Mapping[str, Any]) -> Boundary:
         return classes[kind](**spec)
     except TypeError as exc:
         raise ControllerConfigError(f"workspace boundary {kind}: {exc}") from exc
+
+
+@dataclass(frozen=True)
+class BoundaryFile:
+    """A boundary file (``robot/boundaries.yaml``) read: its zones in the chair frame C, each
+    a :class:`Boundary` named after its zone, and its gates (gate -> the zones it opens)."""
+
+    zones: tuple[Boundary, ...]
+    gates: Mapping[str, tuple[str, ...]]
+
+    def active(self, open_gates: Sequence[str] = ()) -> list[Boundary]:
+        """The zones that act while ``open_gates`` are open."""
+        opened = {z for g in open_gates for z in self.gates.get(g, ())}
+        return [b for b in self.zones if b.name not in opened]
+
+    def in_frame(self, t: Array, open_gates: Sequence[str] = ()) -> list[Boundary]:
+        """The active zones moved by ``t`` (4×4, e.g. ``T_world_C``: where the chair is)."""
+        rot, pos = t[:3, :3], t[:3, 3]
+        out: list[Boundary] = []
+        for b in self.active(open_gates):
+            common: dict[str, Any] = {
+                "name": b.name,
+                "points": b.points,
+                "stiffness": b.stiffness,
+                "damping": b.damping,
+            }
+            if isinstance(b, Plane):
+                out.append(Plane(point=rot @ b.point + pos, normal=rot @ b.normal, **common))
+            elif isinstance(b, Sphere):
+                out.append(Sphere(center=rot @ b.center + pos, radius=b.radius, **common))
+            elif isinstance(b, Cylinder):
+                out.append(
+                    Cylinder(
+                        center=rot @ b.center + pos,
+                        axis=rot @ b.axis,
+                        radius=b.radius,
+                        half_length=b.half_length,
+                        **common,
+                    )
+                )
+        return out
+
+
+def boundary_file(data: Mapping[str, Any]) -> BoundaryFile:
+    """Read a boundary file (as written, units and all; checked by ``sct validate``)."""
+    from sctkit.dsl.units import parse_quantity
+
+    def length(v: Any) -> float:
+        q = parse_quantity(v, "length")
+        if q.value is None:
+            raise ControllerConfigError(f"workspace boundaries: {q.error}")
+        return float(q.value)
+
+    def point(v: Sequence[Any]) -> Array:
+        return np.array([length(c) for c in v])
+
+    default_points = tuple(data.get("points") or ("ee",))
+    zones: list[Boundary] = []
+    for name, zone in (data.get("zones") or {}).items():
+        common: dict[str, Any] = {
+            "name": str(name),
+            "points": tuple(zone.get("points") or default_points),
+            "damping": None if zone.get("damping") is None else float(zone["damping"]),
+            "stiffness": None,
+        }
+        if zone.get("stiffness") is not None:
+            q = parse_quantity(zone["stiffness"], "stiffness")
+            common["stiffness"] = None if q.value is None else float(q.value)
+        if "sphere" in zone:
+            s = zone["sphere"]
+            zones.append(Sphere(center=point(s["centre"]), radius=length(s["radius"]), **common))
+        elif "cylinder" in zone:
+            c = zone["cylinder"]
+            a, b = point(c["from"]), point(c["to"])
+            zones.append(
+                Cylinder(
+                    center=(a + b) / 2,
+                    axis=b - a,
+                    radius=length(c["radius"]),
+                    half_length=float(np.linalg.norm(b - a)) / 2,
+                    **common,
+                )
+            )
+        elif "plane" in zone:
+            p = zone["plane"]
+            zones.append(Plane(point=point(p["point"]), normal=p["normal"], **common))
+    gates = {
+        str(g): tuple(spec.get("opens") or ()) for g, spec in (data.get("gates") or {}).items()
+    }
+    return BoundaryFile(tuple(zones), gates)
 
 
 @dataclass

@@ -24,6 +24,7 @@ _FOLDERS = {
     "scenario": "scenarios/",
     "controller": "robot/",
     "perception": "robot/",
+    "boundaries": "robot/",
     "library": "library.yaml",
 }
 

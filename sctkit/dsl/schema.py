@@ -26,6 +26,7 @@ FILE_KINDS: dict[str, str] = {
     "scenario": "a sequence of tasks for sct run",
     "controller": "the controller's parameters",
     "perception": "the perception parameters: anchoring and odometry",
+    "boundaries": "the virtual workspace boundaries around the user and the chair",
     "library": "a library's manifest: the library it extends",
 }
 """Every file kind, by the first key of its files."""

@@ -46,6 +46,8 @@ class RobotInfo:
     elbow_targets: frozenset[str]
     parts: frozenset[str] = frozenset({"robot"})
     """Robot parts success checks may name (``robot``, the whole of it, always)."""
+    gates: frozenset[str] = frozenset()
+    """Workspace boundary gates a state may open (the boundary files')."""
 
 
 @dataclass
@@ -277,6 +279,13 @@ def _robot(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
         hand_commands=frozenset(commands),
         elbow_targets=frozenset(elbows),
         parts=frozenset(parts),
+        # an invalid file's gates count too: its schema errors are not followed by unknown-name
+        # errors in the templates that open them
+        gates=frozenset(
+            g
+            for doc in lib.definitions["boundaries"].values()
+            for g in _mapping(doc.data.get("gates"))
+        ),
     )
 
 
@@ -762,6 +771,77 @@ _BOUNDS: dict[str, tuple[Callable[[float, float], bool], str]] = {
 """JSON Schema's numeric bounds: the test, and how a message says it."""
 
 
+def _boundary_files(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
+    """Workspace boundary files: every length converts; no shape is degenerate (a radius not
+    above zero, a plane's zero normal, a cylinder whose ends coincide); every point is a frame
+    of the robot file; every gate opens at least one zone, and only zones that exist."""
+    frames = rl.robot.frames if rl.robot is not None else frozenset()
+    for _name, doc in sorted(lib.valid("boundaries").items()):
+        reader = ValueReader(doc, report)
+        data = doc.data
+        zones = _mapping(data.get("zones"))
+
+        def known_points(path: tuple[str | int, ...], names: Any, doc: Document = doc) -> None:
+            for i, point in enumerate(names or []):
+                if frames and point not in frames:
+                    report.error(
+                        "E-frame",
+                        f"'{point}' is not a frame of the robot file",
+                        doc.mark((*path, i)),
+                        did_you_mean(str(point), frames),
+                    )
+
+        known_points(("points",), data.get("points"))
+        for zname, zone in zones.items():
+            where = ("zones", zname)
+            known_points((*where, "points"), _mapping(zone).get("points"))
+            for shape, spec in _mapping(zone).items():
+                if shape not in ("sphere", "cylinder", "plane"):
+                    continue
+                for key in ("centre", "from", "to", "point"):
+                    if key in spec:
+                        reader.quantities((*where, shape, key), "length")
+                if "radius" in spec:
+                    reader.positive((*where, shape, "radius"), "length")
+                if shape == "plane" and not any(float(v) != 0.0 for v in spec["normal"]):
+                    report.error(
+                        "E-value",
+                        f"zone '{zname}': a plane's normal must not be zero",
+                        doc.mark((*where, shape, "normal")),
+                        "give the direction pointing out of the forbidden side",
+                    )
+                if shape == "cylinder":
+                    ends = [
+                        reader.quantities((*where, shape, key), "length") for key in ("from", "to")
+                    ]
+                    if all(e is not None for e in ends) and ends[0] == ends[1]:
+                        report.error(
+                            "E-value",
+                            f"zone '{zname}': a cylinder's two ends are the same point",
+                            doc.mark((*where, shape, "to")),
+                            "'to' is the centre of the other end face",
+                        )
+            if "stiffness" in _mapping(zone):
+                reader.positive((*where, "stiffness"), "stiffness")
+        for gname, gate in _mapping(data.get("gates")).items():
+            opens = _mapping(gate).get("opens") or []
+            if not opens:
+                report.error(
+                    "E-value",
+                    f"gate '{gname}' opens no zone",
+                    doc.mark(("gates", gname, "opens")),
+                    "list the zones it opens",
+                )
+            for i, zname in enumerate(opens):
+                if zname not in zones:
+                    report.error(
+                        "E-reference",
+                        f"gate '{gname}' opens '{zname}', which is not a zone",
+                        doc.mark(("gates", gname, "opens", i)),
+                        did_you_mean(str(zname), zones),
+                    )
+
+
 def _perceptions(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
     """Perception files: every quantity written with a unit converts and keeps the bounds its
     schema gives plain numbers (the schema's bounds are the only ones); ``match_distance`` is
@@ -854,5 +934,6 @@ def check_library(
     _scenarios(rl, report)
     _controllers(lib, rl, report)
     _perceptions(lib, rl, report)
+    _boundary_files(lib, rl, report)
     check_templates(rl, report, memo)
     return rl

@@ -281,6 +281,18 @@ class _Instance:
                     "whole_body: y_min must be below y_max",
                     self.doc.mark((*path, "whole_body")),
                 )
+        if "gates" in data:
+            known = self.rl.robot.gates
+            for i, gate in enumerate(data["gates"]):
+                if gate not in known:
+                    self.report.error(
+                        "E-reference",
+                        f"no workspace boundary file declares a gate '{gate}'",
+                        self.doc.mark((*path, "gates", i)),
+                        did_you_mean(str(gate), known)
+                        or "gates are declared under 'gates:' in robot/boundaries.yaml",
+                    )
+            out["gates"] = [str(g) for g in data["gates"]]
         if "interpolator" in data:
             ip = data["interpolator"]
             out["interpolator"] = {

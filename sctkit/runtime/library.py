@@ -113,6 +113,9 @@ class RuntimeLibrary:
     (``perception_source``): anchoring and odometry parameters
     (:mod:`sctkit.perception.parameters`). None: the defaults."""
     perception_source: str = ""
+    boundaries: Mapping[str, Any] | None = None
+    """The library's workspace boundary file as written (``robot/boundaries.yaml``):
+    :func:`sctkit.control.workspace.boundary_file` reads it. None: no boundaries."""
 
     @classmethod
     def from_resolved(cls, rl: ResolvedLibrary) -> RuntimeLibrary:
@@ -131,7 +134,10 @@ class RuntimeLibrary:
         ctl_doc = controllers[min(controllers)] if controllers else None
         perceptions = rl.library.definitions["perception"]
         per_doc = perceptions[min(perceptions)] if perceptions else None
+        bounds = rl.library.definitions["boundaries"]
+        bd_doc = bounds[min(bounds)] if bounds else None
         return cls(
+            boundaries=None if bd_doc is None else MappingProxyType(dict(bd_doc.data)),
             perception=None if per_doc is None else MappingProxyType(dict(per_doc.data)),
             perception_source="" if per_doc is None else str(per_doc.path),
             controller=None if ctl_doc is None else MappingProxyType(dict(ctl_doc.data)),

@@ -168,6 +168,8 @@ class Plant:
                 se3.inverse(origin),
             )
         self.held: str | None = None
+        self.open_gates: tuple[str, ...] = ()
+        """The workspace boundary gates the running state opens (none between tasks)."""
         """The instance welded to the hand."""
         self._scratch_data = mujoco.MjData(m)
         """Posture checks and inverse kinematics of the park (:meth:`_scratch`)."""
@@ -358,6 +360,9 @@ class Plant:
 
     def _apply_robot(self, params: Mapping[str, Any]) -> None:
         ctl = self.controller
+        # the workspace gates the state opens (robot/boundaries.yaml); a state that lists none
+        # closes them all
+        self.open_gates = tuple(str(g) for g in params.get("gates") or ())
         stiff = params.get("stiffness")
         if isinstance(stiff, Mapping):
             kt = float(stiff.get("translation", ctl.stiffness[0, 0]))
