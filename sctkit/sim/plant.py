@@ -103,6 +103,8 @@ class Plant:
         self.controller.compute(self.data.qpos, self.data.qvel, 0.0)
         home = self.controller.last["ee_pose"].copy()
         self.interpolator = FrameInterpolator(home, t0=0.0)
+        self._interpolator_limits = self.interpolator.limits
+        """The interpolator's limits outside a state that sets its own (``robot.interpolator``)."""
         self.controller.set_target(home, 0.0)
         self.platform = PlatformController.from_model(m, self.controller.config.platform)
         self.platform.enabled = False  # whole-body mode only where a state asks for it
@@ -363,6 +365,17 @@ class Plant:
         # the workspace gates the state opens (robot/boundaries.yaml); a state that lists none
         # closes them all
         self.open_gates = tuple(str(g) for g in params.get("gates") or ())
+        # the state's interpolator limits (§2.3.5), the defaults in a state without them;
+        # re-planned only on a change (the segment restarts from the reference)
+        limits = self._interpolator_limits
+        ip = params.get("interpolator")
+        if isinstance(ip, Mapping):
+            limits = (
+                float(ip.get("max_velocity") or limits[0]),
+                float(ip.get("max_angular_velocity") or limits[1]),
+            )
+        if limits != self.interpolator.limits:
+            self.interpolator.set_limits(*limits)
         stiff = params.get("stiffness")
         if isinstance(stiff, Mapping):
             kt = float(stiff.get("translation", ctl.stiffness[0, 0]))
