@@ -598,6 +598,13 @@ def main(argv: Sequence[str] | None = None) -> None:
     is_flag=True,
     help="Serve the tablet view (§2.1.2, Fig. 5) at 127.0.0.1; URL on stderr.",
 )
+@click.option(
+    "--port",
+    type=int,
+    default=0,
+    show_default=True,
+    help="The tablet view's port with --gui (0: any free one).",
+)
 @FORMAT
 @LIBRARY
 @_handle_errors

@@ -92,6 +92,7 @@ def run_command(
     viewer: bool,
     fmt: str,
     gui: bool = False,
+    port: int = 0,
     perception: str = "sim",
     given: frozenset[str] | set[str] = frozenset(),
     library: Path | None,
@@ -119,6 +120,10 @@ def run_command(
         name = f"{task}({obj})"
     if seed < 0:
         raise UsageError(f"--seed must be a non-negative integer, got {seed}")
+    if not 0 <= port <= 65535:
+        raise UsageError(f"--port {port}: not a port number (0-65535)")
+    if port and not gui:
+        raise UsageError("--port is the tablet view's: add --gui")
     if not (timeout > 0 and timeout < 1e6):
         raise UsageError(f"--timeout must be a positive number of seconds, got {timeout}")
     # --user semg|hybrid[:key=value,...]: the default person, through the sEMG interface
@@ -204,7 +209,7 @@ def run_command(
                 f"sct run --gui needs {exc.name or 'viser'}: pip install 'sctkit[edit]'"
             ) from exc
 
-        tablet = TabletServer(sim)
+        tablet = TabletServer(sim, port=port)
         sim.observers.append(tablet)
         click.echo(f"sct run: tablet view at {tablet.url}", err=True)
     interface = None

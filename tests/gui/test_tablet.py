@@ -367,3 +367,31 @@ def test_panel_b_reads_as_text_not_dicts() -> None:
         "tilt in the hand's frame, moving object.tip pointing at target.opening at"
     )
     assert "20°/s" in _mapping_text(tilt)
+
+
+def test_sct_run_gui_port_is_checked_before_the_run() -> None:
+    """``--port N`` serves the tablet view there; a port out of range, one without ``--gui`` and
+    a busy one get one line and exit 2, before any simulation step."""
+    import socket
+
+    from click.testing import CliRunner
+
+    from sctkit.cli.main import cli
+
+    def run(*args: str) -> tuple[int, str]:
+        out = CliRunner().invoke(
+            cli, ["run", "pick", "--object", "red_mug", *args], catch_exceptions=False
+        )
+        return out.exit_code, out.stderr
+
+    code, err = run("--gui", "--port", "70000")
+    assert code == 2 and "--port 70000: not a port number (0-65535)" in err
+    code, err = run("--port", "8093")
+    assert code == 2 and "--port is the tablet view's: add --gui" in err
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen(1)
+        port = busy.getsockname()[1]
+        code, err = run("--gui", "--port", str(port), "--perception", "truth")
+    assert code == 2 and f"--port {port}: cannot listen on 127.0.0.1:{port}" in err
+    assert len(err.strip().splitlines()) == 1, err
