@@ -151,12 +151,17 @@ def run_command(
         # a replay runs on the world state it was recorded on (one from before perception
         # existed, on the truth): the same inputs on another world state make another run
         was = str(meta.get("perception", "truth"))
+        if was not in ("sim", "truth"):
+            raise UsageError(
+                f"{replay}: recorded with an unknown perception '{was}' (sim or truth); "
+                "fix its '# perception:' line"
+            )
         if "perception" in given and was != perception:
             raise UsageError(
                 f"{replay}: recorded with --perception {was}; replay it with --perception {was} "
                 "(or leave the option out)"
             )
-        perception = was if was in ("sim", "truth") else perception
+        perception = was
         if "seed" not in given and str(meta.get("seed", "")).isdigit():
             seed = int(meta["seed"])  # the camera's noise and the detector's errors drawn again
         n = int(lib.fsm(specs[0].template, ws.object(specs[0].object).object)["inputs"])

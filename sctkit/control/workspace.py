@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import abc
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -171,26 +171,12 @@ class BoundaryFile:
         rot, pos = t[:3, :3], t[:3, 3]
         out: list[Boundary] = []
         for b in self.active(open_gates):
-            common: dict[str, Any] = {
-                "name": b.name,
-                "points": b.points,
-                "stiffness": b.stiffness,
-                "damping": b.damping,
-            }
             if isinstance(b, Plane):
-                out.append(Plane(point=rot @ b.point + pos, normal=rot @ b.normal, **common))
+                out.append(replace(b, point=rot @ b.point + pos, normal=rot @ b.normal))
             elif isinstance(b, Sphere):
-                out.append(Sphere(center=rot @ b.center + pos, radius=b.radius, **common))
+                out.append(replace(b, center=rot @ b.center + pos))
             elif isinstance(b, Cylinder):
-                out.append(
-                    Cylinder(
-                        center=rot @ b.center + pos,
-                        axis=rot @ b.axis,
-                        radius=b.radius,
-                        half_length=b.half_length,
-                        **common,
-                    )
-                )
+                out.append(replace(b, center=rot @ b.center + pos, axis=rot @ b.axis))
         return out
 
 

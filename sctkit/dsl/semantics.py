@@ -798,9 +798,11 @@ def _boundary_files(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
             for shape, spec in _mapping(zone).items():
                 if shape not in ("sphere", "cylinder", "plane"):
                     continue
-                for key in ("centre", "from", "to", "point"):
-                    if key in spec:
-                        reader.quantities((*where, shape, key), "length")
+                points = {
+                    key: reader.quantities((*where, shape, key), "length")
+                    for key in ("centre", "from", "to", "point")
+                    if key in spec
+                }
                 if "radius" in spec:
                     reader.positive((*where, shape, "radius"), "length")
                 if shape == "plane" and not any(float(v) != 0.0 for v in spec["normal"]):
@@ -811,10 +813,8 @@ def _boundary_files(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
                         "give the direction pointing out of the forbidden side",
                     )
                 if shape == "cylinder":
-                    ends = [
-                        reader.quantities((*where, shape, key), "length") for key in ("from", "to")
-                    ]
-                    if all(e is not None for e in ends) and ends[0] == ends[1]:
+                    ends = points.get("from"), points.get("to")
+                    if None not in ends and ends[0] == ends[1]:
                         report.error(
                             "E-value",
                             f"zone '{zname}': a cylinder's two ends are the same point",

@@ -48,6 +48,7 @@ __all__ = [
     "RGBDCamera",
     "optical_from_k",
     "pixel_of",
+    "project_base",
     "world_to_optical",
 ]
 
@@ -296,13 +297,25 @@ def world_to_optical(T_base_optical: Array, T_world_base: Array, points_world: A
     return out
 
 
-def pixel_of(frame: Frame, T_world_base: Array, xyz: Array) -> tuple[int, int] | None:
-    """The pixel ``(u, v)`` a world point falls on in ``frame`` seen from a chair at
-    ``T_world_base``; None behind the camera (nearer than 0.1 m) or outside the image."""
-    opt = world_to_optical(frame.T_base_optical, T_world_base, np.asarray(xyz)[None])[0]
+def project_base(frame: Frame, xyz_base: Array) -> tuple[float, float] | None:
+    """Where a base-frame point falls in ``frame``'s image plane (``u, v`` in pixels, maybe
+    outside the image); None behind the camera (nearer than 0.1 m along its axis)."""
+    t = se3.inverse(frame.T_base_optical)
+    opt = t[:3, :3] @ np.asarray(xyz_base, dtype=float) + t[:3, 3]
     if opt[2] <= 0.1:
         return None
     u, v = frame.intrinsics.project(opt[None])[0]
+    return float(u), float(v)
+
+
+def pixel_of(frame: Frame, T_world_base: Array, xyz: Array) -> tuple[int, int] | None:
+    """The pixel ``(u, v)`` a world point falls on in ``frame`` seen from a chair at
+    ``T_world_base``; None behind the camera (nearer than 0.1 m) or outside the image."""
+    t = se3.inverse(T_world_base)
+    uv = project_base(frame, t[:3, :3] @ np.asarray(xyz, dtype=float) + t[:3, 3])
+    if uv is None:
+        return None
+    u, v = uv
     if not (0 <= u < frame.intrinsics.width and 0 <= v < frame.intrinsics.height):
         return None
     return int(u), int(v)

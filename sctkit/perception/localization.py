@@ -140,15 +140,11 @@ def plane_ransac(
         k = int(np.argmax(counts))
         if counts[k] > most:
             best, most = near[:, k], int(counts[k])
-        share = (most / n) ** 3  # of drawing 3 inliers
-        needed = (
-            0.0
-            if share >= 1.0
-            else math.log(1.0 - RANSAC_CONFIDENCE) / math.log(1.0 - share)
-            if share > 0.0
-            else math.inf
-        )
-        if first + RANSAC_BATCH >= needed:
+        share = (most / n) ** 3  # the chance of drawing 3 of the best plane's inliers
+        if share >= 1.0 or (
+            share > 0.0
+            and first + RANSAC_BATCH >= math.log(1.0 - RANSAC_CONFIDENCE) / math.log(1.0 - share)
+        ):
             break
     if best is None or most < 3:
         return np.zeros(4), np.zeros(0, dtype=int)

@@ -18,7 +18,13 @@ from typing import Any
 import numpy as np
 
 from sctkit.perception.anchoring import Observation
-from sctkit.perception.camera import DepthNoise, Frame, RGBDCamera, world_to_optical
+from sctkit.perception.camera import (
+    DepthNoise,
+    Frame,
+    RGBDCamera,
+    project_base,
+    world_to_optical,
+)
 from sctkit.perception.detection import (
     Detection,
     DetectorErrors,
@@ -198,12 +204,10 @@ class ScenePerception:
 def _prior(frame: Frame, d: Detection, held: Mapping[str, Array] | None) -> Array | None:
     """The held pose of ``d``'s category when it projects into ``d``'s box, else None."""
     pose = None if held is None else held.get(d.category)
-    if pose is None:
+    uv = None if pose is None else project_base(frame, pose[:3, 3])
+    if uv is None:
         return None
-    opt = se3.inverse(frame.T_base_optical) @ pose
-    if opt[2, 3] <= 0.1:
-        return None
-    u, v = frame.intrinsics.project(opt[:3, 3][None])[0]
+    u, v = uv
     u0, v0, u1, v1 = d.box
     w, h = u1 - u0, v1 - v0
     inside = u0 - w / 2 <= u <= u1 + w / 2 and v0 - h / 2 <= v <= v1 + h / 2

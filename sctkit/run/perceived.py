@@ -100,11 +100,11 @@ class PerceivedWorld:
         """Instances whose grasp was measured when the hand closed on them (the simulation's)."""
         self.cycles = 0
         self.relocations = 0
+        """Fixture corrections from their handles' sightings."""
         self._sighted: dict[str, tuple[float, int]] = {}
         """Fixture -> when its handle was last sighted, and sightings since reacquired."""
         self.in_hand = 0
         """Grasp corrections from sightings of the held object in the hand."""
-        """Fixture corrections from their handles' sightings."""
         self.ms = 0.0
         """Wall milliseconds spent in perception cycles."""
 

@@ -170,9 +170,9 @@ class Plant:
                 se3.inverse(origin),
             )
         self.held: str | None = None
+        """The instance welded to the hand."""
         self.open_gates: tuple[str, ...] = ()
         """The workspace boundary gates the running state opens (none between tasks)."""
-        """The instance welded to the hand."""
         self._scratch_data = mujoco.MjData(m)
         """Posture checks and inverse kinematics of the park (:meth:`_scratch`)."""
         arm_root = int(m.jnt_bodyid[m.dof_jntid[self.loop.arm_dof_index[0]]])
@@ -217,6 +217,7 @@ class Plant:
         """
         body, t_moving_handle, t_obj_world = self._moving[instance]
         d = self.data
+        # (T_obj_world @ T_world_moving) @ T_moving_handle: the product the sweeps were run with
         out: Array = t_obj_world @ se3.make(d.xpos[body], d.xquat[body]) @ t_moving_handle
         return out
 

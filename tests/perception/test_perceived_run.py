@@ -65,6 +65,13 @@ def test_a_replay_runs_on_the_world_state_it_was_recorded_on(tmp_path: Path) -> 
     )
     assert out.exit_code == 2
     assert f"{truth}: recorded with --perception truth; replay it with" in out.stderr
+    odd = tmp_path / "odd.csv"
+    odd.write_text("# template: pick\n# object: red_mug\n# perception: lidar\n" + rows)
+    out = CliRunner().invoke(
+        cli, ["run", "pick", "--object", "red_mug", "--replay", str(odd)], catch_exceptions=False
+    )
+    assert out.exit_code == 2
+    assert f"{odd}: recorded with an unknown perception 'lidar' (sim or truth)" in out.stderr
 
 
 def test_a_machine_without_opengl_gets_one_line_not_a_traceback(
