@@ -17,6 +17,8 @@ from typing import Any, TypeVar
 
 import click
 
+from sctkit.errors import UsageError
+
 F = TypeVar("F", bound=Callable[..., Any])
 
 
@@ -30,6 +32,11 @@ def _handled(fn: F) -> F:
         return _handle_errors(fn)(*args, **kwargs)
 
     return wrapper  # type: ignore[return-value]
+
+
+def _check_seed(seed: int) -> None:
+    if seed < 0:
+        raise UsageError(f"--seed must be a non-negative integer, got {seed}")
 
 
 @click.group(invoke_without_command=True)
@@ -85,6 +92,10 @@ def perceive(
     from sctkit.perception.session import annotate, shortfalls
     from sctkit.perception.session import perceive as run
 
+    _check_seed(seed)
+    for option, value in (("--seconds", seconds), ("--turn", turn)):
+        if not math.isfinite(value):  # FloatRange lets NaN through
+            raise UsageError(f"{option} must be a finite number, got {value}")
     target = None
     if record is not None:
         record.mkdir(parents=True, exist_ok=True)
@@ -145,6 +156,7 @@ def dataset(
     )
     from sctkit.runtime.world_state import WorldState
 
+    _check_seed(seed)
     if not 1 <= images <= MAX_IMAGES:
         raise DatasetError(f"--images {images}: expected 1 to {MAX_IMAGES}")
     check_output_folder(out, force)  # before the library is checked and the scene built

@@ -195,6 +195,7 @@ def test_force_replaces_a_folder_and_a_failed_write_leaves_none(
         (["--images", "0"], "--images 0: expected 1 to 100000"),
         (["--images", "100001"], "--images 100001: expected 1 to 100000"),
         (["--world", "attic"], "--world attic: unknown world 'attic'"),
+        (["--seed", "-1"], "--seed must be a non-negative integer, got -1"),
         (["--world", "kitchen"], "a folder that is not empty; use --force"),
     ],
 )

@@ -55,6 +55,13 @@ def test_sct_perceive_prints_the_table_and_writes_the_view(tmp_path: Path) -> No
     assert (tmp_path / "view.png").read_bytes()[:4] == b"\x89PNG"
     bad = CliRunner().invoke(cli, ["perceive", "--world", "nowhere"], catch_exceptions=False)
     assert bad.exit_code == 2 and bad.stderr.strip().startswith("sct: error: --world nowhere")
+    for args, said in (
+        (["--seed", "-1"], "--seed must be a non-negative integer, got -1"),
+        (["--seconds", "nan"], "--seconds must be a finite number, got nan"),
+        (["--turn", "nan"], "--turn must be a finite number, got nan"),
+    ):
+        bad = CliRunner().invoke(cli, ["perceive", *args], catch_exceptions=False)
+        assert bad.exit_code == 2 and bad.stderr.strip() == f"sct: error: {said}", bad.stderr
 
 
 def test_what_the_last_view_could_not_do_is_said(lib: RuntimeLibrary) -> None:
