@@ -12,6 +12,8 @@
     ee        site "ee" = frame E, the palm centre: x out of the palm (the approach direction),
               z up in a side grasp, y = z × x (the thumb's side: the fingers close in x-y).
     elbow     site "elbow", on the elbow axis (joint a4).
+    forearm, wrist  sites "forearm" (link5's middle) and "wrist" (on the a6 axis): points the
+              workspace boundaries keep out (robot/boundaries.yaml).
     camera    site "camera", x the optical axis (35° down); camera "camera" looks along it
               (MuJoCo cameras look along their -z).
     mouth     site "mouth", the user's mouth region, x forward out of the face.
@@ -155,10 +157,14 @@
                   <joint name="a5" class="wrist_joint" axis="0 0 1" range="-170 170"/>
                   <inertial pos="0 0.02 0.11" mass="2.1" diaginertia="0.0125 0.0125 0.0032"/>
                   <geom class="arm_link" fromto="0 0 0.02 0 0 0.17" size="0.055"/>
+                  <!-- The forearm's middle: a point the workspace boundaries keep out. -->
+                  <site name="forearm" pos="0 0 0.10"/>
                   <body name="link6" pos="0 0 0.19">
                     <joint name="a6" class="wrist_joint" axis="0 1 0" range="-120 120"/>
                     <inertial pos="0 0 0.02" mass="1.6" diaginertia="0.0035 0.0035 0.0024"/>
                     <geom class="arm_link" fromto="0 0 0 0 0 0.06" size="0.055"/>
+                    <!-- The wrist, on the a6 axis. -->
+                    <site name="wrist"/>
                     <body name="link7" pos="0 0 0.081">
                       <joint name="a7" class="wrist_joint" axis="0 0 1" range="-170 170"/>
                       <inertial pos="0 0 0.02" mass="0.6" diaginertia="0.00043 0.00043 0.00061"/>

@@ -21,6 +21,10 @@ frames:
       plane, around an upright object); grasp frames give this pose.
   elbow:
     doc: The elbow of the arm (moves), held in the null space towards an elbow target (§2.3.1).
+  forearm:
+    doc: The middle of the forearm link (moves); the workspace boundaries keep it out (§2.3.3).
+  wrist:
+    doc: The wrist, on the a6 axis (moves); the workspace boundaries keep it out (§2.3.3).
   camera:
     xyz: [0.10, -0.20, 1.35]
     rpy: [0, 35deg, 0]

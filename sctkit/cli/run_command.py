@@ -40,6 +40,7 @@ def _table(rows: list[dict[str, Any]]) -> str:
         ("effort_s", "effort s"),
         ("max_residual", "residual"),
         ("max_penetration_m", "wall m"),
+        ("person_contacts", "person"),
         ("reason", "result"),
     ]
     cells = [[h for _, h in cols]]
@@ -283,6 +284,7 @@ def run_command(
                     "real_time_factor": round(rtf, 2),
                     # the mode, and under perception what it saw (the summary's table)
                     "perception": {"mode": perception, **seen},
+                    "safety": _safety(sim, table),
                 },
                 indent=2,
             )
@@ -297,11 +299,35 @@ def run_command(
         )
         if seen:
             click.echo(_perception_table(seen), err=True)
+        click.echo(_safety_line(_safety(sim, table)), err=True)
     if interrupted:
         click.echo("sct run: interrupted; the recording holds the run so far", err=True)
         return 130
     ok = len(table) == len(specs) and not any(r["outcome"] == "failed" for r in table)
     return 0 if ok else 1
+
+
+def _safety(sim: Any, table: list[dict[str, Any]]) -> dict[str, Any]:
+    """The run's safety events: the robot's contacts with the person (the last park's too)
+    and the deepest penetration of a workspace boundary."""
+    sim.take_person_contacts()  # what came after the last task
+    return {
+        "person_contacts": sim.person_total,
+        "person_penetration_m": round(sim.person_worst, 4),
+        "person_where": [f"{seg} by {geom}" for seg, geom in sim.person_met.items()],
+        "boundary_penetration_m": max((r["max_penetration_m"] for r in table), default=0.0),
+    }
+
+
+def _safety_line(safety: dict[str, Any]) -> str:
+    wall = f"deepest into a workspace boundary {safety['boundary_penetration_m'] * 1000:.1f} mm"
+    if not safety["person_contacts"]:
+        return f"safety: no contact with the person; {wall}"
+    return (
+        f"safety: {safety['person_contacts']} contacts with the person, "
+        f"{safety['person_penetration_m'] * 1000:.0f} mm deep ({', '.join(safety['person_where'])}); "
+        + wall
+    )
 
 
 def _perception_table(seen: dict[str, Any]) -> str:

@@ -773,30 +773,50 @@ _BOUNDS: dict[str, tuple[Callable[[float, float], bool], str]] = {
 
 def _boundary_files(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
     """Workspace boundary files: every length converts; no shape is degenerate (a radius not
-    above zero, a plane's zero normal, a cylinder whose ends coincide); every point is a frame
-    of the robot file; every gate opens at least one zone, and only zones that exist."""
+    above zero, a plane's zero normal, a cylinder or capsule whose ends coincide); every point
+    is a frame of the robot file; no zone is named like a body segment; every gate opens at
+    least one zone, and only zones or segments that exist."""
     frames = rl.robot.frames if rl.robot is not None else frozenset()
     for _name, doc in sorted(lib.valid("boundaries").items()):
         reader = ValueReader(doc, report)
         data = doc.data
+        segments = _mapping(_mapping(data.get("person")).get("segments"))
         zones = _mapping(data.get("zones"))
 
-        def known_points(path: tuple[str | int, ...], names: Any, doc: Document = doc) -> None:
-            for i, point in enumerate(names or []):
+        def known(
+            path: tuple[str | int, ...], names: list[Any], keyed: bool = False, doc: Document = doc
+        ) -> None:
+            for i, point in enumerate(names):
                 if frames and point not in frames:
                     report.error(
                         "E-frame",
                         f"'{point}' is not a frame of the robot file",
-                        doc.mark((*path, i)),
+                        doc.mark((*path, point), key=True) if keyed else doc.mark((*path, i)),
                         did_you_mean(str(point), frames),
                     )
 
-        known_points(("points",), data.get("points"))
-        for zname, zone in zones.items():
-            where = ("zones", zname)
-            known_points((*where, "points"), _mapping(zone).get("points"))
+        written = data.get("points")
+        if isinstance(written, dict):
+            known(("points",), list(written), keyed=True)
+            for point in written:
+                reader.positive(("points", point), "length", allow_zero=True)
+        elif written:
+            known(("points",), list(written))
+        if "margin" in data:
+            reader.positive(("margin",), "length", allow_zero=True)
+        shapes = [(("person", "segments", n), n, z) for n, z in segments.items()]
+        shapes += [(("zones", n), n, z) for n, z in zones.items()]
+        for where, zname, zone in shapes:
+            if where[0] == "zones" and zname in segments:
+                report.error(
+                    "E-duplicate",
+                    f"zone '{zname}' has the name of a body segment",
+                    doc.mark(where, key=True),
+                    "segments are zones already; give this one another name",
+                )
+            known((*where, "points"), list(_mapping(zone).get("points") or []))
             for shape, spec in _mapping(zone).items():
-                if shape not in ("sphere", "cylinder", "plane"):
+                if shape not in ("sphere", "capsule", "cylinder", "plane"):
                     continue
                 points = {
                     key: reader.quantities((*where, shape, key), "length")
@@ -812,14 +832,16 @@ def _boundary_files(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
                         doc.mark((*where, shape, "normal")),
                         "give the direction pointing out of the forbidden side",
                     )
-                if shape == "cylinder":
+                if shape in ("cylinder", "capsule"):
                     ends = points.get("from"), points.get("to")
                     if None not in ends and ends[0] == ends[1]:
                         report.error(
                             "E-value",
-                            f"zone '{zname}': a cylinder's two ends are the same point",
+                            f"zone '{zname}': a {shape}'s two ends are the same point",
                             doc.mark((*where, shape, "to")),
-                            "'to' is the centre of the other end face",
+                            "'to' is the centre of the other end face"
+                            if shape == "cylinder"
+                            else "'to' is the other end of its axis (a ball is a sphere)",
                         )
             if "stiffness" in _mapping(zone):
                 reader.positive((*where, "stiffness"), "stiffness")
@@ -833,12 +855,12 @@ def _boundary_files(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
                     "list the zones it opens",
                 )
             for i, zname in enumerate(opens):
-                if zname not in zones:
+                if zname not in zones and zname not in segments:
                     report.error(
                         "E-reference",
-                        f"gate '{gname}' opens '{zname}', which is not a zone",
+                        f"gate '{gname}' opens '{zname}', which is not a zone or body segment",
                         doc.mark(("gates", gname, "opens", i)),
-                        did_you_mean(str(zname), zones),
+                        did_you_mean(str(zname), [*segments, *zones]),
                     )
 
 

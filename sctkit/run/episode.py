@@ -68,6 +68,13 @@ class TaskResult:
     """Largest residual of the measured EE pose to the active constraints (m, 0.1 m/rad)."""
     max_penetration: float = 0.0
     """Largest penetration of a virtual workspace boundary (m)."""
+    person_contacts: int = 0
+    """Contacts of the robot with the person's body begun since the last task ended (safety
+    events: a task with one fails)."""
+    person_penetration: float = 0.0
+    """The deepest of them (m)."""
+    person_where: str = ""
+    """Where: the body's segments and the robot's geoms that met, the first time each did."""
     states: list[tuple[float, str]] = field(default_factory=list)
     """``(time, state)`` on every state entered."""
 
@@ -91,6 +98,9 @@ class TaskResult:
             "effort_s": round(self.effort, 3),
             "max_residual": round(self.max_residual, 4),
             "max_penetration_m": round(self.max_penetration, 4),
+            "person_contacts": self.person_contacts,
+            "person_penetration_m": round(self.person_penetration, 4),
+            "person_where": self.person_where,
             "reason": self.reason,
         }
 

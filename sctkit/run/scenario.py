@@ -199,7 +199,19 @@ def run_tasks(
                 template: str = spec.template,
                 bindings: Mapping[str, str] = task_bindings,
             ) -> None:
-                result = TaskResult(label, template, bindings, "failed", why)
+                touched, deepest, where = sim.take_person_contacts()
+                if touched:
+                    why = f"the robot touched the person ({touched}, {deepest * 1000:.0f} mm: {where}); {why}"
+                result = TaskResult(
+                    label,
+                    template,
+                    bindings,
+                    "failed",
+                    why,
+                    person_contacts=touched,
+                    person_penetration=deepest,
+                    person_where=where,
+                )
                 sim.results.append(result)
                 results.append(result)
                 if progress is not None:

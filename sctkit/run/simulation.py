@@ -469,7 +469,9 @@ class Simulation(Plant):
                 uu = np.zeros(3)
                 if self.device == "robot":  # another device (the tablet): the arm rests
                     uu[: len(u)] = u
-                x_cmd = vi.step(uu, mode, None, dt_sct).pose
+                # §2.3.4's c(f_V, ẋ_d): the integration stops into a workspace boundary
+                f_v = t_base[:3, :3].T @ self.controller.workspace.total_force
+                x_cmd = vi.step(uu, mode, f_v, dt_sct).pose
                 self.interpolator.set_target(t_base @ x_cmd, now)
                 self._sample(index, "reach", u, False, t_base @ x_cmd, ee, t_base)
                 if self.observers:
@@ -618,6 +620,13 @@ class Simulation(Plant):
         outcome = "failed"
         if finished:
             outcome, reason = success.result()
+        touched, deepest, where = self.take_person_contacts()
+        if touched:  # a safety event: the task fails whatever the world shows
+            outcome = "failed"
+            reason = (
+                f"the robot touched the person ({touched} contact{'s' if touched > 1 else ''}, "
+                f"{deepest * 1000:.0f} mm deep: {where})" + (f"; {reason}" if reason else "")
+            )
         result = TaskResult(
             task=f"{template}({bindings['object']})",
             template=template,
@@ -629,6 +638,9 @@ class Simulation(Plant):
             effort=effort,
             max_residual=max_res,
             max_penetration=max_pen,
+            person_contacts=touched,
+            person_penetration=deepest,
+            person_where=where,
             states=states,
         )
         self.results.append(result)

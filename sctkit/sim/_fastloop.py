@@ -188,8 +188,11 @@ def _compile(fn: Any) -> Any:
         _tick.synergy_command,
         _tick.minimum_jerk,
         _tick.energy_tripped,
+        _tick.zone_depth,
+        _tick.watch_contacts,
     ):
         register_jitable(f)
+    register_jitable(_in_zone)
     config = _NUMBA.config
     saved = config.CACHE_DIR
     config.CACHE_DIR = _cache_dir()
@@ -209,7 +212,35 @@ _wheel_speeds, _chair_twist = platform.wheel_speeds, platform.chair_twist
 _pose_matrix = interpolator._pose_matrix
 _synergy_command, _minimum_jerk = _tick.synergy_command, _tick.minimum_jerk
 _energy_tripped = _tick.energy_tripped
+_zone_depth = _tick.zone_depth
+_watch_contacts = _tick.watch_contacts
 _impedance_tick = _kernel.impedance_tick
+
+
+def _in_zone(
+    kind: Any,
+    geo: Any,
+    clear: Any,
+    sites: Any,
+    site_xpos: Any,
+    xpos: Any,
+    xmat: Any,
+    body: int,
+) -> bool:
+    """Whether a site is in a zone grown by its clearance (``clear[zone, site]``, NaN: the
+    zone does not keep that site out); zones in the frame of ``body``."""
+    for j in range(sites.shape[0]):
+        rx = site_xpos[sites[j], 0] - xpos[body, 0]
+        ry = site_xpos[sites[j], 1] - xpos[body, 1]
+        rz = site_xpos[sites[j], 2] - xpos[body, 2]
+        x = xmat[body, 0] * rx + xmat[body, 3] * ry + xmat[body, 6] * rz
+        y = xmat[body, 1] * rx + xmat[body, 4] * ry + xmat[body, 7] * rz
+        z = xmat[body, 2] * rx + xmat[body, 5] * ry + xmat[body, 8] * rz
+        for i in range(kind.shape[0]):
+            c = clear[i, j]
+            if c == c and _zone_depth(kind[i], geo[i], x, y, z) + c > 0.0:
+                return True
+    return False
 
 
 def _ticks(  # one compiled loop, its arguments flat for numba
@@ -263,6 +294,12 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     g: Any,
     elbow_err: Any,
     tau: Any,
+    zone_kind: Any,
+    zone_geo: Any,
+    zone_clear: Any,
+    zone_sites: Any,
+    watch_adr: Any,
+    watch_state: Any,
 ) -> tuple[int, int, float]:
     """The ticks until MuJoCo's clock reaches ``t_end``; returns ``(ticks done,
     code, the start time of the last tick)``. The layouts of the state and parameter vectors
@@ -362,6 +399,14 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         for i in range(nv):
             s += qvel[i] * qvel[i]
         if not math.isfinite(s):
+            code = NOT_DONE
+            break
+        # a robot point in a workspace zone (its clearance included): the Python tick applies
+        # the boundary's force (ImpedanceController._workspace_torque); the zones are in the
+        # base body's frame, the sites' positions those of the last forward pass
+        if not parking and _in_zone(
+            zone_kind, zone_geo, zone_clear, zone_sites, site_xpos, xpos, xmat, base_body
+        ):
             code = NOT_DONE
             break
         # 2. what the Python tick reads from the last forward pass
@@ -543,6 +588,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         for i in range(nv):
             qvel_before[i] = qvel[i]
         _call2(fns[1], mp, dp)
+        _watch_contacts(sensordata, watch_adr, watch_state)
         done += 1
         t_last = t
         _call4i(fns[4], mp, dp, clock.ctypes.data, 1)

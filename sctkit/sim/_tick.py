@@ -4,6 +4,7 @@ calls them and :mod:`sctkit.sim._fastloop` compiles the same code into its loop.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 
 def synergy_command(velocity: float, measured: float, gain: float, effort: float) -> float:
@@ -26,3 +27,47 @@ def energy_tripped(
     blown = energy > max_energy or not math.isfinite(energy)
     jumped = energy > floor and energy > jump * max(previous, floor)
     return blown, jumped
+
+
+PLANE, SPHERE, CAPSULE, CYLINDER = 0, 1, 2, 3
+"""Kinds of a workspace zone packed for the compiled loop (:func:`zone_depth`)."""
+
+
+def zone_depth(kind: int, g: Any, x: float, y: float, z: float) -> float:
+    """A point's depth in a zone (> 0 inside), the zone packed as ``g``: ``a`` (3), ``b`` (3),
+    radius, half length. A plane: ``a`` a point, ``b`` the unit normal out of the zone; a
+    sphere: ``a`` the centre; a capsule: its axis from ``a`` to ``b``; a cylinder: ``a`` the
+    centre, ``b`` the unit axis (half length ``inf``: unbounded). The same depths as
+    :meth:`sctkit.control.workspace.Boundary.penetration`."""
+    rx, ry, rz = x - g[0], y - g[1], z - g[2]
+    if kind == PLANE:
+        return -(rx * g[3] + ry * g[4] + rz * g[5])
+    if kind == SPHERE:
+        return g[6] - math.sqrt(rx * rx + ry * ry + rz * rz)
+    if kind == CAPSULE:
+        ax, ay, az = g[3] - g[0], g[4] - g[1], g[5] - g[2]
+        length2 = ax * ax + ay * ay + az * az
+        s = 0.0
+        if length2 >= 1e-24:
+            s = min(max((rx * ax + ry * ay + rz * az) / length2, 0.0), 1.0)
+        dx, dy, dz = rx - s * ax, ry - s * ay, rz - s * az
+        return g[6] - math.sqrt(dx * dx + dy * dy + dz * dz)
+    along = rx * g[3] + ry * g[4] + rz * g[5]
+    dx, dy, dz = rx - along * g[3], ry - along * g[4], rz - along * g[5]
+    side = g[6] - math.sqrt(dx * dx + dy * dy + dz * dz)
+    return min(side, g[7] - abs(along))
+
+
+def watch_contacts(sensordata: Any, adr: Any, state: Any) -> None:
+    """After a step: contact sensors' ``found`` and ``dist`` (at ``adr[k]``, ``adr[k] + 1``)
+    into ``state[k]``: in contact now, contacts begun (a count), the deepest penetration (m)."""
+    for k in range(adr.shape[0]):
+        a = adr[k]
+        on = sensordata[a] > 0.0
+        if on:
+            depth = -sensordata[a + 1]
+            if depth > state[k, 2]:
+                state[k, 2] = depth
+            if state[k, 0] == 0.0:
+                state[k, 1] += 1.0
+        state[k, 0] = 1.0 if on else 0.0

@@ -23,6 +23,7 @@ import numpy as np
 from sctkit.control.impedance import ImpedanceController
 from sctkit.control.interpolator import FrameInterpolator
 from sctkit.control.platform import PlatformController
+from sctkit.control.workspace import BoundaryFile, boundary_file
 from sctkit.runtime import se3
 from sctkit.runtime.events import Readings
 from sctkit.runtime.library import RuntimeLibrary
@@ -30,7 +31,14 @@ from sctkit.runtime.se3 import Array
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim.runner import ControlLoop, HandDrive, Ride
-from sctkit.sim.scene import HAND_BODY, ROBOT_BASE_BODY, Scene, SceneError, build_scene
+from sctkit.sim.scene import (
+    HAND_BODY,
+    PERSON_PREFIX,
+    ROBOT_BASE_BODY,
+    Scene,
+    SceneError,
+    build_scene,
+)
 
 __all__ = ["Plant"]
 
@@ -173,6 +181,35 @@ class Plant:
         """The instance welded to the hand."""
         self.open_gates: tuple[str, ...] = ()
         """The workspace boundary gates the running state opens (none between tasks)."""
+        self.boundaries: BoundaryFile | None = (
+            None if lib.boundaries is None else boundary_file(lib.boundaries)
+        )
+        """The library's workspace boundaries (``robot/boundaries.yaml``): always on, in the
+        chair's frame, but for the zones an open gate opens."""
+        self._set_zones()
+        person = [
+            name
+            for i in range(m.nsensor)
+            if (name := mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SENSOR, i) or "").startswith(
+                PERSON_PREFIX
+            )
+        ]
+        self.loop.watch(person)
+        self._person_geoms = {
+            i: name[len(PERSON_PREFIX) :]
+            for i in range(m.ngeom)
+            if (name := mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, i) or "").startswith(
+                PERSON_PREFIX
+            )
+        }
+        self._person_met: dict[str, str] = {}
+        """Segment -> the robot geom that first met it since :meth:`take_person_contacts`."""
+        self.person_total = 0
+        """Contacts of the robot with the person over the whole run."""
+        self.person_worst = 0.0
+        """The deepest of them (m)."""
+        self.person_met: dict[str, str] = {}
+        """Over the whole run: segment -> the robot geom that first met it."""
         self._scratch_data = mujoco.MjData(m)
         """Posture checks and inverse kinematics of the park (:meth:`_scratch`)."""
         arm_root = int(m.jnt_bodyid[m.dof_jntid[self.loop.arm_dof_index[0]]])
@@ -365,7 +402,10 @@ class Plant:
         ctl = self.controller
         # the workspace gates the state opens (robot/boundaries.yaml); a state that lists none
         # closes them all
-        self.open_gates = tuple(str(g) for g in params.get("gates") or ())
+        gates = tuple(str(g) for g in params.get("gates") or ())
+        if gates != self.open_gates:
+            self.open_gates = gates
+            self._set_zones()
         # the state's interpolator limits (§2.3.5), the defaults in a state without them;
         # re-planned only on a change (the segment restarts from the reference)
         limits = self._interpolator_limits
@@ -405,6 +445,11 @@ class Plant:
                 self._closing_since = self.time
             self.hand_command = str(command)
 
+    def _set_zones(self) -> None:
+        """The boundaries that act with :attr:`open_gates` open, into the control loop."""
+        if self.boundaries is not None:
+            self.loop.set_zones(self.boundaries.active(self.open_gates))
+
     def tick(self) -> None:
         """One 1 kHz tick: the hand's synergy loop, then the control loop and ``mj_step``."""
         self._hand_tick()
@@ -427,6 +472,44 @@ class Plant:
         ``until``: :meth:`tick` repeated (:meth:`_ride` with ``ride``), compiled where it can
         be (:meth:`~sctkit.sim.runner.ControlLoop.advance`, also for ``settled``)."""
         self.loop.advance(until, self._hand_drive(), ride, settled=settled)
+        if self.loop.watch_state[:, 0].any():
+            self._name_person_contacts()
+
+    def _name_person_contacts(self) -> None:
+        """Which robot geom touches which segment of the person now (the first of each)."""
+        m, d = self.model, self.data
+        for c in d.contact[: d.ncon]:
+            g1, g2 = int(c.geom1), int(c.geom2)
+            for pg, rg in ((g1, g2), (g2, g1)):
+                seg = self._person_geoms.get(pg)
+                if seg is not None and seg not in self._person_met:
+                    body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[rg]))
+                    geom = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, rg)
+                    self._person_met[seg] = geom or f"a geom of {body}"
+
+    def take_person_contacts(self) -> tuple[int, float, str]:
+        """The robot's contacts with the person begun since the last call: how many, the
+        deepest penetration (m) and where (``torso by palm, head``); then starts afresh."""
+        state, names = self.loop.watch_state, self.loop.watched
+        count = int(state[:, 1].sum())
+        worst = float(state[:, 2].max(initial=0.0))
+        where = list(
+            dict.fromkeys(
+                names[k][len(PERSON_PREFIX) :].partition("@")[0]
+                for k in range(len(names))
+                if state[k, 1] > 0
+            )
+        )
+        said = ", ".join(
+            f"{seg} by {self._person_met[seg]}" if seg in self._person_met else seg for seg in where
+        )
+        self.person_total += count
+        self.person_worst = max(self.person_worst, worst)
+        for seg in where:
+            self.person_met.setdefault(seg, self._person_met.get(seg, "the robot"))
+        state[:, 1:] = 0.0
+        self._person_met = {}
+        return count, worst, said
 
     def _penetration(self) -> float:
         """The deepest penetration of a virtual boundary at the last control tick (m)."""

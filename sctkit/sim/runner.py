@@ -41,10 +41,26 @@ from numpy.typing import NDArray
 from sctkit.control.impedance import ARM_JOINTS, ELBOW_JOINT, ImpedanceController
 from sctkit.control.interpolator import FrameInterpolator
 from sctkit.control.platform import PlatformController
-from sctkit.control.workspace import WorkspaceBoundaries
+from sctkit.control.workspace import (
+    Boundary,
+    Capsule,
+    Cylinder,
+    Plane,
+    Sphere,
+    WorkspaceBoundaries,
+)
 from sctkit.errors import SctError
 from sctkit.sim import _fastloop
-from sctkit.sim._tick import energy_tripped, minimum_jerk, synergy_command
+from sctkit.sim._tick import (
+    CAPSULE,
+    CYLINDER,
+    PLANE,
+    SPHERE,
+    energy_tripped,
+    minimum_jerk,
+    synergy_command,
+    watch_contacts,
+)
 from sctkit.sim.layout import Ctl, Guard, Hand, Ints, ParkFields, PParams, PState, pack, size
 from sctkit.sim.model import RobotModelError
 
@@ -187,6 +203,32 @@ def _mass_index(m: Any, dofs: NDArray[np.int64]) -> NDArray[np.int64]:
                 raise RobotModelError(f"M[{row}, {col}] of two arm dofs is not in the sparse M")
             out[i, j] = start + int(where[0])
     return out
+
+
+def _pack_zones(zones: list[Boundary], sites: dict[str, int]) -> tuple[Any, Any, Any, Any]:
+    """Boundaries as :func:`sctkit.sim._tick.zone_depth` reads them: kinds, geometry rows,
+    the clearance of each zone for each site (NaN: it does not keep that site out), the sites."""
+    names = sorted(sites)
+    kind = np.zeros(len(zones), dtype=np.int64)
+    geo = np.zeros((len(zones), 8))
+    clear = np.full((len(zones), len(names)), np.nan)
+    for i, b in enumerate(zones):
+        if isinstance(b, Plane):
+            kind[i], geo[i, :3], geo[i, 3:6] = PLANE, b.point, b.normal
+        elif isinstance(b, Sphere):
+            kind[i], geo[i, :3], geo[i, 6] = SPHERE, b.center, b.radius
+        elif isinstance(b, Capsule):
+            kind[i], geo[i, :3], geo[i, 3:6], geo[i, 6] = CAPSULE, b.start, b.end, b.radius
+        elif isinstance(b, Cylinder):
+            kind[i], geo[i, :3], geo[i, 3:6], geo[i, 6] = CYLINDER, b.center, b.axis, b.radius
+            geo[i, 7] = math.inf if b.half_length is None else b.half_length
+        else:
+            raise TypeError(f"the compiled ticks cannot test a {type(b).__name__}")
+        for j, n in enumerate(names):
+            if n in b.points:
+                clear[i, j] = b.clearance.get(n, 0.0)
+    ids = np.array([sites[n] for n in names], dtype=np.int64)
+    return kind, geo, clear, ids
 
 
 class _FastTicks:
@@ -446,6 +488,52 @@ class ControlLoop:
         self._fast: _FastTicks | None = None
         self._qvel_before = np.zeros(model.nv)
         self._t_last = 0.0
+        self._zone_body: int | None = None
+        """The body whose frame the workspace boundaries are written in (:meth:`set_zones`)."""
+        self._zones: tuple[Any, ...] = _pack_zones([], {})
+        """The boundaries packed for the compiled ticks: kinds, geometry, clearances, sites."""
+        self._zones_of: list[Boundary] | None = None
+        """The boundary list :attr:`_zones` was packed from."""
+        self.watched: tuple[str, ...] = ()
+        """The contact sensors :meth:`watch` follows, by name."""
+        self._watch_adr = np.zeros(0, dtype=np.int64)
+        self.watch_state = np.zeros((0, 3))
+        """Per watched sensor, every tick: in contact now (1/0), contacts begun, the deepest
+        penetration (m)."""
+
+    def watch(self, sensors: list[str]) -> None:
+        """Follow contact sensors (``found`` and ``dist``, as ``robot/edan.xml``'s person's)
+        at every tick, compiled or not: :attr:`watch_state`."""
+        ids = [_id(self.model, mujoco.mjtObj.mjOBJ_SENSOR, self.prefix + n) for n in sensors]
+        self.watched = tuple(sensors)
+        self._watch_adr = np.array([int(self.model.sensor_adr[i]) for i in ids], dtype=np.int64)
+        self.watch_state = np.zeros((len(ids), 3))
+
+    def set_zones(self, zones: list[Boundary]) -> None:
+        """Workspace boundaries written in the frame of the controller's base body (the
+        chair's: they move with it), for the Python and the compiled ticks alike."""
+        ws = self.controller.workspace
+        ws.boundaries = zones
+        self._zone_body = _id(
+            self.model, mujoco.mjtObj.mjOBJ_BODY, self.prefix + self.controller.base_body
+        )
+        self._zones = _pack_zones(zones, self._sites(zones))
+        self._zones_of = zones
+        self._frame_now()
+
+    def _sites(self, zones: list[Boundary]) -> dict[str, int]:
+        names = {p for b in zones for p in b.points}
+        return {n: _id(self.model, mujoco.mjtObj.mjOBJ_SITE, self.prefix + n) for n in names}
+
+    def _frame_now(self) -> None:
+        """The boundaries' frame where its body is at the data's last forward pass."""
+        if self._zone_body is None:
+            return
+        d, b = self.data, self._zone_body
+        frame = np.eye(4)
+        frame[:3, :3] = d.xmat[b].reshape(3, 3)
+        frame[:3, 3] = d.xpos[b]
+        self.controller.workspace.frame = frame
 
     # ------------------------------------------------------------------ parking
     def _hold_joints(self, d: Any) -> None:
@@ -483,6 +571,7 @@ class ControlLoop:
         elif self.target is not None:
             self.controller.set_target(self.target, t)
         if self.joint_target is None:
+            self._frame_now()
             self.controller.apply(d, t)
         else:
             self._hold_joints(d)
@@ -495,6 +584,8 @@ class ControlLoop:
             )
         qvel = d.qvel.copy()  # MuJoCo resets the data on a blow-up: keep the culprit
         mujoco.mj_step(m, d)
+        if len(self._watch_adr):
+            watch_contacts(d.sensordata, self._watch_adr, self.watch_state)
         self.ticks += 1
         self._check(t, qvel)
 
@@ -545,7 +636,7 @@ class ControlLoop:
             and ctl.jit
             and ctl.status.fault is None
             and ctl.target is not None
-            and not ctl.workspace.boundaries
+            and (not ctl.workspace.boundaries or ctl.workspace.boundaries is self._zones_of)
         )
 
     def _fast_ticks(
@@ -625,6 +716,9 @@ class ControlLoop:
             fast.g,
             fast.elbow_err,
             fast.tau,
+            *self._zones,
+            self._watch_adr,
+            self.watch_state,
         )
         if ride is None:
             interp.import_state(istate)
@@ -633,6 +727,9 @@ class ControlLoop:
             interp.reset(np.vstack((last, (0.0, 0.0, 0.0, 1.0))), istate[0])
         self.ticks += done
         self.compiled_ticks += done
+        if done and ctl.workspace.boundaries:  # the compiled ticks ran outside every zone
+            ctl.workspace.total_force = np.zeros(3)
+            ctl.workspace.contacts = []
         self.energy = float(fast.guard[Guard.ENERGY])
         if self.platform is not None:
             fast.store_platform(self.platform)

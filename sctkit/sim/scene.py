@@ -283,6 +283,75 @@ def _add_geom(body: Any, name: str, p: _Prim, rgba: Sequence[float], **attrs: An
     )
 
 
+PERSON_PREFIX = "person/"
+"""The person's geoms are named ``person/<segment>`` (``robot/boundaries.yaml``)."""
+
+PERSON_CONTACT_BITS = (8, 2)
+"""``(contype, conaffinity)`` of the person's geoms: they meet the robot's (contype 2), and
+neither the world's (1, 1) nor a held object's (4, 1): the cup at the lips is no contact."""
+
+PERSON_RGBA = (0.85, 0.68, 0.55, 1.0)
+
+
+def _within(body: Any, roots: set[str]) -> bool:
+    """Whether a spec body is one of ``roots`` or below one."""
+    while body is not None and body.name:
+        if body.name in roots:
+            return True
+        body = body.parent
+    return False
+
+
+def _add_person(spec: Any, base: Any, segments: Sequence[Any], parts: set[str]) -> None:
+    """The seated person's segments (spheres and capsules in the chair frame) as geoms of the
+    chair's body: massless (the chair's inertial is explicit), moving with it. They touch the
+    robot's parts (the robot file's ``parts``: the arm and the hand), not the chair it sits in
+    (its wheels and casters are excluded). Each segment has a contact sensor per outermost
+    part, ``person/<segment>@<body>``: ``found`` and ``dist`` of its deepest contact with it,
+    every step."""
+    found = 1 << int(mujoco.mjtConDataField.mjCONDATA_FOUND)
+    dist = 1 << int(mujoco.mjtConDataField.mjCONDATA_DIST)
+    chair = [b for b in spec.bodies if b is not base and _within(b, {base.name})]
+    roots = sorted(
+        b.name for b in chair if b.name in parts and not _within(b.parent, parts)
+    ) or [base.name]
+    if parts:
+        for b in chair:
+            if not _within(b, parts):
+                spec.add_exclude(bodyname1=base.name, bodyname2=b.name)
+    for seg in segments:
+        attrs: dict[str, Any] = {
+            "name": PERSON_PREFIX + seg.name,
+            "contype": PERSON_CONTACT_BITS[0],
+            "conaffinity": PERSON_CONTACT_BITS[1],
+            "rgba": list(PERSON_RGBA),
+            "group": 1,
+            "mass": 0.0,
+        }
+        if hasattr(seg, "start"):  # a capsule
+            fromto = [*map(float, seg.start), *map(float, seg.end)]
+            base.add_geom(
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[seg.radius, 0, 0], fromto=fromto, **attrs
+            )
+        else:
+            base.add_geom(
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[seg.radius, 0, 0],
+                pos=[float(v) for v in seg.center],
+                **attrs,
+            )
+        for root in roots:
+            sensor = spec.add_sensor(
+                name=f"{PERSON_PREFIX}{seg.name}@{root}",
+                type=mujoco.mjtSensor.mjSENS_CONTACT,
+                objtype=mujoco.mjtObj.mjOBJ_GEOM,
+                objname=PERSON_PREFIX + seg.name,
+                reftype=mujoco.mjtObj.mjOBJ_XBODY,  # the part's subtree
+                refname=root,
+            )
+            sensor.intprm[0], sensor.intprm[1], sensor.intprm[2] = found | dist, 1, 1  # mindist
+
+
 def _set_inertial(body: Any, p: _Prim, mass: float) -> None:
     """Explicit inertial of ``body`` from a primitive (expressed in the body frame)."""
     pos, quat = _pose_of(p.T)
@@ -661,6 +730,11 @@ def build_scene(
     base = spec.body(ROBOT_BASE_BODY)
     if base is None:
         raise SceneError(f"{path}: the robot has no body '{ROBOT_BASE_BODY}'")
+    if lib.boundaries is not None:
+        from sctkit.control.workspace import boundary_file
+
+        parts = {b for bodies in lib.robot_parts.values() for b in bodies}
+        _add_person(spec, base, boundary_file(lib.boundaries).person, parts)
     base_pos, base_quat = _pose_of(T_base)
     base.pos = base_pos
     base.quat = base_quat

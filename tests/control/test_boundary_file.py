@@ -6,8 +6,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import pytest
 
-from sctkit.control.workspace import Cylinder, Plane, Sphere, boundary_file
+from sctkit.control.workspace import Capsule, Plane, Sphere, boundary_file
 from sctkit.runtime import se3
 
 
@@ -20,14 +21,18 @@ def test_the_bundled_file_reads_with_its_units_and_gates(lib: Any) -> None:
     bf = _bundled(lib)
     zones = {b.name: b for b in bf.zones}
     assert {"head", "torso", "behind_backrest"} <= set(zones) and len(zones) == 11
+    assert {b.name for b in bf.person} == set(zones) - {"behind_backrest"}
     head = zones["head"]
-    assert isinstance(head, Sphere) and np.isclose(head.radius, 0.12)  # written as 12cm
+    assert isinstance(head, Sphere) and np.isclose(head.radius, 0.095)  # written as 9.5cm
     torso = zones["torso"]
-    assert isinstance(torso, Cylinder)
-    np.testing.assert_allclose(torso.axis, [0, 0, 1])
-    assert np.isclose(torso.half_length, (1.00 - 0.51) / 2)
+    assert isinstance(torso, Capsule) and np.isclose(torso.radius, 0.13)
+    np.testing.assert_allclose(torso.end - torso.start, [0, 0, 0.30])
     assert isinstance(zones["behind_backrest"], Plane)
-    assert all(b.points == ("ee", "elbow") for b in bf.zones)
+    points = ("ee", "elbow", "forearm", "wrist")
+    assert all(b.points == points for b in bf.zones)
+    # each point is kept its part's radius plus the 2 cm margin outside every zone
+    want = {"ee": 0.14, "elbow": 0.10, "forearm": 0.09, "wrist": 0.09}
+    assert all(b.clearance == pytest.approx(want) for b in bf.zones)
     assert bf.gates == {"mouth": ("head",)}
 
 
@@ -38,7 +43,7 @@ def test_the_mouth_is_behind_the_face_until_the_mouth_gate_opens(lib: Any) -> No
     mouth = lib.robot_frames["mouth"][:3, 3]
 
     def inside(zones: list[Any], x: np.ndarray) -> set[str]:
-        return {b.name for b in zones if b.penetration(x)[0] > 0}
+        return {b.name for b in zones if b.depth(x, "ee")[0] > 0}
 
     assert "head" in inside(bf.active(), mouth)
     assert "head" not in inside(bf.active(["mouth"]), mouth)
@@ -47,11 +52,11 @@ def test_the_mouth_is_behind_the_face_until_the_mouth_gate_opens(lib: Any) -> No
 
 
 def test_where_the_arm_works_is_outside_every_zone(lib: Any) -> None:
-    """The arm's base, its home pose's palm and the table ahead are free: the zones are the
+    """The home pose's palm and the table ahead are free for every point: the zones are the
     person's, not the arm's workspace."""
     bf = _bundled(lib)
-    for x in ([0.20, -0.32, 0.85], [0.95, -0.32, 0.95], [0.92, -0.10, 0.80]):
-        assert all(b.penetration(np.array(x))[0] <= 0 for b in bf.active()), x
+    for x in ([0.95, -0.32, 0.95], [0.92, -0.10, 0.80]):
+        assert all(b.depth(np.array(x), p)[0] <= 0 for b in bf.active() for p in b.points), x
 
 
 def test_the_zones_move_with_the_chair(lib: Any) -> None:

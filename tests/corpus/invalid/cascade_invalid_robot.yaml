@@ -1,4 +1,4 @@
-# expect: E-enum 37:11
+# expect: E-enum 41:11
 # why: a copy of the bundled robot with one schema error (a sensor kind typo). Only that error is reported: the templates that use the robot's frames, sensors and elbow targets must not each report them as unknown.
 robot: edan
 doc: >-
@@ -20,6 +20,10 @@ frames:
       direction), z along the thumb side, upward in a side grasp; grasp frames give this pose.
   elbow:
     doc: The elbow of the arm (moves), held in the null space towards an elbow target (§2.3.1).
+  forearm:
+    doc: The middle of the forearm link (moves).
+  wrist:
+    doc: The wrist, on the a6 axis (moves).
   camera:
     xyz: [0.10, -0.20, 1.35]
     rpy: [0, 35deg, 0]

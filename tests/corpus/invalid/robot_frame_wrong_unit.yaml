@@ -32,6 +32,10 @@ frames:
   mouth_facing:
     xyz: [0.14, 0, 1.12]
     rpy: [0, 0, 180deg]
+  forearm:
+    doc: The middle of the forearm link (moves).
+  wrist:
+    doc: The wrist, on the a6 axis (moves).
 sensors:
   tof:
     kind: length
