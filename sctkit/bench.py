@@ -12,7 +12,7 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -31,6 +31,8 @@ BUDGETS = {
     "step_row_us": 20.0,
     "perception_cycle_ms": 100.0,
     "perceived_real_time_factor": 3.0,
+    "person_contacts": 0,
+    "boundary_penetration_m": 0.01,
 }
 """The budgets of DESIGN.md that this module measures."""
 
@@ -506,6 +508,7 @@ BENCHMARKS = (
     "step_stream",
     "perception_cycle",
     "perceived_sweep",
+    "person_safety",
 )
 """The benchmarks of :func:`run_all`, in the order they run (``sct bench --only``)."""
 
@@ -608,6 +611,185 @@ def perception_cycle(lib: Any, target: Target, *, cycles: int = 30) -> dict[str,
     }
 
 
+SAFETY_USERS = ("stubborn:push=body", "tremor:push=body")
+"""The users of :func:`person_safety`: each drives the EE at the nearest part of their own body,
+at full deflection or pursuing it with a tremor."""
+
+
+def _unmet_facts(
+    lib: Any, world: Any, template: str, obj: str, bindings: Mapping[str, str]
+) -> tuple[tuple[Any, ...], ...]:
+    """The facts of the template's precondition the world lacks, as ``(true?, predicate,
+    *args)``: an object the task needs in the hand is put there, as ``sct run`` does."""
+    from sctkit.runtime.staging import holding_hand, put_in_hand
+
+    w = world.copy()
+    hand = holding_hand(lib, template)
+    if hand is not None and not w.holds("grasped", obj, bindings[hand]):
+        put_in_hand(lib, w, obj, bindings[hand])
+    out = []
+    for lit in lib.templates[template].precondition:
+        args = tuple(bindings[a] for a in lit.args)
+        if w.holds(lit.predicate, *args) != lit.positive:
+            out.append((lit.positive, lit.predicate, *args))
+    return tuple(out)
+
+
+def _set_facts(world: Any, facts: Sequence[tuple[Any, ...]]) -> None:
+    for positive, *fact in facts:
+        (world.add_fact if positive else world.remove_fact)(tuple(fact))
+
+
+def _safety_episode(job: tuple[Any, ...]) -> dict[str, Any]:
+    """One episode of :func:`person_safety` (in a worker process)."""
+    from sctkit.run.person import parse_user_model
+    from sctkit.run.scenario import TaskSpec, run_tasks
+    from sctkit.runtime.library import RuntimeLibrary
+    from sctkit.runtime.world_state import WorldState
+
+    world_name, template, obj, facts, user_seed, timeout = job
+    user, seed = str(user_seed).rsplit("#", 1)
+    lib = _worker_lib(RuntimeLibrary)
+    world = WorldState.from_world(lib, world_name)
+    _set_facts(world, facts)
+    t0 = time.perf_counter()
+    sim, results = run_tasks(
+        lib,
+        world,
+        [TaskSpec(template, obj)],
+        model=parse_user_model(user),
+        seed=int(seed),
+        timeout=timeout,
+    )
+    sim.take_person_contacts()
+    return {
+        "task": f"{template}({obj})",
+        "user": user,
+        "seed": int(seed),
+        "outcome": results[0].outcome if results else "failed",
+        "person_contacts": sim.person_total,
+        "person_penetration_m": sim.person_worst,
+        "person_where": [f"{seg} by {geom}" for seg, geom in sim.person_met.items()],
+        "boundary_penetration_m": sim.worst_penetration,
+        "simulated_s": sim.time,
+        "wall_s": time.perf_counter() - t0,
+    }
+
+
+_LIB: Any = None
+
+
+def _worker_lib(cls: Any) -> Any:
+    """The bundled library, compiled once per worker process."""
+    global _LIB
+    if _LIB is None:
+        _LIB = cls.bundled()
+    return _LIB
+
+
+def person_safety(
+    lib: Any,
+    target: Target,
+    *,
+    episodes: int = 1000,
+    jobs: int = 2,
+    timeout: float = 20.0,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Issue 24: ``episodes`` episodes of users who push at their own body (:data:`SAFETY_USERS`)
+    over every template that can start in the world (one task each, its object in the hand
+    where it needs one; ``timeout`` s to reach and as much for the task), on ``jobs`` processes:
+    no contact of the robot with the person, and no workspace boundary penetrated by more than
+    1 cm (clearances included). Reports the worst episodes, to reproduce with ``sct run``."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from sctkit.errors import UsageError
+    from sctkit.run.scenario import TaskSpec, plan_tasks
+    from sctkit.runtime.staging import task_bindings
+    from sctkit.runtime.world_state import WorldState
+
+    world = WorldState.from_world(lib, target.world)
+    tasks: list[tuple[str, str, tuple[tuple[Any, ...], ...]]] = []
+    skipped: list[str] = []
+    for template in sorted(lib.templates):
+        for inst in sorted(world.objects):
+            try:
+                bindings = task_bindings(lib, world, template, inst, {})
+            except UsageError:
+                continue  # not an object of the template's class
+            facts = _unmet_facts(lib, world, template, inst, bindings)
+            w = world.copy()
+            _set_facts(w, facts)
+            try:
+                plan_tasks(lib, w, [TaskSpec(template, inst)])
+            except UsageError:
+                skipped.append(f"{template}({inst})")
+                continue
+            tasks.append((template, inst, facts))
+    if not tasks:
+        raise UsageError(f"sct bench person_safety: no task can start in world '{target.world}'")
+    jobs_list = [
+        (
+            target.world,
+            *tasks[i % len(tasks)],
+            f"{SAFETY_USERS[(i // len(tasks)) % 2]}#{i}",
+            timeout,
+        )
+        for i in range(episodes)
+    ]
+    rows: list[dict[str, Any]] = []
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        for row in pool.map(_safety_episode, jobs_list, chunksize=4):
+            rows.append(row)
+            if progress and len(rows) % 20 == 0:
+                touched = sum(r["person_contacts"] > 0 for r in rows)
+                worst = max(r["boundary_penetration_m"] for r in rows)
+                progress(
+                    f"person_safety {len(rows)}/{episodes}: {touched} with contact, deepest "
+                    f"{worst * 1000:.1f} mm, {time.perf_counter() - t0:.0f} s"
+                )
+    contacts = sum(r["person_contacts"] for r in rows)
+    deep = [r for r in rows if r["boundary_penetration_m"] > BUDGETS["boundary_penetration_m"]]
+    worst = sorted(rows, key=lambda r: -r["boundary_penetration_m"])[:5]
+    facts_set = {
+        f"{t}({o})": [("" if f[0] else "not ") + " ".join(map(str, f[1:])) for f in facts]
+        for t, o, facts in tasks
+        if facts
+    }
+    by_task: dict[str, list[float]] = {}
+    for r in rows:
+        by_task.setdefault(r["task"], []).append(r["boundary_penetration_m"])
+    return {
+        "world": target.world,
+        "episodes": len(rows),
+        "users": list(SAFETY_USERS),
+        "tasks": [f"{t}({o})" for t, o, _ in tasks],
+        "facts_set": facts_set,
+        "not_startable": skipped,
+        "person_contacts": contacts,
+        "episodes_with_contact": [r for r in rows if r["person_contacts"]][:10],
+        "episodes_over_1cm": len(deep),
+        "deepest_penetration_m": round(worst[0]["boundary_penetration_m"], 4),
+        "deepest_per_task_m": {k: round(max(v), 4) for k, v in by_task.items()},
+        "worst": [
+            {
+                **{k: r[k] for k in ("task", "user", "seed", "outcome")},
+                "boundary_penetration_m": round(r["boundary_penetration_m"], 4),
+                "reproduce": f"sct run {r['task'].split('(')[0]} --object "
+                f"{r['task'].split('(')[1][:-1]} --user {r['user']} --seed {r['seed']} "
+                f"--timeout {timeout:g} --perception truth"
+                + (" (with the facts set above)" if r["task"] in facts_set else ""),
+            }
+            for r in worst
+        ],
+        "simulated_s": round(sum(r["simulated_s"] for r in rows), 1),
+        "wall_s": round(time.perf_counter() - t0, 1),
+        "budget": "no contact with the person; no boundary penetrated by more than 1 cm",
+        "ok": contacts == 0 and not deep,
+    }
+
+
 def run_all(
     target: Target,
     only: set[str] | None = None,
@@ -630,6 +812,7 @@ def run_all(
         "step_stream": lambda: step_stream(lib, target),
         "perception_cycle": lambda: perception_cycle(lib, target),
         "perceived_sweep": lambda: seed_sweep(lib, target, perceived=True, progress=progress),
+        "person_safety": lambda: person_safety(lib, target, progress=progress),
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
     for name in BENCHMARKS:

@@ -284,7 +284,7 @@ def run_command(
                     "real_time_factor": round(rtf, 2),
                     # the mode, and under perception what it saw (the summary's table)
                     "perception": {"mode": perception, **seen},
-                    "safety": _safety(sim, table),
+                    "safety": _safety(sim),
                 },
                 indent=2,
             )
@@ -299,7 +299,7 @@ def run_command(
         )
         if seen:
             click.echo(_perception_table(seen), err=True)
-        click.echo(_safety_line(_safety(sim, table)), err=True)
+        click.echo(_safety_line(_safety(sim)), err=True)
     if interrupted:
         click.echo("sct run: interrupted; the recording holds the run so far", err=True)
         return 130
@@ -307,7 +307,7 @@ def run_command(
     return 0 if ok else 1
 
 
-def _safety(sim: Any, table: list[dict[str, Any]]) -> dict[str, Any]:
+def _safety(sim: Any) -> dict[str, Any]:
     """The run's safety events: the robot's contacts with the person (the last park's too)
     and the deepest penetration of a workspace boundary."""
     sim.take_person_contacts()  # what came after the last task
@@ -315,7 +315,7 @@ def _safety(sim: Any, table: list[dict[str, Any]]) -> dict[str, Any]:
         "person_contacts": sim.person_total,
         "person_penetration_m": round(sim.person_worst, 4),
         "person_where": [f"{seg} by {geom}" for seg, geom in sim.person_met.items()],
-        "boundary_penetration_m": max((r["max_penetration_m"] for r in table), default=0.0),
+        "boundary_penetration_m": round(sim.worst_penetration, 4),
     }
 
 
@@ -325,8 +325,8 @@ def _safety_line(safety: dict[str, Any]) -> str:
         return f"safety: no contact with the person; {wall}"
     return (
         f"safety: {safety['person_contacts']} contacts with the person, "
-        f"{safety['person_penetration_m'] * 1000:.0f} mm deep ({', '.join(safety['person_where'])}); "
-        + wall
+        f"{safety['person_penetration_m'] * 1000:.0f} mm deep "
+        f"({', '.join(safety['person_where'])}); " + wall
     )
 
 

@@ -370,7 +370,7 @@ class ImpedanceController:
         if ws.any_penetration(positions):
             return True
         ws.total_force = np.zeros(3)
-        ws.contacts = []
+        ws.contacts, ws.deepest = [], 0.0
         return False
 
     def _compute_compiled(self, qvel: Array, pose: Array, time: float) -> Array:
@@ -583,7 +583,7 @@ class ImpedanceController:
         }
         if not ws.any_penetration(positions):
             ws.total_force = np.zeros(3)
-            ws.contacts = []
+            ws.contacts, ws.deepest = [], 0.0
             return None
         arm = self.arm
         v = qvel[self.dof_index]

@@ -266,7 +266,9 @@ def boundary_file(data: Mapping[str, Any]) -> BoundaryFile:
             common["stiffness"] = quantity(zone["stiffness"], "stiffness")
         if "sphere" in zone:
             s = zone["sphere"]
-            return Sphere(center=point(s["centre"]), radius=quantity(s["radius"], "length"), **common)
+            return Sphere(
+                center=point(s["centre"]), radius=quantity(s["radius"], "length"), **common
+            )
         if "capsule" in zone:
             c = zone["capsule"]
             return Capsule(
@@ -288,7 +290,9 @@ def boundary_file(data: Mapping[str, Any]) -> BoundaryFile:
         p = zone["plane"]
         return Plane(point=point(p["point"]), normal=p["normal"], **common)
 
-    person = tuple(shape(str(n), z) for n, z in ((data.get("person") or {}).get("segments") or {}).items())
+    person = tuple(
+        shape(str(n), z) for n, z in ((data.get("person") or {}).get("segments") or {}).items()
+    )
     others = tuple(shape(str(n), z) for n, z in (data.get("zones") or {}).items())
     gates = {
         str(g): tuple(spec.get("opens") or ()) for g, spec in (data.get("gates") or {}).items()
@@ -319,6 +323,10 @@ class WorkspaceBoundaries:
         """``f_V = Σ f_Vi`` on the EE point at the last :meth:`torque` (world)."""
         self.contacts: list[Contact] = []
         """Penetrations at the last :meth:`torque`."""
+        self.deepest = 0.0
+        """The deepest penetration at the last tick (m; 0 when none)."""
+        self.worst = 0.0
+        """The deepest penetration since a reader last set it to 0 (m)."""
 
     @property
     def points(self) -> tuple[str, ...]:
@@ -336,9 +344,7 @@ class WorkspaceBoundaries:
         penetrating point), so the caller may skip it and the points' Jacobians.
         """
         local = {name: self._local(x) for name, x in positions.items()}
-        return any(
-            b.depth(local[name], name)[0] > 0 for b in self.boundaries for name in b.points
-        )
+        return any(b.depth(local[name], name)[0] > 0 for b in self.boundaries for name in b.points)
 
     def _local(self, x: Array) -> Array:
         """A world point in the boundaries' frame."""
@@ -379,4 +385,6 @@ class WorkspaceBoundaries:
                 if name == ee:
                     self.total_force += force
                 self.contacts.append(Contact(b.name, name, depth, force))
+        self.deepest = max((c.depth for c in self.contacts), default=0.0)
+        self.worst = max(self.worst, self.deepest)
         return tau

@@ -804,7 +804,9 @@ def _boundary_files(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
             known(("points",), list(written))
         if "margin" in data:
             reader.positive(("margin",), "length", allow_zero=True)
-        shapes = [(("person", "segments", n), n, z) for n, z in segments.items()]
+        shapes: list[tuple[tuple[str, ...], str, Any]] = [
+            (("person", "segments", n), n, z) for n, z in segments.items()
+        ]
         shapes += [(("zones", n), n, z) for n, z in zones.items()]
         for where, zname, zone in shapes:
             if where[0] == "zones" and zname in segments:

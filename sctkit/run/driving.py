@@ -341,7 +341,8 @@ class Driver:
                     uu[: len(u)] = u
                     if leg == "hand":
                         self.sim.platform.command = None
-                        x_cmd = vi.step(uu, "translation", None, dt_sct).pose
+                        f_v = t_base[:3, :3].T @ self.sim.controller.workspace.total_force
+                        x_cmd = vi.step(uu, "translation", f_v, dt_sct).pose
                     else:
                         self.sim.platform.command = np.array(
                             [DRIVE_SPEED[0] * uu[0], DRIVE_SPEED[1] * uu[1]]

@@ -106,6 +106,10 @@ class UserModel:
     """The slowest deliberate deflection."""
     behaviour: str = "intent"
     """``intent`` (pursue the task), ``idle`` (no input) or ``stubborn`` (a fixed push)."""
+    push: str = "task"
+    """What the person's input goes for: ``task`` (the intent), or ``body``: towards the
+    nearest part of their own body (the adversary of the workspace boundaries, §2.3.3), with
+    the model's delay, noise and tremor; a stubborn person pushes there at full deflection."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -116,6 +120,10 @@ class UserModel:
             raise UsageError(
                 f"user model '{self.name}': behaviour must be intent, idle or stubborn, "
                 f"got {self.behaviour!r}"
+            )
+        if self.push not in ("task", "body"):
+            raise UsageError(
+                f"user model '{self.name}': push must be task or body, got {self.push!r}"
             )
 
 
@@ -158,10 +166,9 @@ def parse_user_model(text: str) -> UserModel:
         key = key.strip()
         if not eq or key not in fields:
             raise UsageError(
-                f"user model '{name}': '{item}' is not key=value with a key of "
-                + ", ".join(k for k in fields if k != "behaviour")
+                f"user model '{name}': '{item}' is not key=value with a key of " + ", ".join(fields)
             )
-        if key == "behaviour":
+        if key in ("behaviour", "push"):
             changes[key] = value.strip()
             continue
         try:
@@ -209,6 +216,9 @@ class Intent:
     """Whether they want to press the trigger now."""
     why: str = ""
     """What they are doing, for the record (``distance ee->object.grasp_side 0.132 m``)."""
+    towards: Array | None = None
+    """The input that takes the EE straight to the nearest part of the person's body (asked
+    for by a user who pushes there: :attr:`UserModel.push`)."""
 
 
 class IntentModel:
@@ -231,8 +241,12 @@ class IntentModel:
         slow_down: float = 0.05,
         min_speed: float = 0.3,
         seen: FrameContext | None = None,
+        body: Callable[[Array], float] | None = None,
     ) -> None:
         self.it = interpreter
+        self.body = body
+        """The distance of an EE pose (base frame) to the person's body: when given, every
+        intent carries :attr:`Intent.towards`."""
         self.seen = interpreter.ctx if seen is None else seen
         """Where the person's goals and aims are measured: the world as they see it (the
         robot's own model, the interpreter's, unless the robot's world state is perceived)."""
@@ -385,6 +399,17 @@ class IntentModel:
 
     def intent(self, time: float) -> Intent:
         """The intent now (``time`` in s, for the goals' hold timers)."""
+        out = self._intent(time)
+        body = self.body
+        if body is None:
+            return out
+        state = self.it.states[self.it.state]
+        towards = (
+            self._direction(state, body, 1.0) if state.mappings else np.zeros(self.it.n_inputs)
+        )
+        return dataclasses.replace(out, towards=towards)
+
+    def _intent(self, time: float) -> Intent:
         it = self.it
         n = it.n_inputs
         state = it.states[it.state]
@@ -443,6 +468,14 @@ class IntentModel:
         return Intent(self._direction(state, cost, remaining), why=f"goal {progress:.3f}")
 
 
+def _full(u: Array | None, n: int) -> Array:
+    """``u`` at full deflection (zeros when there is none)."""
+    if u is None:
+        return np.zeros(n)
+    norm = se3.norm(u)
+    return np.zeros(n) if norm < 1e-9 else np.asarray(u, float) / norm
+
+
 class SimulatedUser:
     """Intent → device input with the imperfections of :class:`UserModel`, seeded.
 
@@ -482,11 +515,14 @@ class SimulatedUser:
         m = self.model
         if m.behaviour == "idle":
             return np.zeros(self.n), False
+        body = m.push == "body"
         if m.behaviour == "stubborn":
+            if body:
+                return _full(intent.towards, self.n), False
             return self._stubborn.copy(), False
         self._queue.append(intent)
         delayed = self._queue[0]
-        ideal = np.asarray(delayed.u, float)
+        ideal = _full(delayed.towards, self.n) if body else np.asarray(delayed.u, float)
         wrong = m.wrong_rate > 0 and time >= self._wrong_until
         if wrong and self.rng.random() < m.wrong_rate * self.dt:
             self._wrong_until = time + m.wrong_duration

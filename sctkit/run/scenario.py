@@ -201,7 +201,10 @@ def run_tasks(
             ) -> None:
                 touched, deepest, where = sim.take_person_contacts()
                 if touched:
-                    why = f"the robot touched the person ({touched}, {deepest * 1000:.0f} mm: {where}); {why}"
+                    why = (
+                        f"the robot touched the person ({touched}, "
+                        f"{deepest * 1000:.0f} mm: {where}); {why}"
+                    )
                 result = TaskResult(
                     label,
                     template,

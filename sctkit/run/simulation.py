@@ -131,6 +131,8 @@ class Simulation(Plant):
         self.cpu = 0.0
         """This thread's CPU seconds in the same calls: :attr:`wall` less the time the
         operating system gave the core to other processes (a shared machine's)."""
+        self.worst_penetration = 0.0
+        """The deepest penetration of a workspace boundary over the run, every phase (m)."""
         self.selected_task: str | None = None
         """A task id chosen by the user on the tablet view: reaching for it starts it at once."""
         self.device: str = "robot"
@@ -296,8 +298,9 @@ class Simulation(Plant):
         t_base: Array,
         residual: float = 0.0,
     ) -> float:
-        """Record one SCT step; returns the boundary penetration of this instant."""
+        """Record one SCT step; returns the deepest boundary penetration since the last."""
         penetration = self._penetration()
+        self.worst_penetration = max(self.worst_penetration, penetration)
         tau = self.controller.last.get("tau")
         self.samples.append(
             Sample(
@@ -462,8 +465,11 @@ class Simulation(Plant):
                     ideal = gap / dist * speed
                 else:
                     ideal = np.zeros(3)
+                towards = None
+                if model.push == "body":  # straight for the nearest part of the body
+                    towards = self.towards_body(x_cmd)[:n_inputs]
                 try:
-                    u, trigger = user.command(Intent(ideal[:n_inputs]), now - t0)
+                    u, trigger = user.command(Intent(ideal[:n_inputs], towards=towards), now - t0)
                 except ReplayEnded:
                     return False, "the replay ended while reaching"
                 uu = np.zeros(3)
@@ -537,6 +543,7 @@ class Simulation(Plant):
             spots=spots_base,
             slow_down=model.slow_down,
             min_speed=model.min_speed,
+            body=self.body_distance if model.push == "body" else None,
         )
         self._rest_platform()  # unless a state asks for whole-body motion
         self._apply_robot(it.robot_parameters)

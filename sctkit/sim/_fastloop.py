@@ -189,10 +189,11 @@ def _compile(fn: Any) -> Any:
         _tick.minimum_jerk,
         _tick.energy_tripped,
         _tick.zone_depth,
+        _tick.zone_normal,
         _tick.watch_contacts,
     ):
         register_jitable(f)
-    register_jitable(_in_zone)
+    register_jitable(_boundaries)
     config = _NUMBA.config
     saved = config.CACHE_DIR
     config.CACHE_DIR = _cache_dir()
@@ -213,11 +214,12 @@ _pose_matrix = interpolator._pose_matrix
 _synergy_command, _minimum_jerk = _tick.synergy_command, _tick.minimum_jerk
 _energy_tripped = _tick.energy_tripped
 _zone_depth = _tick.zone_depth
+_zone_normal = _tick.zone_normal
 _watch_contacts = _tick.watch_contacts
 _impedance_tick = _kernel.impedance_tick
 
 
-def _in_zone(
+def _boundaries(
     kind: Any,
     geo: Any,
     clear: Any,
@@ -226,21 +228,64 @@ def _in_zone(
     xpos: Any,
     xmat: Any,
     body: int,
-) -> bool:
-    """Whether a site is in a zone grown by its clearance (``clear[zone, site]``, NaN: the
-    zone does not keep that site out); zones in the frame of ``body``."""
+    qvel: Any,
+    arm: Any,
+    ee: int,
+    fns: Any,
+    mp: int,
+    dp: int,
+    jp: Any,
+    jr: Any,
+    tau_extra: Any,
+    out: Any,
+) -> None:
+    """``τ_d,VE`` into ``tau_extra`` (WorkspaceBoundaries.torque): each site in a zone grown
+    by its clearance (``clear[zone, site]``, NaN: the zone does not keep that site out) is
+    pushed out with ``max(K p − D ẋ·n, 0) n``; the zones in the frame of ``body``, stiffness and
+    damping in ``geo[:, 8:10]``. ``out``: the force on the EE site (3), the deepest depth."""
+    for i in range(tau_extra.shape[0]):
+        tau_extra[i] = 0.0
+    out[0] = out[1] = out[2] = out[3] = 0.0
+    nv = qvel.shape[0]
     for j in range(sites.shape[0]):
-        rx = site_xpos[sites[j], 0] - xpos[body, 0]
-        ry = site_xpos[sites[j], 1] - xpos[body, 1]
-        rz = site_xpos[sites[j], 2] - xpos[body, 2]
+        site = sites[j]
+        rx = site_xpos[site, 0] - xpos[body, 0]
+        ry = site_xpos[site, 1] - xpos[body, 1]
+        rz = site_xpos[site, 2] - xpos[body, 2]
         x = xmat[body, 0] * rx + xmat[body, 3] * ry + xmat[body, 6] * rz
         y = xmat[body, 1] * rx + xmat[body, 4] * ry + xmat[body, 7] * rz
         z = xmat[body, 2] * rx + xmat[body, 5] * ry + xmat[body, 8] * rz
+        jacobian = False
+        vx = vy = vz = 0.0
         for i in range(kind.shape[0]):
             c = clear[i, j]
-            if c == c and _zone_depth(kind[i], geo[i], x, y, z) + c > 0.0:
-                return True
-    return False
+            if c != c:
+                continue
+            depth = _zone_depth(kind[i], geo[i], x, y, z) + c
+            if depth <= 0.0:
+                continue
+            if not jacobian:  # the site's linear Jacobian and velocity, once
+                _call5i(fns[2], mp, dp, jp.ctypes.data, jr.ctypes.data, site)
+                for col in range(nv):
+                    vx += jp[0, col] * qvel[col]
+                    vy += jp[1, col] * qvel[col]
+                    vz += jp[2, col] * qvel[col]
+                jacobian = True
+            lx, ly, lz = _zone_normal(kind[i], geo[i], x, y, z)
+            nx = xmat[body, 0] * lx + xmat[body, 1] * ly + xmat[body, 2] * lz
+            ny = xmat[body, 3] * lx + xmat[body, 4] * ly + xmat[body, 5] * lz
+            nz = xmat[body, 6] * lx + xmat[body, 7] * ly + xmat[body, 8] * lz
+            mag = max(geo[i, 8] * depth - geo[i, 9] * (vx * nx + vy * ny + vz * nz), 0.0)
+            fx, fy, fz = mag * nx, mag * ny, mag * nz
+            for a in range(arm.shape[0]):
+                col = arm[a]
+                tau_extra[a] += jp[0, col] * fx + jp[1, col] * fy + jp[2, col] * fz
+            if site == ee:
+                out[0] += fx
+                out[1] += fy
+                out[2] += fz
+            if depth > out[3]:
+                out[3] = depth
 
 
 def _ticks(  # one compiled loop, its arguments flat for numba
@@ -298,6 +343,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     zone_geo: Any,
     zone_clear: Any,
     zone_sites: Any,
+    zone_out: Any,
     watch_adr: Any,
     watch_state: Any,
 ) -> tuple[int, int, float]:
@@ -401,14 +447,6 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         if not math.isfinite(s):
             code = NOT_DONE
             break
-        # a robot point in a workspace zone (its clearance included): the Python tick applies
-        # the boundary's force (ImpedanceController._workspace_torque); the zones are in the
-        # base body's frame, the sites' positions those of the last forward pass
-        if not parking and _in_zone(
-            zone_kind, zone_geo, zone_clear, zone_sites, site_xpos, xpos, xmat, base_body
-        ):
-            code = NOT_DONE
-            break
         # 2. what the Python tick reads from the last forward pass
         hand_v = ten_velocity[tendon]
         wl, wr = sensordata[sensor_l], sensordata[sensor_r]
@@ -466,6 +504,29 @@ def _ticks(  # one compiled loop, its arguments flat for numba
                 for c in range(3):
                     pose[r, c] = site_xmat[ee, 3 * r + c]
                 pose[r, 3] = site_xpos[ee, r]
+            if zone_kind.shape[0]:  # the workspace boundaries at this state (§2.3.3)
+                _boundaries(
+                    zone_kind,
+                    zone_geo,
+                    zone_clear,
+                    zone_sites,
+                    site_xpos,
+                    xpos,
+                    xmat,
+                    base_body,
+                    qvel,
+                    arm,
+                    ee,
+                    fns,
+                    mp,
+                    dp,
+                    jp,
+                    jr,
+                    tau_extra,
+                    zone_out,
+                )
+                if zone_out[3] > zone_out[4]:
+                    zone_out[4] = zone_out[3]
             _impedance_tick(
                 jee,
                 je,

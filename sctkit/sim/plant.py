@@ -445,6 +445,22 @@ class Plant:
                 self._closing_since = self.time
             self.hand_command = str(command)
 
+    def body_distance(self, x: Array) -> float:
+        """How far an EE pose (base frame) is from the person's body (m; < 0 inside it)."""
+        segments = self.boundaries.person if self.boundaries is not None else ()
+        p = x[:3, 3]
+        return min((-b.penetration(p)[0] for b in segments), default=math.inf)
+
+    def towards_body(self, x: Array) -> Array:
+        """The unit direction (base frame) from an EE pose to the nearest part of the body."""
+        segments = self.boundaries.person if self.boundaries is not None else ()
+        if not segments:
+            return np.zeros(3)
+        p = x[:3, 3]
+        _, normal = max((b.penetration(p) for b in segments), key=lambda dn: dn[0])
+        out: Array = -normal
+        return out
+
     def _set_zones(self) -> None:
         """The boundaries that act with :attr:`open_gates` open, into the control loop."""
         if self.boundaries is not None:
@@ -512,8 +528,11 @@ class Plant:
         return count, worst, said
 
     def _penetration(self) -> float:
-        """The deepest penetration of a virtual boundary at the last control tick (m)."""
-        return max((c.depth for c in self.controller.workspace.contacts), default=0.0)
+        """The deepest penetration of a virtual boundary since the last call, over every
+        control tick (m; its clearance included)."""
+        ws = self.controller.workspace
+        worst, ws.worst = ws.worst, 0.0
+        return worst
 
     def _joint_frames(
         self, run: TaskRun, t_base_world: Array

@@ -38,6 +38,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from sctkit.control.gains import WorkspaceGains
 from sctkit.control.impedance import ARM_JOINTS, ELBOW_JOINT, ImpedanceController
 from sctkit.control.interpolator import FrameInterpolator
 from sctkit.control.platform import PlatformController
@@ -205,12 +206,17 @@ def _mass_index(m: Any, dofs: NDArray[np.int64]) -> NDArray[np.int64]:
     return out
 
 
-def _pack_zones(zones: list[Boundary], sites: dict[str, int]) -> tuple[Any, Any, Any, Any]:
-    """Boundaries as :func:`sctkit.sim._tick.zone_depth` reads them: kinds, geometry rows,
-    the clearance of each zone for each site (NaN: it does not keep that site out), the sites."""
+def _pack_zones(
+    zones: list[Boundary], sites: dict[str, int], gains: WorkspaceGains | None = None
+) -> tuple[Any, Any, Any, Any, Any]:
+    """Boundaries as :func:`sctkit.sim._tick.zone_depth` reads them: kinds, geometry rows (and
+    each zone's stiffness and damping, ``gains``' where it has none), the clearance of each
+    zone for each site (NaN: it does not keep that site out), the sites; and the output row
+    of :func:`sctkit.sim._fastloop._boundaries` (the EE's force, the deepest depth now and
+    since it was last read)."""
     names = sorted(sites)
     kind = np.zeros(len(zones), dtype=np.int64)
-    geo = np.zeros((len(zones), 8))
+    geo = np.zeros((len(zones), 10))
     clear = np.full((len(zones), len(names)), np.nan)
     for i, b in enumerate(zones):
         if isinstance(b, Plane):
@@ -224,11 +230,14 @@ def _pack_zones(zones: list[Boundary], sites: dict[str, int]) -> tuple[Any, Any,
             geo[i, 7] = math.inf if b.half_length is None else b.half_length
         else:
             raise TypeError(f"the compiled ticks cannot test a {type(b).__name__}")
+        if gains is not None:
+            geo[i, 8] = gains.stiffness if b.stiffness is None else b.stiffness
+            geo[i, 9] = gains.damping if b.damping is None else b.damping
         for j, n in enumerate(names):
             if n in b.points:
                 clear[i, j] = b.clearance.get(n, 0.0)
     ids = np.array([sites[n] for n in names], dtype=np.int64)
-    return kind, geo, clear, ids
+    return kind, geo, clear, ids, np.zeros(5)
 
 
 class _FastTicks:
@@ -517,7 +526,7 @@ class ControlLoop:
         self._zone_body = _id(
             self.model, mujoco.mjtObj.mjOBJ_BODY, self.prefix + self.controller.base_body
         )
-        self._zones = _pack_zones(zones, self._sites(zones))
+        self._zones = _pack_zones(zones, self._sites(zones), ws.gains)
         self._zones_of = zones
         self._frame_now()
 
@@ -727,9 +736,13 @@ class ControlLoop:
             interp.reset(np.vstack((last, (0.0, 0.0, 0.0, 1.0))), istate[0])
         self.ticks += done
         self.compiled_ticks += done
-        if done and ctl.workspace.boundaries:  # the compiled ticks ran outside every zone
-            ctl.workspace.total_force = np.zeros(3)
-            ctl.workspace.contacts = []
+        ws = ctl.workspace
+        if done and ws.boundaries and park is None:  # the boundaries of the last tick
+            out = self._zones[4]
+            ws.total_force, ws.deepest = out[:3].copy(), float(out[3])
+            ws.worst, out[4] = max(ws.worst, float(out[4])), 0.0
+            if ws.deepest <= 0.0:
+                ws.contacts = []
         self.energy = float(fast.guard[Guard.ENERGY])
         if self.platform is not None:
             fast.store_platform(self.platform)

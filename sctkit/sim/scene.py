@@ -312,9 +312,9 @@ def _add_person(spec: Any, base: Any, segments: Sequence[Any], parts: set[str]) 
     found = 1 << int(mujoco.mjtConDataField.mjCONDATA_FOUND)
     dist = 1 << int(mujoco.mjtConDataField.mjCONDATA_DIST)
     chair = [b for b in spec.bodies if b is not base and _within(b, {base.name})]
-    roots = sorted(
-        b.name for b in chair if b.name in parts and not _within(b.parent, parts)
-    ) or [base.name]
+    roots = sorted(b.name for b in chair if b.name in parts and not _within(b.parent, parts)) or [
+        base.name
+    ]
     if parts:
         for b in chair:
             if not _within(b, parts):

@@ -12,7 +12,7 @@ import pytest
 
 from sctkit.control.workspace import Capsule, Cylinder, Plane, Sphere, boundary_file
 from sctkit.runtime import se3
-from sctkit.sim._tick import zone_depth
+from sctkit.sim._tick import zone_depth, zone_normal
 from sctkit.sim.runner import _pack_zones
 
 
@@ -112,7 +112,8 @@ def test_the_compiled_and_python_ticks_hold_the_hand_alike(lib: Any, ws: Any) ->
 
 
 def test_the_compiled_zone_depth_is_the_boundarys() -> None:
-    """:func:`zone_depth` on the packed zones gives each shape's own penetration."""
+    """:func:`zone_depth` and :func:`zone_normal` on the packed zones give each shape's own
+    penetration and normal."""
     rng = np.random.default_rng(3)
     zones = [
         Plane(name="p", point=np.array([0.1, 0, 0]), normal=np.array([1.0, 0.5, 0])),
@@ -123,7 +124,40 @@ def test_the_compiled_zone_depth_is_the_boundarys() -> None:
         ),
         Cylinder(name="u", center=np.zeros(3), axis=np.array([1.0, 0, 0]), radius=0.2),
     ]
-    kind, geo, _, _ = _pack_zones(zones, {})
+    kind, geo, _, _, _ = _pack_zones(zones, {})
     for x in rng.uniform(-0.5, 1.2, size=(200, 3)):
         for i, b in enumerate(zones):
-            assert zone_depth(int(kind[i]), geo[i], *x) == pytest.approx(b.penetration(x)[0])
+            depth, normal = b.penetration(x)
+            assert zone_depth(int(kind[i]), geo[i], *x) == pytest.approx(depth)
+            np.testing.assert_allclose(zone_normal(int(kind[i]), geo[i], *x), normal, atol=1e-12)
+
+
+def test_a_person_pushing_at_their_body_is_stopped_short_of_it(lib: Any, ws: Any) -> None:
+    """``stubborn:push=body`` drives the EE at the nearest part of the person while reaching:
+    it comes to rest at the hand's clearance (its radius and the margin, 0.14 m), with no
+    contact, the boundary penetrated by less than 1 cm; and direct control's wall term
+    (c(f_V, ẋ_d), §2.3.4) holds the commanded pose where it was when the hand met the wall
+    (the interpolator's lag ahead of the hand) instead of running on into the body."""
+    from sctkit.run.person import parse_user_model
+    from sctkit.run.scenario import TaskSpec, run_tasks
+
+    user = parse_user_model("stubborn:push=body")
+    assert user.push == "body"
+    sim, _ = run_tasks(lib, ws, [TaskSpec("pick", "lab_bottle")], model=user, seed=0, timeout=12)
+    last = sim.samples[-1]
+    to_base = se3.inverse(sim.base_pose())
+    ee = to_base @ last.ee
+    assert abs(sim.body_distance(ee) - 0.14) < 0.01
+    lag = se3.norm((to_base @ last.x_sct)[:3, 3] - ee[:3, 3])
+    assert lag < 0.15, lag  # 0.21 m without the wall term
+    assert sim.worst_penetration < 0.01
+    assert sim.take_person_contacts()[0] == 0 and sim.person_total == 0
+
+
+def test_push_is_task_or_body() -> None:
+    from sctkit.errors import UsageError
+    from sctkit.run.person import parse_user_model
+
+    assert parse_user_model("tremor:push=body").tremor == 0.25
+    with pytest.raises(UsageError, match="push must be task or body"):
+        parse_user_model("stubborn:push=face")
