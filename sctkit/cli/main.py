@@ -517,6 +517,7 @@ def scene(world: str, output: Path | None, library: Path | None) -> None:
             "step_stream",
             "perception_cycle",
             "perceived_sweep",
+            "person_safety",
         ]
     ),
     help="Run only these benchmarks.",

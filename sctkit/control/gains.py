@@ -93,6 +93,9 @@ class PlatformGains:
     """The chair backs away while the elbow is within this of a joint limit (rad; 0: never)."""
     elbow_stiffness: float = 300.0
     """``K_e`` (N/rad) of that backing away (:func:`sctkit.control.platform.elbow_force`)."""
+    external_deadband: tuple[float, float] = (20.0, 8.0)
+    """``τ_b^ext`` below this (N forward, N m yaw) moves no chair: what a task's own contacts
+    put on the hand; beyond it, the excess is added to ``τ_b`` (a push makes the chair yield)."""
 
 
 @dataclass(frozen=True)
@@ -169,6 +172,9 @@ def parse_controller_config(data: Any, source: str = "<data>") -> ControllerConf
         max_linear=_positive(pf, "platform.max_linear", d.max_linear, source),
         max_angular=_positive(pf, "platform.max_angular", d.max_angular, source),
         elbow_stiffness=_non_negative(pf, "platform.elbow_stiffness", d.elbow_stiffness, source),
+        external_deadband=_pair(
+            pf, "platform.external_deadband", d.external_deadband, source, positive=False
+        ),
     )
     if platform.y_min >= platform.y_max:
         raise ControllerConfigError(f"{source}: platform.y_min must be below platform.y_max")

@@ -256,6 +256,9 @@ class PlatformController:
         self.eta = np.zeros(2)
         """The desired chair twist ``η_d = (v, ω)``."""
         self.tau_b = np.zeros(2)
+        self.tau_ext = np.zeros(2)
+        """``τ_b^ext`` (forward force N, yaw torque N m): what pushes the hand, added to ``τ_b``
+        in whole-body mode (an external force observer's, set each SCT step by the plant)."""
         self.pi = WheelPI(gains.wheel_kp, gains.wheel_ki, *torque_limits)
         self.odometry = Odometry(drive)
         self.enabled = True
@@ -316,7 +319,8 @@ class PlatformController:
             ee_in_w: The EE position in the manipulator base W (x, y used).
             wheel_velocities: Measured ``(φ̇_l, φ̇_r)`` (rad/s).
             dt: The tick (s).
-            tau_ext: ``τ_b^ext`` (forward force, torque), e.g. from an external force observer.
+            tau_ext: ``τ_b^ext`` (forward force, torque), e.g. from an external force observer;
+                ``None``: :attr:`tau_ext`.
             elbow: The elbow joint's position and its limits ``(q, lo, hi)`` (rad), for the
                 gains' ``elbow_margin`` (:func:`elbow_force`); ``None``: not measured.
         """
@@ -328,7 +332,8 @@ class PlatformController:
             if self.enabled and elbow is not None:
                 g = self.gains
                 self.tau_b[0] += elbow_force(*elbow, g.elbow_margin, g.elbow_stiffness)
-            tau = self.tau_b if tau_ext is None or not self.enabled else self.tau_b + tau_ext
+            ext = self.tau_ext if tau_ext is None else np.asarray(tau_ext, float)
+            tau = self.tau_b + ext if self.enabled else self.tau_b
         eta = self.admittance(tau, dt)
         wl, wr = float(wheel_velocities[0]), float(wheel_velocities[1])
         self.odometry.update(wl, wr, dt)

@@ -606,6 +606,9 @@ def _ticks(  # one compiled loop, its arguments flat for numba
                 tb0 = 0.0
                 tb1 = 0.0
             pstate[PState.TAU_B], pstate[PState.TAU_B + 1] = tb0, tb1
+            if pparams[PParams.COMMAND_ON] == 0.0 and pparams[PParams.ENABLED] != 0.0:
+                tb0 += pparams[PParams.TAU_EXT]
+                tb1 += pparams[PParams.TAU_EXT + 1]
             eta0, eta1 = _admittance_step(
                 pstate[PState.ETA],
                 pstate[PState.ETA + 1],

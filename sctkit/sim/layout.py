@@ -142,6 +142,8 @@ class PParams(IntEnum):
     ELBOW_LO = 27
     """The elbow joint's range."""
     ELBOW_HI = 28
+    TAU_EXT = 29
+    """``τ_b^ext`` (2), added to ``τ_b`` in whole-body mode."""
 
 
 class Guard(IntEnum):
@@ -166,6 +168,7 @@ WIDTHS: Mapping[str, int] = {
     "PParams.K_WB": 2,
     "PParams.MASS": 2,
     "PParams.COMMAND": 2,
+    "PParams.TAU_EXT": 2,
 }
 """Fields wider than one entry (every other field is one)."""
 

@@ -445,6 +445,20 @@ class Plant:
                 self._closing_since = self.time
             self.hand_command = str(command)
 
+    def external_platform_force(self) -> Array:
+        """``τ_b^ext`` of §2.3.2 from the arm's joint torques (the last step's): the EE wrench
+        that explains what the model does not, on the platform, less the deadband of the
+        controller file (``platform.external_deadband``) on each component."""
+        from sctkit.control.external import ee_wrench, external_joint_torques, platform_forces_of
+
+        m, d = self.model, self.data
+        dofs = self.loop.arm_dof_index
+        wrench = ee_wrench(m, d, self._ee, dofs, external_joint_torques(m, d, dofs))
+        raw = platform_forces_of(wrench, d.site_xpos[self._ee], self.base_pose())
+        band = np.asarray(self.platform.gains.external_deadband, float)
+        out: Array = np.sign(raw) * np.maximum(np.abs(raw) - band, 0.0)
+        return out
+
     def body_distance(self, x: Array) -> float:
         """How far an EE pose (base frame) is from the person's body (m; < 0 inside it)."""
         segments = self.boundaries.person if self.boundaries is not None else ()
@@ -487,6 +501,8 @@ class Plant:
         """Ticks (the hand's loop, the control loop and ``mj_step``) until the clock reaches
         ``until``: :meth:`tick` repeated (:meth:`_ride` with ``ride``), compiled where it can
         be (:meth:`~sctkit.sim.runner.ControlLoop.advance`, also for ``settled``)."""
+        pc = self.platform
+        pc.tau_ext = self.external_platform_force() if pc.enabled else np.zeros(2)
         self.loop.advance(until, self._hand_drive(), ride, settled=settled)
         if self.loop.watch_state[:, 0].any():
             self._name_person_contacts()

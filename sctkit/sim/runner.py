@@ -359,6 +359,7 @@ class _FastTicks:
             elbow_stiffness=gains.elbow_stiffness,
             elbow_lo=self.elbow_limits[0],
             elbow_hi=self.elbow_limits[1],
+            tau_ext=pc.tau_ext,
         )
         pack(
             PState,

@@ -82,3 +82,26 @@ def test_the_platform_forces_are_the_dual_of_its_twist() -> None:
         x_dot = v * t[:3, 0] + np.cross(om * t[:3, 2], p_ee - t[:3, 3])
         work = float(w[:3] @ x_dot + w[3:] @ (om * t[:3, 2]))
         assert np.isclose(platform_forces_of(w, p_ee, t) @ [v, om], work)
+
+
+def _pushed_for(lib: Any, ws: Any, seconds: float, *, whole_body: bool) -> float:
+    """How far (m, forward) the chair goes while 30 N push the hand forward."""
+    plant = _held(lib, ws)
+    plant.platform.enabled = whole_body  # the home EE is inside the boundaries: h1 = 0
+    start = plant.base_pose()
+    _push(plant, 30.0 * start[:3, 0])
+    for _ in range(int(seconds * 30)):
+        plant.advance(plant.time + 1 / 30)
+    return float((plant.base_pose()[:3, 3] - start[:3, 3]) @ start[:3, 0])
+
+
+def test_a_push_on_the_hand_makes_the_chair_yield_in_whole_body_mode(lib: Any, ws: Any) -> None:
+    """τ_b^ext is added to τ_b (beyond the controller file's deadband, 20 N): 30 N on the hand
+    drive the chair forward in whole-body mode; with whole-body motion off the wheels hold it."""
+    from sctkit.sim.plant import Plant
+
+    assert Plant(lib, ws).platform.gains.external_deadband == (20.0, 8.0)
+    yielded = _pushed_for(lib, ws, 2.0, whole_body=True)
+    held = _pushed_for(lib, ws, 2.0, whole_body=False)
+    assert yielded > 0.03, yielded
+    assert abs(held) < 0.01, held
