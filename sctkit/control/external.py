@@ -32,7 +32,7 @@ __all__ = ["ee_wrench", "external_joint_torques", "platform_forces_of"]
 Array = NDArray[np.float64]
 
 
-def external_joint_torques(model: Any, data: Any, dofs: Sequence[int]) -> Array:
+def external_joint_torques(model: Any, data: Any, dofs: Sequence[int] | NDArray[Any]) -> Array:
     """``τ_ext`` over ``dofs`` (the arm's), from MuJoCo's last step (see the module)."""
     import mujoco
 
@@ -43,7 +43,9 @@ def external_joint_torques(model: Any, data: Any, dofs: Sequence[int]) -> Array:
     return out
 
 
-def ee_wrench(model: Any, data: Any, site: int, dofs: Sequence[int], tau_ext: Array) -> Array:
+def ee_wrench(
+    model: Any, data: Any, site: int, dofs: Sequence[int] | NDArray[Any], tau_ext: Array
+) -> Array:
     """The EE wrench ``(f, m)`` (world axes, at the site) whose ``Jᵀ w`` is nearest to
     ``tau_ext`` (least squares: seven joints, six wrench components)."""
     import mujoco
