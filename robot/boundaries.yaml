@@ -51,8 +51,12 @@ person:
       capsule: {from: [0.35, -0.10, 0.56], to: [0.40, -0.10, 0.16], radius: 5cm}
 zones:
   behind_backrest:
-    doc: Nothing of the arm behind the backrest's front.
-    plane: {point: [-0.23, 0, 0], normal: [1, 0, 0]}
+    doc: >-
+      Nothing of the arm behind the backrest at the person's back and neck: a column behind it,
+      its front the backrest's front (x = -0.23), as wide as the backrest. Bounded, so that the
+      hand may work beside the chair as it turns (a half-space behind the backrest's plane held
+      the hand off a fridge handle beside the chair, 10 cm into its clearance).
+    capsule: {from: [-0.35, 0, 0.55], to: [-0.35, 0, 1.25], radius: 12cm}
 gates:
   mouth:
     doc: Drinking brings the rim to the lips; the rest of the body stays closed.

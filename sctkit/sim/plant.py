@@ -502,7 +502,10 @@ class Plant:
         ``until``: :meth:`tick` repeated (:meth:`_ride` with ``ride``), compiled where it can
         be (:meth:`~sctkit.sim.runner.ControlLoop.advance`, also for ``settled``)."""
         pc = self.platform
-        pc.tau_ext = self.external_platform_force() if pc.enabled else np.zeros(2)
+        # a held fixture's pull on the hand is the task's own (its whole-body boundaries move
+        # the chair): the chair yields to what pushes a hand that holds none
+        fixture = self.held is not None and self.held not in self._free_geoms
+        pc.tau_ext = self.external_platform_force() if pc.enabled and not fixture else np.zeros(2)
         self.loop.advance(until, self._hand_drive(), ride, settled=settled)
         if self.loop.watch_state[:, 0].any():
             self._name_person_contacts()

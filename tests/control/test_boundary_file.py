@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from sctkit.control.workspace import Capsule, Plane, Sphere, boundary_file
+from sctkit.control.workspace import Capsule, Sphere, boundary_file
 from sctkit.runtime import se3
 
 
@@ -27,7 +27,7 @@ def test_the_bundled_file_reads_with_its_units_and_gates(lib: Any) -> None:
     torso = zones["torso"]
     assert isinstance(torso, Capsule) and np.isclose(torso.radius, 0.13)
     np.testing.assert_allclose(torso.end - torso.start, [0, 0, 0.30])
-    assert isinstance(zones["behind_backrest"], Plane)
+    assert isinstance(zones["behind_backrest"], Capsule)
     points = ("ee", "elbow", "forearm", "wrist")
     assert all(b.points == points for b in bf.zones)
     # each point is kept its part's radius plus the 2 cm margin outside every zone
