@@ -161,3 +161,19 @@ def test_push_is_task_or_body() -> None:
     assert parse_user_model("tremor:push=body").tremor == 0.25
     with pytest.raises(UsageError, match="push must be task or body"):
         parse_user_model("stubborn:push=face")
+
+
+def test_the_safety_benchmark_covers_every_template(lib: Any) -> None:
+    """``sct bench --only person_safety`` in small: every template with an object in the
+    kitchen takes part (the facts a fresh world lacks set), and four episodes of users who push
+    at their body on two processes end with no contact and no boundary 1 cm deep."""
+    from sctkit import bench
+
+    out = bench.person_safety(
+        lib, bench.Target("kitchen", "pick", "red_mug", "kitchen"), episodes=4, jobs=2, timeout=4
+    )
+    assert {t.split("(")[0] for t in out["tasks"]} == set(lib.templates)
+    assert out["facts_set"]["close_drawer(kitchen_drawer)"] == ["open kitchen_drawer"]
+    assert out["episodes"] == 4 and out["person_contacts"] == 0
+    assert out["episodes_over_1cm"] == 0 and out["ok"]
+    assert out["worst"][0]["reproduce"].startswith("sct run ")
