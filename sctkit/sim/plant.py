@@ -87,6 +87,11 @@ def _yaw(t: Array) -> float:
     return math.atan2(float(t[1, 0]), float(t[0, 0]))
 
 
+EXTERNAL_TIME_CONSTANT = 0.3
+"""Seconds: the low-pass of ``τ_b^ext``. The drawer's shutting knocked the hand with 50-70 N
+for a few ticks; a person's push lasts."""
+
+
 class Plant:
     """One simulated world: scene, controller, interpolator and the 1 kHz loop.
 
@@ -204,6 +209,8 @@ class Plant:
         }
         self._person_met: dict[str, str] = {}
         """Segment -> the robot geom that first met it since :meth:`take_person_contacts`."""
+        self._ext_filtered = np.zeros(2)
+        """``τ_b^ext`` low-passed (:meth:`external_platform_force`)."""
         self.person_total = 0
         """Contacts of the robot with the person over the whole run."""
         self.person_worst = 0.0
@@ -445,9 +452,10 @@ class Plant:
                 self._closing_since = self.time
             self.hand_command = str(command)
 
-    def external_platform_force(self) -> Array:
+    def external_platform_force(self, dt: float = 0.0) -> Array:
         """``τ_b^ext`` of §2.3.2 from the arm's joint torques (the last step's): the EE wrench
-        that explains what the model does not, on the platform, less the deadband of the
+        that explains what the model does not, on the platform, low-passed over ``dt`` (s) with
+        :data:`EXTERNAL_TIME_CONSTANT` (a knock is not a push), less the deadband of the
         controller file (``platform.external_deadband``) on each component."""
         from sctkit.control.external import ee_wrench, external_joint_torques, platform_forces_of
 
@@ -455,8 +463,11 @@ class Plant:
         dofs = self.loop.arm_dof_index
         wrench = ee_wrench(m, d, self._ee, dofs, external_joint_torques(m, d, dofs))
         raw = platform_forces_of(wrench, d.site_xpos[self._ee], self.base_pose())
+        alpha = 1.0 - math.exp(-max(dt, 0.0) / EXTERNAL_TIME_CONSTANT)
+        self._ext_filtered = self._ext_filtered + alpha * (raw - self._ext_filtered)
         band = np.asarray(self.platform.gains.external_deadband, float)
-        out: Array = np.sign(raw) * np.maximum(np.abs(raw) - band, 0.0)
+        f = self._ext_filtered
+        out: Array = np.sign(f) * np.maximum(np.abs(f) - band, 0.0)
         return out
 
     def body_distance(self, x: Array) -> float:
@@ -505,7 +516,10 @@ class Plant:
         # a held fixture's pull on the hand is the task's own (its whole-body boundaries move
         # the chair): the chair yields to what pushes a hand that holds none
         fixture = self.held is not None and self.held not in self._free_geoms
-        pc.tau_ext = self.external_platform_force() if pc.enabled and not fixture else np.zeros(2)
+        if pc.enabled and not fixture:
+            pc.tau_ext = self.external_platform_force(until - self.time)
+        else:
+            pc.tau_ext, self._ext_filtered = np.zeros(2), np.zeros(2)
         self.loop.advance(until, self._hand_drive(), ride, settled=settled)
         if self.loop.watch_state[:, 0].any():
             self._name_person_contacts()
