@@ -3,11 +3,14 @@
 EDAN's software is coordinated by an event-based state machine. Its state
 (:class:`CoordinationState`, frozen) combines
 
-* the device the user's commands go to: ``tablet``, ``arm``, ``wheelchair`` or ``nothing``
-  (the head switch cycles them in that order, Fig. 5 A);
-* the control scheme, ``direct`` or ``shared`` (Fig. 5 B), and with it the interpolator:
-  ``velocity`` integration for direct control (§2.3.4), the ``frame`` interpolator for
-  shared control (§2.3.5);
+* the device the user's commands go to: ``arm``, ``tablet``, ``wheelchair`` or ``nothing``
+  (the head switch cycles them in that order, as Fig. 5 A lists them);
+* the control scheme (Fig. 5 B): direct control of the hand's ``translation`` or
+  ``rotation``, or ``grasp`` (the user's command is the hand's joint velocity), each scaled by
+  its ``k_trans``, ``k_rot``, ``k_grasp`` (§2.3.4); or ``shared`` control of the active task.
+  With it the interpolator: ``velocity`` integration for direct control (§2.3.4), the
+  ``frame`` interpolator for shared control (§2.3.5), at the speed the user chose
+  (:class:`Speed`: the limits, or a fraction of them);
 * the wheelchair's mode: whole-body control on or off, and whether driving it moves it by
   ``translation`` or by ``rotation`` only;
 * the active task, if any.
@@ -19,24 +22,30 @@ returns the next state; an event whose guard fails raises :class:`IllegalEvent` 
 reason. Nothing is ignored silently: an event is either accepted (and recorded in
 :attr:`Coordinator.history`) or raises.
 
+A user's choice is made on the tablet (``via_tablet``, the default). A scripted person whose
+tablet navigation is not simulated makes the same choice with ``via_tablet=False``: the same
+guards but the device's.
+
 =========================  =================================  ==============================
 event                      legal when                         effect
 =========================  =================================  ==============================
 HeadSwitch                 always                             next device in the cycle
-SelectScheme(direct)       device is the tablet, no task      direct control, velocity
-SelectScheme(shared)       device is the tablet, a task runs  (shared already: no change)
-SelectTask(t)              device is the tablet, no task,     shared control of ``t``, frame
+SelectScheme(direct one)   on the tablet, no task             that scheme, velocity
+SelectScheme(shared)       on the tablet, a task runs         (shared already: no change)
+SelectTask(t)              on the tablet, no task,            shared control of ``t``, frame
                            ``t`` is on the task list
 TaskStartedByInference(t)  no task                            shared control of ``t``, frame
-TaskFinished(t)            ``t`` (if given) is the task       no task, direct control
-Cancel                     a task runs                        no task, direct control
-SelectWheelchairMode       device is the tablet               whole body and/or motion set
+TaskFinished(t)            ``t`` (if given) is the task       no task, direct translation
+Cancel                     a task runs                        no task, direct translation
+SelectWheelchairMode       on the tablet                      whole body and/or motion set
+SelectSpeed                on the tablet                      the interpolators' speed
 =========================  =================================  ==============================
 """
 
 from __future__ import annotations
 
 import dataclasses
+import threading
 from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from enum import StrEnum
@@ -46,6 +55,7 @@ from sctkit.errors import SctError
 
 __all__ = [
     "DEVICE_CYCLE",
+    "DIRECT_SCHEMES",
     "TRANSITIONS",
     "Cancel",
     "CoordinationEvent",
@@ -56,8 +66,11 @@ __all__ = [
     "IllegalEvent",
     "Interpolator",
     "PlatformMotion",
+    "SPEED_SCALE",
     "Scheme",
+    "Speed",
     "SelectScheme",
+    "SelectSpeed",
     "SelectTask",
     "SelectWheelchairMode",
     "TaskFinished",
@@ -73,27 +86,55 @@ class IllegalEvent(SctError):
 class Device(StrEnum):
     """Where the user's commands go (Fig. 5 A)."""
 
-    TABLET = "tablet"
     ARM = "arm"
+    TABLET = "tablet"
     WHEELCHAIR = "wheelchair"
     NOTHING = "nothing"
     """User commands have no effect."""
 
 
 DEVICE_CYCLE: dict[Device, Device] = {
-    Device.TABLET: Device.ARM,
-    Device.ARM: Device.WHEELCHAIR,
+    Device.ARM: Device.TABLET,
+    Device.TABLET: Device.WHEELCHAIR,
     Device.WHEELCHAIR: Device.NOTHING,
-    Device.NOTHING: Device.TABLET,
+    Device.NOTHING: Device.ARM,
 }
-"""The head switch's cycle: tablet, arm, wheelchair, nothing, tablet, ..."""
+"""The head switch's cycle, in Fig. 5 A's order: arm, tablet, wheelchair, nothing, arm, ..."""
 
 
 class Scheme(StrEnum):
-    """The control scheme (Fig. 5 B)."""
+    """The control scheme (Fig. 5 B); all but ``shared`` are direct control (§2.3.4)."""
 
-    DIRECT = "direct"
+    TRANSLATION = "translation"
+    """Direct control: ``u`` is the hand's linear velocity over ``k_trans``."""
+    ROTATION = "rotation"
+    """Direct control: ``u`` is the hand's angular velocity over ``k_rot``."""
+    GRASP = "grasp"
+    """Direct control: ``u[0]`` is the hand's joint velocity over ``k_grasp`` (+ closes)."""
     SHARED = "shared"
+    """Shared control: the active task's template maps ``u``."""
+
+    @property
+    def direct(self) -> bool:
+        """Whether this is a direct control scheme."""
+        return self is not Scheme.SHARED
+
+
+DIRECT_SCHEMES = tuple(s for s in Scheme if s.direct)
+"""The direct control schemes, in the order the tablet lists them."""
+
+
+class Speed(StrEnum):
+    """How fast the interpolators may move the hand: their limits, or a fraction of them."""
+
+    NORMAL = "normal"
+    SLOW = "slow"
+    VERY_SLOW = "very slow"
+
+
+SPEED_SCALE: dict[Speed, float] = {Speed.NORMAL: 1.0, Speed.SLOW: 0.5, Speed.VERY_SLOW: 0.25}
+"""The factor on ``k_trans``/``k_rot``/``k_grasp`` and on the frame interpolator's velocity
+limits; never above 1: the limits a template's state sets are the fastest it is safe."""
 
 
 class Interpolator(StrEnum):
@@ -113,7 +154,7 @@ class PlatformMotion(StrEnum):
 
 
 INTERPOLATOR: dict[Scheme, Interpolator] = {
-    Scheme.DIRECT: Interpolator.VELOCITY,
+    **{s: Interpolator.VELOCITY for s in DIRECT_SCHEMES},
     Scheme.SHARED: Interpolator.FRAME,
 }
 """The interpolator of each control scheme."""
@@ -125,7 +166,7 @@ class CoordinationState:
 
     device: Device = Device.NOTHING
     """The device the user controls."""
-    scheme: Scheme = Scheme.DIRECT
+    scheme: Scheme = Scheme.TRANSLATION
     """The control scheme."""
     whole_body: bool = False
     """Whole-body control (the platform helps the arm, §2.3.2); [WB] on the tablet."""
@@ -133,9 +174,11 @@ class CoordinationState:
     """How commands drive the wheelchair when it is the device."""
     task: str | None = None
     """The active task (a grounded task id), None when none runs."""
+    speed: Speed = Speed.NORMAL
+    """The interpolators' speed."""
 
     def __post_init__(self) -> None:
-        if (self.task is None) != (self.scheme is Scheme.DIRECT):
+        if (self.task is None) != self.scheme.direct:
             raise ValueError(
                 f"inconsistent state: scheme {self.scheme} with task {self.task!r} "
                 "(shared control runs exactly when a task is active)"
@@ -145,6 +188,11 @@ class CoordinationState:
     def interpolator(self) -> Interpolator:
         """``frame`` in shared control, ``velocity`` in direct control."""
         return INTERPOLATOR[self.scheme]
+
+    @property
+    def speed_scale(self) -> float:
+        """:data:`SPEED_SCALE` of :attr:`speed`."""
+        return SPEED_SCALE[self.speed]
 
 
 # --- events -----------------------------------------------------------------------------
@@ -161,6 +209,8 @@ class SelectScheme:
 
     scheme: Scheme
     """The scheme chosen."""
+    via_tablet: bool = True
+    """Chosen on the tablet (False: by a scripted person whose navigation is not simulated)."""
 
 
 @dataclass(frozen=True)
@@ -171,6 +221,8 @@ class SelectTask:
     """The task chosen."""
     offered: Collection[str] | None = None
     """The task list shown (None: not checked here, e.g. checked by task inference)."""
+    via_tablet: bool = True
+    """Chosen on the tablet (False: by a scripted person whose navigation is not simulated)."""
 
 
 @dataclass(frozen=True)
@@ -204,6 +256,14 @@ class SelectWheelchairMode:
     """Drive by translation or by rotation only."""
 
 
+@dataclass(frozen=True)
+class SelectSpeed:
+    """The user chose the interpolators' speed on the tablet."""
+
+    speed: Speed
+    """The speed chosen."""
+
+
 CoordinationEvent: TypeAlias = (
     HeadSwitch
     | SelectScheme
@@ -212,6 +272,7 @@ CoordinationEvent: TypeAlias = (
     | TaskFinished
     | Cancel
     | SelectWheelchairMode
+    | SelectSpeed
 )
 """Every event the coordination state machine takes."""
 
@@ -219,8 +280,8 @@ CoordinationEvent: TypeAlias = (
 # --- transitions ------------------------------------------------------------------------
 
 
-def _require_tablet(s: CoordinationState, what: str) -> None:
-    if s.device is not Device.TABLET:
+def _require_tablet(s: CoordinationState, what: str, via_tablet: bool = True) -> None:
+    if via_tablet and s.device is not Device.TABLET:
         raise IllegalEvent(
             f"{what} needs the tablet, but the user controls the {s.device}; "
             "operate the head switch until the tablet is active"
@@ -238,10 +299,10 @@ def _head_switch(s: CoordinationState, e: HeadSwitch) -> CoordinationState:
 
 def _select_scheme(s: CoordinationState, e: SelectScheme) -> CoordinationState:
     scheme = _enum(Scheme, e.scheme, "scheme")
-    _require_tablet(s, f"selecting {scheme} control")
-    if scheme is Scheme.DIRECT:
-        _require_no_task(s, "cannot select direct control")
-        return s
+    _require_tablet(s, f"selecting {scheme} control", e.via_tablet)
+    if scheme.direct:
+        _require_no_task(s, f"cannot select direct {scheme} control")
+        return dataclasses.replace(s, scheme=scheme)
     if s.task is None:
         raise IllegalEvent(
             "shared control needs a task: select one from the task list (SelectTask)"
@@ -257,7 +318,7 @@ def _start(s: CoordinationState, task: str, what: str) -> CoordinationState:
 
 
 def _select_task(s: CoordinationState, e: SelectTask) -> CoordinationState:
-    _require_tablet(s, f"selecting task '{e.task}'")
+    _require_tablet(s, f"selecting task '{e.task}'", e.via_tablet)
     if e.offered is not None and e.task not in e.offered:
         shown = ", ".join(sorted(e.offered)) or "(empty)"
         raise IllegalEvent(f"task '{e.task}' is not on the task list; the list: {shown}")
@@ -277,13 +338,13 @@ def _finished(s: CoordinationState, e: TaskFinished) -> CoordinationState:
         )
     if e.task is not None and e.task != s.task:
         raise IllegalEvent(f"task '{e.task}' finished, but the active task is '{s.task}'")
-    return dataclasses.replace(s, scheme=Scheme.DIRECT, task=None)
+    return dataclasses.replace(s, scheme=Scheme.TRANSLATION, task=None)
 
 
 def _cancel(s: CoordinationState, e: Cancel) -> CoordinationState:
     if s.task is None:
         raise IllegalEvent("nothing to cancel: no task is active")
-    return dataclasses.replace(s, scheme=Scheme.DIRECT, task=None)
+    return dataclasses.replace(s, scheme=Scheme.TRANSLATION, task=None)
 
 
 def _wheelchair_mode(s: CoordinationState, e: SelectWheelchairMode) -> CoordinationState:
@@ -297,6 +358,12 @@ def _wheelchair_mode(s: CoordinationState, e: SelectWheelchairMode) -> Coordinat
         if e.platform_motion is None
         else _enum(PlatformMotion, e.platform_motion, "platform motion"),
     )
+
+
+def _speed(s: CoordinationState, e: SelectSpeed) -> CoordinationState:
+    speed = _enum(Speed, e.speed, "speed")
+    _require_tablet(s, f"setting the speed to {speed}")
+    return dataclasses.replace(s, speed=speed)
 
 
 def _enum(kind: type[Any], value: Any, what: str) -> Any:
@@ -315,6 +382,7 @@ TRANSITIONS: dict[type[Any], Callable[[CoordinationState, Any], CoordinationStat
     TaskFinished: _finished,
     Cancel: _cancel,
     SelectWheelchairMode: _wheelchair_mode,
+    SelectSpeed: _speed,
 }
 """Event type -> the function that checks the guards and returns the next state."""
 
@@ -340,6 +408,7 @@ class Coordinator:
         """The current state."""
         self.history: list[tuple[CoordinationEvent, CoordinationState]] = []
         """Every accepted event with the state it led to, oldest first."""
+        self._lock = threading.Lock()  # the tablet's server thread and the simulation's
 
     def handle(self, event: CoordinationEvent) -> CoordinationState:
         """Take ``event``; returns the new state.
@@ -347,9 +416,10 @@ class Coordinator:
         Raises:
             IllegalEvent: If the current state does not allow it (the state is unchanged).
         """
-        self.state = transition(self.state, event)
-        self.history.append((event, self.state))
-        return self.state
+        with self._lock:
+            self.state = transition(self.state, event)
+            self.history.append((event, self.state))
+            return self.state
 
     # Shorthands, one per event.
 
@@ -357,13 +427,19 @@ class Coordinator:
         """:class:`HeadSwitch`."""
         return self.handle(HeadSwitch())
 
-    def select_scheme(self, scheme: Scheme | str) -> CoordinationState:
+    def select_scheme(self, scheme: Scheme | str, *, via_tablet: bool = True) -> CoordinationState:
         """:class:`SelectScheme`."""
-        return self.handle(SelectScheme(_enum(Scheme, scheme, "scheme")))
+        return self.handle(SelectScheme(_enum(Scheme, scheme, "scheme"), via_tablet))
 
-    def select_task(self, task: str, offered: Collection[str] | None = None) -> CoordinationState:
+    def select_task(
+        self, task: str, offered: Collection[str] | None = None, *, via_tablet: bool = True
+    ) -> CoordinationState:
         """:class:`SelectTask`."""
-        return self.handle(SelectTask(task, offered))
+        return self.handle(SelectTask(task, offered, via_tablet))
+
+    def select_speed(self, speed: Speed | str) -> CoordinationState:
+        """:class:`SelectSpeed`."""
+        return self.handle(SelectSpeed(_enum(Speed, speed, "speed")))
 
     def task_started_by_inference(self, task: str) -> CoordinationState:
         """:class:`TaskStartedByInference`."""

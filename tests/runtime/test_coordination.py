@@ -20,7 +20,9 @@ from sctkit.runtime.coordination import (
     Interpolator,
     PlatformMotion,
     Scheme,
+    Speed,
     SelectScheme,
+    SelectSpeed,
     SelectTask,
     SelectWheelchairMode,
     TaskFinished,
@@ -33,7 +35,7 @@ POUR = "pour(lab_bottle, red_mug, edan_hand)"
 
 
 def on_tablet() -> Coordinator:
-    c = Coordinator()
+    c = Coordinator(CoordinationState(device=Device.ARM))
     c.head_switch()
     assert c.state.device is Device.TABLET
     return c
@@ -43,19 +45,19 @@ def test_the_initial_state_is_direct_control_of_nothing() -> None:
     s = Coordinator().state
     assert (s.device, s.scheme, s.interpolator, s.task) == (
         Device.NOTHING,
-        Scheme.DIRECT,
+        Scheme.TRANSLATION,
         Interpolator.VELOCITY,
         None,
     )
     assert not s.whole_body and s.platform_motion is PlatformMotion.TRANSLATION
 
 
-def test_the_head_switch_cycles_tablet_arm_wheelchair_nothing() -> None:
-    c = Coordinator(CoordinationState(device=Device.TABLET))
+def test_the_head_switch_cycles_arm_tablet_wheelchair_nothing() -> None:
+    c = Coordinator(CoordinationState(device=Device.ARM))
     seen = [c.state.device]
     for _ in range(4):
         seen.append(c.head_switch().device)
-    assert seen == ["tablet", "arm", "wheelchair", "nothing", "tablet"]
+    assert seen == ["arm", "tablet", "wheelchair", "nothing", "arm"]  # Fig. 5 A's order
     assert set(DEVICE_CYCLE) == set(Device) and set(DEVICE_CYCLE.values()) == set(Device)
 
 
@@ -68,14 +70,13 @@ def test_selecting_a_task_on_the_tablet_starts_shared_control_with_the_frame_int
         POUR,
         Device.TABLET,
     )
-    assert c.head_switch().device is Device.ARM  # the next device is the arm
+    assert c.head_switch().device is Device.WHEELCHAIR  # the next device
     with pytest.raises(IllegalEvent, match="needs the tablet"):
-        c.select_scheme("direct")  # choices are made on the tablet only
+        c.select_scheme("shared")  # choices are made on the tablet only
 
 
 def test_task_inference_starts_a_task_and_finishing_returns_to_direct_control() -> None:
-    c = on_tablet()
-    c.head_switch()  # the arm, in direct control
+    c = Coordinator(CoordinationState(device=Device.ARM))  # the arm, in direct control
     s = c.task_started_by_inference(PICK)
     assert (s.scheme, s.interpolator, s.task, s.device) == (
         Scheme.SHARED,
@@ -84,16 +85,21 @@ def test_task_inference_starts_a_task_and_finishing_returns_to_direct_control() 
         Device.ARM,
     )
     s = c.task_finished(PICK)
-    assert (s.scheme, s.interpolator, s.task) == (Scheme.DIRECT, Interpolator.VELOCITY, None)
+    assert (s.scheme, s.interpolator, s.task) == (Scheme.TRANSLATION, Interpolator.VELOCITY, None)
     c.task_started_by_inference(PICK)
     assert c.task_finished().task is None  # whichever task is active
     c.task_started_by_inference(PICK)
-    assert c.cancel().scheme is Scheme.DIRECT
+    assert c.cancel().scheme is Scheme.TRANSLATION
 
 
 def test_schemes_and_the_wheelchair_mode_are_chosen_on_the_tablet() -> None:
     c = on_tablet()
-    assert c.select_scheme(Scheme.DIRECT).scheme is Scheme.DIRECT  # already: accepted
+    assert c.select_scheme(Scheme.TRANSLATION).scheme is Scheme.TRANSLATION  # already
+    for scheme in (Scheme.ROTATION, Scheme.GRASP, Scheme.TRANSLATION):
+        s = c.select_scheme(scheme)
+        assert (s.scheme, s.interpolator, s.task) == (scheme, Interpolator.VELOCITY, None)
+    assert c.select_speed("slow").speed_scale == 0.5
+    assert c.select_speed(Speed.NORMAL).speed_scale == 1.0
     c.select_task(PICK)
     assert c.select_scheme(Scheme.SHARED).task == PICK  # already shared with a task
     s = c.select_wheelchair_mode(whole_body=True)
@@ -101,6 +107,15 @@ def test_schemes_and_the_wheelchair_mode_are_chosen_on_the_tablet() -> None:
     s = c.select_wheelchair_mode(platform_motion="rotation")
     assert s.whole_body and s.platform_motion is PlatformMotion.ROTATION
     assert c.select_wheelchair_mode(whole_body=False).task == PICK  # the task keeps running
+
+
+def test_a_scripted_persons_choice_skips_only_the_tablets_guard() -> None:
+    c = Coordinator(CoordinationState(device=Device.ARM))
+    assert c.select_scheme("rotation", via_tablet=False).scheme is Scheme.ROTATION
+    s = c.select_task(PICK, offered=[PICK], via_tablet=False)
+    assert (s.task, s.device) == (PICK, Device.ARM)
+    with pytest.raises(IllegalEvent, match="while task"):
+        c.select_scheme("grasp", via_tablet=False)  # the other guards hold
 
 
 def test_the_history_records_every_accepted_event_and_no_illegal_one() -> None:
@@ -132,11 +147,16 @@ def test_the_history_records_every_accepted_event_and_no_illegal_one() -> None:
         (CoordinationState(device=Device.TABLET), SelectScheme(Scheme.SHARED),
          "shared control needs a task: select one from the task list"),
         (CoordinationState(device=Device.TABLET, scheme=Scheme.SHARED, task=PICK),
-         SelectScheme(Scheme.DIRECT), f"cannot select direct control while task '{PICK}' runs"),
-        (CoordinationState(device=Device.WHEELCHAIR), SelectScheme(Scheme.DIRECT),
-         "selecting direct control needs the tablet, but the user controls the wheelchair"),
+         SelectScheme(Scheme.GRASP),
+         f"cannot select direct grasp control while task '{PICK}' runs"),
+        (CoordinationState(device=Device.WHEELCHAIR), SelectScheme(Scheme.ROTATION),
+         "selecting rotation control needs the tablet, but the user controls the wheelchair"),
         (CoordinationState(device=Device.TABLET), SelectScheme("telepathic"),  # type: ignore[arg-type]
-         "unknown scheme 'telepathic'; valid: direct, shared"),
+         "unknown scheme 'telepathic'; valid: translation, rotation, grasp, shared"),
+        (CoordinationState(device=Device.ARM), SelectSpeed(Speed.SLOW),
+         "setting the speed to slow needs the tablet"),
+        (CoordinationState(device=Device.TABLET), SelectSpeed("warp"),  # type: ignore[arg-type]
+         "unknown speed 'warp'; valid: normal, slow, very slow"),
         (CoordinationState(), TaskFinished(), "a task finished, but no task is active"),
         (CoordinationState(), TaskFinished(PICK), f"task '{PICK}' finished, but no task is active"),
         (CoordinationState(scheme=Scheme.SHARED, task=PICK), TaskFinished(POUR),
@@ -171,8 +191,9 @@ def test_illegal_events_raise_with_the_reason(
 def test_the_transition_table_covers_every_event_and_states_stay_consistent() -> None:
     events: list[CoordinationEvent] = [
         HeadSwitch(),
-        SelectScheme(Scheme.DIRECT),
+        SelectScheme(Scheme.ROTATION),
         SelectScheme(Scheme.SHARED),
+        SelectSpeed(Speed.SLOW),
         SelectTask(PICK),
         TaskStartedByInference(POUR),
         TaskFinished(),
@@ -190,7 +211,7 @@ def test_the_transition_table_covers_every_event_and_states_stay_consistent() ->
                 nxt = transition(state, event)
             except IllegalEvent:
                 continue
-            assert (nxt.task is None) == (nxt.scheme is Scheme.DIRECT)
+            assert (nxt.task is None) == nxt.scheme.direct
             assert nxt.interpolator is (
                 Interpolator.FRAME if nxt.scheme is Scheme.SHARED else Interpolator.VELOCITY
             )
