@@ -33,7 +33,7 @@ from sctkit.run.driving import DOCK_X, DOCK_Y
 from sctkit.run.person import SimulatedUser, UserModel
 from sctkit.run.simulation import Replay, Simulation, TaskResult
 from sctkit.runtime import staging
-from sctkit.runtime.inference import TaskInference
+from sctkit.runtime.inference import TaskInference, task_id
 from sctkit.runtime.input_file import InputRow
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
@@ -230,33 +230,64 @@ def run_tasks(
             so = sim.scene.objects.get(spec.object)
             if so is not None and so.kind == "free" and sim.held != spec.object:
                 spots[spec.object] = sim.scene.object_pose(sim.data, spec.object)[:3, 3].copy()
-            started, why = sim.reach(
-                spec.template, task_bindings, user=user, inference=inference, timeout=timeout
-            )
+            planned = task_id(spec.template, task_bindings)
+            while True:
+                started, why = sim.reach(
+                    spec.template, task_bindings, user=user, inference=inference, timeout=timeout
+                )
+                chosen = sim.coordinator.state.task
+                if not started or chosen in (None, planned):
+                    break
+                # the user started another task on the tablet: it runs, then the plan goes on
+                other = inference.task(chosen)
+                _run_one(
+                    sim, other.template, dict(other.bindings), user, timeout, spots, progress,
+                    inference, results,
+                )  # fmt: skip
             if not started:
                 failed(why, "FAILED")
                 continue
-
-            def tick(t: float, label: str = label) -> None:
-                if progress is not None:
-                    state = sim.samples[-1].state if sim.samples else ""
-                    progress(f"{label}: {t:4.0f} s  {state}", False)
-
-            result = sim.run_task(
-                spec.template,
-                task_bindings,
-                user=user,
-                timeout=timeout,
-                spots={b: spots[i] for b, i in task_bindings.items() if i in spots},
-                progress=tick,
-            )
-            results.append(result)
-            if progress is not None:
-                word = {"ok": "ok", "done": "done"}.get(result.outcome, "FAILED")
-                progress(f"{label}: {word} ({result.reason})", True)
+            _run_one(
+                sim, spec.template, task_bindings, user, timeout, spots, progress, inference,
+                results,
+            )  # fmt: skip
     finally:
         inference.close()
     return sim, results
+
+
+def _run_one(
+    sim: Simulation,
+    template: str,
+    bindings: Mapping[str, str],
+    user: Any,
+    timeout: float,
+    spots: Mapping[str, Any],
+    progress: Callable[[str, bool], None] | None,
+    inference: TaskInference,
+    results: list[TaskResult],
+) -> None:
+    """Run one started task, reporting its progress and result."""
+    label = f"{template}({bindings['object']})"
+
+    def tick(t: float) -> None:
+        if progress is not None:
+            state = sim.samples[-1].state if sim.samples else ""
+            progress(f"{label}: {t:4.0f} s  {state}", False)
+
+    result = sim.run_task(
+        template,
+        bindings,
+        user=user,
+        timeout=timeout,
+        spots={b: spots[i] for b, i in bindings.items() if i in spots},
+        progress=tick,
+        inference=inference,
+    )
+    results.append(result)
+    if progress is not None:
+        word = {"ok": "ok", "done": "done"}.get(result.outcome, "FAILED")
+        progress(f"{label}: {word} ({result.reason})", True)
 
 
 def _parks_after(lib: RuntimeLibrary, world: WorldState, result: TaskResult) -> bool:

@@ -50,6 +50,7 @@ import numpy as np
 
 from sctkit.control.velocity_integration import VelocityIntegrator
 from sctkit.run.driving import (
+    DRIVE_SPEED,
     Driver,
 )
 from sctkit.run.episode import (
@@ -73,17 +74,27 @@ from sctkit.run.person import Intent, IntentModel
 from sctkit.run.plant_view import PlantView
 from sctkit.run.success import Success
 from sctkit.runtime import se3
+from sctkit.runtime.coordination import (
+    CoordinationState,
+    Coordinator,
+    Device,
+    IllegalEvent,
+    PlatformMotion,
+    Scheme,
+)
+from sctkit.runtime.inference import task_id
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.se3 import Array
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim.plant import (
+    HAND_SPEED,
     MOVING_FRAME,
     Plant,
     _yaw,
 )
-from sctkit.sim.runner import SimulationDiverged
+from sctkit.sim.runner import Ride, SimulationDiverged
 
 __all__ = [
     "Observer",
@@ -102,6 +113,13 @@ REACH_BACK = 0.10
 """The reach aims this far (m) back from the task's target along its approach axis (x): the
 open fingers reach 8.5 cm past the palm, which stops 2 cm short of a graspable; the arm does
 not reach much closer to the chair with the palm forward."""
+
+K_ROT = 0.5
+"""``k_rot`` (rad/s) of direct control while reaching (the velocity integrator's default)."""
+
+K_GRASP = HAND_SPEED
+"""``k_grasp``: the synergy's tendon velocity (rad/s) at full deflection in direct grasp
+control, the speed of the hand's own open and close commands."""
 
 SELECT_AFTER = 2.0
 """Seconds at the aim, hand turned, without an automatic start, after which the simulated
@@ -131,13 +149,14 @@ class Simulation(Plant):
         self.cpu = 0.0
         """This thread's CPU seconds in the same calls: :attr:`wall` less the time the
         operating system gave the core to other processes (a shared machine's)."""
-        self.selected_task: str | None = None
-        """A task id chosen by the user on the tablet view: reaching for it starts it at once."""
-        self.device: str = "robot"
-        """The device the user's input controls, cycled by the head switch (§2.1.2): ``robot``,
-        ``tablet``, ``wheelchair`` or ``nothing``; set by an observer (the tablet view) or a
-        scripted user. While reaching, only ``robot`` moves the arm; the input reaches the
-        observers in the :class:`Status` (``u`` and the trigger) whatever the device."""
+        self.coordinator = Coordinator(CoordinationState(device=Device.ARM))
+        """The one source of the device the user controls, the control scheme, the
+        interpolators' speed, the wheelchair's mode and the running task (§2.2); events come
+        from the tablet view, a scripted user and this loop. The user's input goes to the
+        device: the arm (direct control, or the running task's template), the wheelchair
+        (driven through the platform's admittance), the tablet (it reaches the observers in
+        each :class:`Status`, whatever the device) or nothing."""
+        self._user_drives = False  # the platform's command is the user's (device wheelchair)
         self.observers: list[Observer] = []
         """Called at every SCT step of :meth:`reach` and :meth:`run_task` (:data:`Observer`)."""
         self.plant_view = PlantView(self, dict(lib.robot_parts))
@@ -167,6 +186,64 @@ class Simulation(Plant):
         self, run: TaskRun, dock: tuple[float, float, float], **kwargs: Any
     ) -> tuple[bool, str]:
         return self.driving._drive(run, dock, **kwargs)
+
+    # ------------------------------------------------------------------ the user's device
+    def _chair_input(self, u: Array, state: CoordinationState) -> bool:
+        """The wheelchair as the device: ``u`` drives it through the platform's admittance,
+        ``u[0]`` forward in translation, ``u[1]`` turning in rotation (the axes the simulated
+        person drives with); the user's whole-body choice on the platform otherwise. Returns
+        whether the chair is the device (the arm then rides with it)."""
+        if state.device is Device.WHEELCHAIR:
+            v = DRIVE_SPEED[0] * float(u[0]) if len(u) > 0 else 0.0
+            w = DRIVE_SPEED[1] * float(u[1]) if len(u) > 1 else 0.0
+            if state.platform_motion is PlatformMotion.TRANSLATION:
+                self.platform.command = np.array([v, 0.0])
+            else:
+                self.platform.command = np.array([0.0, w])
+            self._user_drives = True
+            return True
+        self._release_chair()
+        return False
+
+    def _release_chair(self) -> None:
+        """The user lets go of the chair: its admittance brings it to rest."""
+        if self._user_drives:
+            self.platform.command, self._user_drives = None, False
+
+    def _direct(self, vi: VelocityIntegrator, u: Array, dt: float) -> tuple[Array, bool]:
+        """One step of direct control (§2.3.4) with the coordinator's device and scheme:
+        ``(X_d in the base frame, whether the chair is driven)``."""
+        state = self.coordinator.state
+        uu = np.zeros(3)
+        if state.device is Device.ARM:
+            uu[: len(u)] = u
+        chair = self._chair_input(np.asarray(u, float), state)
+        scale = state.speed_scale
+        vi.k_trans, vi.k_rot = REACH_SPEED * scale, K_ROT * scale
+        if state.scheme is Scheme.GRASP:  # u[0] is the hand's joint velocity
+            self.hand_velocity = K_GRASP * scale * float(uu[0])
+            return vi.pose, chair
+        if self.hand_velocity is not None:
+            self.hand_velocity = 0.0  # out of grasp control the hand holds where it is
+        return vi.step(uu, str(state.scheme), None, dt).pose, chair
+
+    def _person_scheme(self, wanted: Scheme) -> None:
+        """The simulated person's own switch between translation and rotation while reaching
+        (their tablet navigation not simulated); a scheme chosen on the tablet otherwise stays."""
+        state = self.coordinator.state
+        if (
+            state.device is Device.ARM
+            and state.scheme in (Scheme.TRANSLATION, Scheme.ROTATION)
+            and state.scheme is not wanted
+        ):
+            self.coordinator.select_scheme(wanted, via_tablet=False)
+
+    def _set_speed(self, params: Any) -> None:
+        """The user's interpolator speed into the plant, when it changed."""
+        scale = self.coordinator.state.speed_scale
+        if scale != self.speed_scale:
+            self.speed_scale = scale
+            self._apply_interpolator(params)
 
     def _notify(self, status: Status) -> None:
         for observer in self.observers:
@@ -346,13 +423,25 @@ class Simulation(Plant):
         )
         target_ref = task.fsm.get("target", {}) if task is not None else {}
         self._rest_platform()  # while the user drives and reaches
-        if task is None or task.autostart is None or target_ref.get("object") != "object":
+        planned = task_id(template, bindings)
+        if self.coordinator.state.task is not None:
+            return True, ""  # chosen on the tablet already
+        by_hand = task is None or task.autostart is None or target_ref.get("object") != "object"
+        if by_hand and not getattr(user, "selects_on_tablet", False):
             # started by hand from the task list: a task offered only by hand, or one whose
             # target is not on its object (place's surface.top, drink's mouth) and so gives
             # no pose to reach for
+            self._start_by_hand(planned)
             return True, ""
         wall0, cpu0 = _time.perf_counter(), _time.thread_time()
         try:
+            if by_hand:  # a person who selects it on the tablet: the arm waits meanwhile
+                return self._await_selection(
+                    TaskRun(self.lib, self.world, template, bindings),
+                    user=user,
+                    inference=inference,
+                    timeout=timeout,
+                )
             return self._reach(
                 task,
                 TaskRun(self.lib, self.world, template, bindings),
@@ -363,8 +452,51 @@ class Simulation(Plant):
         except SimulationDiverged as exc:
             return False, str(exc)
         finally:
+            self._release_chair()
             self.wall += _time.perf_counter() - wall0
             self.cpu += _time.thread_time() - cpu0
+
+    def _start_by_hand(self, planned: str) -> None:
+        """The simulated person picks ``planned`` from the task list (their navigation not
+        simulated)."""
+        self.coordinator.select_task(planned, via_tablet=False)
+
+    def _await_selection(
+        self, run: TaskRun, *, user: Source, inference: Any, timeout: float
+    ) -> tuple[bool, str]:
+        """Direct control without a target to reach for, until the user starts a task on the
+        tablet (a person who selects every task there, ``user.selects_on_tablet``)."""
+        _, t_base_world, ee = self._sync_world(run)
+        vi = VelocityIntegrator(t_base_world @ ee, k_trans=REACH_SPEED)
+        index = len(self.results)
+        self.events.append((self.time, index, "reach"))
+        t0 = next_sct = next_inf = self.time
+        n_inputs = run.interpreter.n_inputs
+        r = None
+        while self.coordinator.state.task is None:
+            now = self.time
+            t_base, t_base_world, ee = self._sync_world(run)
+            if now >= next_inf - 1e-9:
+                next_inf += 1.0 / INFERENCE_RATE_HZ
+                r = inference.cycle(vi.pose)
+            try:
+                u, trigger = user.command(Intent(np.zeros(n_inputs)), now - t0)
+            except ReplayEnded:
+                return False, "the replay ended while waiting for a selection"
+            x_cmd, chair = self._direct(vi, u, 1.0 / SCT_RATE_HZ)
+            self.interpolator.set_target(t_base @ x_cmd, now)
+            self._sample(index, "reach", u, False, t_base @ x_cmd, ee, t_base)
+            self._notify(
+                Status(now, "reach", index, run.template, run.bindings, "reach",
+                       str(self.coordinator.state.scheme), np.asarray(u, float), bool(trigger), r)
+            )  # fmt: skip
+            if now - t0 >= timeout:
+                self._release_chair()
+                return False, f"no task selected on the tablet within {timeout:g} s"
+            next_sct += 1.0 / SCT_RATE_HZ
+            self.advance(next_sct, ride=Ride(self._base, x_cmd) if chair else None)
+        self._release_chair()
+        return True, ""
 
     def _reach(
         self, task: Any, run: TaskRun, *, user: Source, inference: Any, timeout: float
@@ -415,6 +547,7 @@ class Simulation(Plant):
         dt_sct = 1.0 / SCT_RATE_HZ
         next_sct = next_inf = t0
         x_cmd = x
+        chair = False
         n_inputs = run.interpreter.n_inputs
         r = None
         aimed_since: float | None = None
@@ -424,10 +557,13 @@ class Simulation(Plant):
             if now >= next_inf - 1e-9:
                 next_inf += 1.0 / INFERENCE_RATE_HZ
                 r = inference.cycle(x_cmd)
-                if self.selected_task == task.id:  # chosen on the tablet (sctkit.gui)
+                if self.coordinator.state.task is not None:  # chosen on the tablet (sctkit.gui)
+                    self._release_chair()
                     return True, ""
                 lined_up = len(waypoints) == 1  # on the last leg, behind the target
                 if lined_up and r.autostart is not None and r.autostart.id == task.id:
+                    self._release_chair()
+                    self.coordinator.task_started_by_inference(task.id)
                     return True, ""
             if now >= next_sct - 1e-9:
                 next_sct += dt_sct
@@ -449,12 +585,19 @@ class Simulation(Plant):
                     # picks it from the tablet's task list (selectable even when it is not
                     # the most likely, §2.1.2) once it is offered
                     aimed_since = now if aimed_since is None else aimed_since
-                    if now - aimed_since >= SELECT_AFTER and r.status(task.id).applicable:
+                    if (
+                        now - aimed_since >= SELECT_AFTER
+                        and r.status(task.id).applicable
+                        and not getattr(user, "selects_on_tablet", False)
+                    ):
                         self.events.append((now, index, "selected"))
+                        self._release_chair()
+                        self._start_by_hand(task.id)
                         return True, ""
                 else:
                     aimed_since = None
                 mode = "rotation" if at_aim and turning else "translation"
+                self._person_scheme(Scheme(mode))
                 if mode == "rotation":
                     ideal = turn
                 elif dist > 2e-3:
@@ -466,10 +609,8 @@ class Simulation(Plant):
                     u, trigger = user.command(Intent(ideal[:n_inputs]), now - t0)
                 except ReplayEnded:
                     return False, "the replay ended while reaching"
-                uu = np.zeros(3)
-                if self.device == "robot":  # another device (the tablet): the arm rests
-                    uu[: len(u)] = u
-                x_cmd = vi.step(uu, mode, None, dt_sct).pose
+                # the coordinator's device and scheme: the arm, the chair, the hand, or rest
+                x_cmd, chair = self._direct(vi, u, dt_sct)
                 self.interpolator.set_target(t_base @ x_cmd, now)
                 self._sample(index, "reach", u, False, t_base @ x_cmd, ee, t_base)
                 if self.observers:
@@ -481,19 +622,20 @@ class Simulation(Plant):
                             run.template,
                             run.bindings,
                             "reach",
-                            mode,
+                            str(self.coordinator.state.scheme),
                             np.asarray(u, float),
                             bool(trigger),
                             r,
                         )
                     )
                 if now - t0 >= timeout:
+                    self._release_chair()
                     st = inference.cycle(x_cmd).status(task.id)
                     return False, (
                         f"not started by task inference after {timeout:g} s of reaching: "
                         + "; ".join(st.why_not)
                     )
-            self.advance(min(next_inf, next_sct))
+            self.advance(min(next_inf, next_sct), ride=Ride(self._base, x_cmd) if chair else None)
 
     def run_task(
         self,
@@ -504,6 +646,7 @@ class Simulation(Plant):
         timeout: float = 60.0,
         spots: Mapping[str, Array] | None = None,
         progress: Callable[[float], None] | None = None,
+        inference: Any = None,
     ) -> TaskResult:
         """Run ``template`` on ``bindings`` until it ends, fails or times out.
 
@@ -515,9 +658,24 @@ class Simulation(Plant):
             spots: Binding -> where the bound object stood when it was last picked up (world
                 xyz of its origin): the simulated person's ``spot`` measure.
             progress: Called with the task's elapsed simulated time, about once a second.
+            inference: Task inference, cycled at 10 Hz for the observers (the tablet's task
+                list stays live during a task); None, or no observers: not cycled.
+
+        The user's input reaches the template only while the arm is the device (the
+        coordinator's); with the wheelchair it drives the chair, with the tablet or nothing
+        the template sees no input. A task cancelled on the tablet ends here, failed.
         """
         index = len(self.results)
         run = TaskRun(self.lib, self.world, template, bindings)
+        me = task_id(template, run.bindings)
+        coordinator = self.coordinator
+        if coordinator.state.task is None:  # run directly (a replay, a test): started by hand
+            self._start_by_hand(me)
+        elif coordinator.state.task != me:
+            raise IllegalEvent(
+                f"cannot run '{me}': the coordinator's active task is '{coordinator.state.task}'"
+            )
+        self.hand_velocity = None  # the template's hand commands
         t_base, t_base_world, ee = self._sync_world(run)
         run.start(t_base_world @ ee)
         t_base0 = t_base
@@ -536,7 +694,11 @@ class Simulation(Plant):
             slow_down=model.slow_down,
             min_speed=model.min_speed,
         )
-        self._rest_platform()  # unless a state asks for whole-body motion
+        self._rest_platform()  # unless a state asks for whole-body motion, or the user
+        whole_body = coordinator.state.whole_body
+        if whole_body:
+            self.platform.enabled = True
+        self.speed_scale = coordinator.state.speed_scale
         self._apply_robot(it.robot_parameters)
         self.events.append((self.time, index, it.state))
         states = [(0.0, it.state)]
@@ -548,12 +710,23 @@ class Simulation(Plant):
         last_p = ee[:3, 3].copy()
         reason = ""
         finished = False
+        chair = False
+        next_inf = t0
+        inferred = None
+        no_input = np.zeros(it.n_inputs)
         wall0, cpu0 = _time.perf_counter(), _time.thread_time()
         try:
             while True:
                 now = self.time
                 if now >= next_sct - 1e-9:
                     next_sct += dt_sct
+                    state = coordinator.state
+                    if state.task != me:  # cancelled on the tablet
+                        reason = f"aborted on the tablet in state '{it.state}'"
+                        break
+                    if state.whole_body != whole_body:  # the user's [WB] choice
+                        whole_body = self.platform.enabled = state.whole_body
+                    self._set_speed(it.robot_parameters)
                     t_base, t_base_world, ee = self._sync_world(run)
                     readings = self.readings(run, ee)
                     x_meas = t_base_world @ ee
@@ -563,7 +736,12 @@ class Simulation(Plant):
                     except ReplayEnded:
                         reason = f"the replay ended in state '{it.state}'"
                         break
-                    step = run.step(u, replace(readings, trigger=trigger, ee=x_meas))
+                    chair = self._chair_input(np.asarray(u, float), state)
+                    arm = state.device is Device.ARM  # else the template sees no input
+                    step = run.step(
+                        u if arm else no_input,
+                        replace(readings, trigger=bool(trigger) and arm, ee=x_meas),
+                    )
                     if step.entered is not None:
                         self._apply_robot(it.robot_parameters)
                         self.events.append((now, index, step.entered))
@@ -585,6 +763,9 @@ class Simulation(Plant):
                     max_pen = max(max_pen, pen)
                     success.update(dt_sct, it.state)
                     if self.observers:
+                        if inference is not None and now >= next_inf - 1e-9:
+                            next_inf += 1.0 / INFERENCE_RATE_HZ
+                            inferred = inference.cycle(x_meas)
                         self._notify(
                             Status(
                                 now,
@@ -596,6 +777,7 @@ class Simulation(Plant):
                                 "sct",
                                 np.asarray(u, float),
                                 bool(trigger),
+                                inferred,
                             )
                         )
                     if step.finished:
@@ -610,9 +792,16 @@ class Simulation(Plant):
                 if progress is not None and now >= next_progress:
                     next_progress += 1.0
                     progress(now - t0)
-                self.advance(next_sct)
+                self.advance(next_sct, ride=Ride(self._base, step.x) if chair else None)
         except SimulationDiverged as exc:
             reason = str(exc)
+        finally:
+            self._release_chair()
+            if coordinator.state.task == me:
+                if finished:
+                    coordinator.task_finished(me)
+                else:  # timed out, diverged, the replay ended: the task is stopped
+                    coordinator.cancel()
         self.wall += _time.perf_counter() - wall0
         self.cpu += _time.thread_time() - cpu0
         outcome = "failed"

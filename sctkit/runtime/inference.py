@@ -52,6 +52,7 @@ __all__ = [
     "TaskInference",
     "TaskNotOfferedError",
     "TaskStatus",
+    "task_id",
 ]
 
 INFERENCE_RATE_HZ = 10.0
@@ -62,6 +63,11 @@ RESIDUAL_RANGE = 2.0
 
 BoolArray = NDArray[np.bool_]
 IntArray = NDArray[np.intp]
+
+
+def task_id(template: str, bindings: Mapping[str, str]) -> str:
+    """A grounded task's id: ``template(object, argument, ...)`` in the bindings' order."""
+    return f"{template}({', '.join(bindings.values())})"
 
 
 class TaskNotOfferedError(UsageError):
@@ -315,10 +321,9 @@ class TaskInference:
                         (lit.positive, (lit.predicate, *(bindings[a] for a in lit.args)))
                         for lit in action.precondition
                     )
-                    task_id = f"{template}({', '.join(bindings.values())})"
                     tasks.append(
                         GroundedTask(
-                            task_id,
+                            task_id(template, bindings),
                             template,
                             inst.object,
                             MappingProxyType(bindings),

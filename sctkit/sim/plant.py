@@ -179,6 +179,11 @@ class Plant:
         self._arm_geoms = np.flatnonzero([_in_subtree(m, int(b), arm_root) for b in m.geom_bodyid])
         """The geoms of the arm's links and the hand (what a park moves)."""
         self.hand_command = "open"
+        self.hand_velocity: float | None = None
+        """Direct grasp control (§2.3.4): the synergy's velocity (rad/s of the tendon) the user
+        commands; None: the hand follows :attr:`hand_command`."""
+        self.speed_scale = 1.0
+        """The user's factor (at most 1) on the interpolator's velocity limits (§2.2)."""
         self._grasp_contacts = 0
         self._closing_since = 0.0
 
@@ -368,15 +373,7 @@ class Plant:
         self.open_gates = tuple(str(g) for g in params.get("gates") or ())
         # the state's interpolator limits (§2.3.5), the defaults in a state without them;
         # re-planned only on a change (the segment restarts from the reference)
-        limits = self._interpolator_limits
-        ip = params.get("interpolator")
-        if isinstance(ip, Mapping):
-            limits = (
-                float(ip.get("max_velocity") or limits[0]),
-                float(ip.get("max_angular_velocity") or limits[1]),
-            )
-        if limits != self.interpolator.limits:
-            self.interpolator.set_limits(*limits)
+        self._apply_interpolator(params)
         stiff = params.get("stiffness")
         if isinstance(stiff, Mapping):
             kt = float(stiff.get("translation", ctl.stiffness[0, 0]))
@@ -405,6 +402,22 @@ class Plant:
                 self._closing_since = self.time
             self.hand_command = str(command)
 
+    def _apply_interpolator(self, params: Mapping[str, Any]) -> None:
+        """The state's interpolator limits (§2.3.5), the defaults in a state without them, times
+        :attr:`speed_scale`; re-planned only on a change (the segment restarts from the
+        reference)."""
+        limits = self._interpolator_limits
+        ip = params.get("interpolator")
+        if isinstance(ip, Mapping):
+            limits = (
+                float(ip.get("max_velocity") or limits[0]),
+                float(ip.get("max_angular_velocity") or limits[1]),
+            )
+        if self.speed_scale != 1.0:
+            limits = (limits[0] * self.speed_scale, limits[1] * self.speed_scale)
+        if limits != self.interpolator.limits:
+            self.interpolator.set_limits(*limits)
+
     def tick(self) -> None:
         """One 1 kHz tick: the hand's synergy loop, then the control loop and ``mj_step``."""
         self._hand_tick()
@@ -414,6 +427,8 @@ class Plant:
         """The synergy's velocity loop: close or open at :data:`HAND_SPEED`, at most
         :data:`HAND_EFFORT` (the grip once the fingers stall on an object); none while
         ``hand_lock`` holds the fingers round a free object."""
+        if self.hand_velocity is not None:  # the user's direct grasp control
+            return HandDrive(self._tendon, self._hand_act, self.hand_velocity, HAND_GAIN, HAND_EFFORT)
         v_des = -HAND_SPEED if self.hand_command == "open" else HAND_SPEED
         if self.hand_command != "open" and self.data.eq_active[self._hand_lock]:
             return HandDrive(self._tendon, self._hand_act, 0.0, HAND_GAIN, 0.0)  # it rests
