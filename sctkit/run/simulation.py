@@ -50,6 +50,7 @@ import numpy as np
 
 from sctkit.control.velocity_integration import VelocityIntegrator
 from sctkit.run.driving import (
+    DRIVE_SETTLE,
     DRIVE_SPEED,
     Driver,
 )
@@ -121,6 +122,9 @@ K_GRASP = HAND_SPEED
 """``k_grasp``: the synergy's tendon velocity (rad/s) at full deflection in direct grasp
 control, the speed of the hand's own open and close commands."""
 
+CHAIR_AT_REST = 1e-3
+"""The chair's desired twist (m/s, rad/s) under which a chair the user let go of is at rest."""
+
 SELECT_AFTER = 2.0
 """Seconds at the aim, hand turned, without an automatic start, after which the simulated
 person selects the task on the tablet (a task whose first state's constraints are not met at
@@ -157,6 +161,8 @@ class Simulation(Plant):
         (driven through the platform's admittance), the tablet (it reaches the observers in
         each :class:`Status`, whatever the device) or nothing."""
         self._user_drives = False  # the platform's command is the user's (device wheelchair)
+        self._coasting = False  # the chair the user drove is not at rest yet
+        self._ride_pose = np.eye(4)  # where the hand rides with the chair (base frame)
         self.observers: list[Observer] = []
         """Called at every SCT step of :meth:`reach` and :meth:`run_task` (:data:`Observer`)."""
         self.plant_view = PlantView(self, dict(lib.robot_parts))
@@ -200,15 +206,19 @@ class Simulation(Plant):
                 self.platform.command = np.array([v, 0.0])
             else:
                 self.platform.command = np.array([0.0, w])
-            self._user_drives = True
+            self._user_drives = self._coasting = True
             return True
         self._release_chair()
-        return False
+        if self._coasting:  # the arm rides with the chair until it is at rest
+            self._coasting = float(np.abs(self.platform.eta).max()) > CHAIR_AT_REST
+        return self._coasting
 
     def _release_chair(self) -> None:
-        """The user lets go of the chair: its admittance brings it to rest."""
+        """The user lets go of the chair: its admittance brings it to rest, the wheel loop's
+        integral from zero (wound up while driving, it turned the chair on at 0.06 rad/s)."""
         if self._user_drives:
             self.platform.command, self._user_drives = None, False
+            self.platform.pi.reset()
 
     def _direct(self, vi: VelocityIntegrator, u: Array, dt: float) -> tuple[Array, bool]:
         """One step of direct control (§2.3.4) with the coordinator's device and scheme:
@@ -218,6 +228,7 @@ class Simulation(Plant):
         if state.device is Device.ARM:
             uu[: len(u)] = u
         chair = self._chair_input(np.asarray(u, float), state)
+        self.platform.enabled = state.whole_body  # [WB]: the chair follows the hand (§2.3.2)
         scale = state.speed_scale
         vi.k_trans, vi.k_rot = REACH_SPEED * scale, K_ROT * scale
         if state.scheme is Scheme.GRASP:  # u[0] is the hand's joint velocity
@@ -227,16 +238,14 @@ class Simulation(Plant):
             self.hand_velocity = 0.0  # out of grasp control the hand holds where it is
         return vi.step(uu, str(state.scheme), None, dt).pose, chair
 
-    def _person_scheme(self, wanted: Scheme) -> None:
+    def _person_scheme(self, wanted: Scheme, before: Scheme | None) -> Scheme:
         """The simulated person's own switch between translation and rotation while reaching
-        (their tablet navigation not simulated); a scheme chosen on the tablet otherwise stays."""
+        (their tablet navigation not simulated), made when their wish changes from ``before``:
+        a scheme chosen on the tablet meanwhile stays. Returns the wish."""
         state = self.coordinator.state
-        if (
-            state.device is Device.ARM
-            and state.scheme in (Scheme.TRANSLATION, Scheme.ROTATION)
-            and state.scheme is not wanted
-        ):
+        if wanted is not before and state.scheme is not wanted and not state.task:
             self.coordinator.select_scheme(wanted, via_tablet=False)
+        return wanted
 
     def _set_speed(self, params: Any) -> None:
         """The user's interpolator speed into the plant, when it changed."""
@@ -435,7 +444,7 @@ class Simulation(Plant):
             return True, ""
         wall0, cpu0 = _time.perf_counter(), _time.thread_time()
         try:
-            if by_hand:  # a person who selects it on the tablet: the arm waits meanwhile
+            if by_hand:  # a person who selects it on the tablet: no reach meanwhile
                 return self._await_selection(
                     TaskRun(self.lib, self.world, template, bindings),
                     user=user,
@@ -452,7 +461,7 @@ class Simulation(Plant):
         except SimulationDiverged as exc:
             return False, str(exc)
         finally:
-            self._release_chair()
+            self._let_go()
             self.wall += _time.perf_counter() - wall0
             self.cpu += _time.thread_time() - cpu0
 
@@ -461,11 +470,51 @@ class Simulation(Plant):
         simulated)."""
         self.coordinator.select_task(planned, via_tablet=False)
 
+    def await_selection(
+        self,
+        template: str,
+        bindings: Mapping[str, str],
+        *,
+        user: Source,
+        inference: Any,
+        timeout: float = 30.0,
+    ) -> tuple[bool, str]:
+        """Direct control with no target to reach for, until a task is started (on the
+        tablet) or ``timeout`` simulated seconds pass: the user's input goes to the
+        coordinator's device and scheme as it is (``template`` and ``bindings``: the objects
+        whose poses the world state follows meanwhile). Returns ``(started, why not)``."""
+        wall0, cpu0 = _time.perf_counter(), _time.thread_time()
+        try:
+            return self._await_selection(
+                TaskRun(self.lib, self.world, template, bindings),
+                user=user,
+                inference=inference,
+                timeout=timeout,
+            )
+        except SimulationDiverged as exc:
+            return False, str(exc)
+        finally:
+            self._let_go()
+            self.wall += _time.perf_counter() - wall0
+            self.cpu += _time.thread_time() - cpu0
+
+    def _let_go(self) -> None:
+        """Direct control over: a chair the user drove comes to rest, the arm riding with it."""
+        self._release_chair()
+        if self._coasting:
+            self.advance(self.time + DRIVE_SETTLE, ride=self._ride(), settled=CHAIR_AT_REST)
+            self._coasting = False
+
+    def _ride(self, x_base: Array | None = None) -> Ride:
+        """The hand held at ``x_base`` (base frame; None: where it was last held so) while the
+        chair moves."""
+        if x_base is not None:
+            self._ride_pose = x_base
+        return Ride(self._base, self._ride_pose)
+
     def _await_selection(
         self, run: TaskRun, *, user: Source, inference: Any, timeout: float
     ) -> tuple[bool, str]:
-        """Direct control without a target to reach for, until the user starts a task on the
-        tablet (a person who selects every task there, ``user.selects_on_tablet``)."""
         _, t_base_world, ee = self._sync_world(run)
         vi = VelocityIntegrator(t_base_world @ ee, k_trans=REACH_SPEED)
         index = len(self.results)
@@ -494,7 +543,7 @@ class Simulation(Plant):
                 self._release_chair()
                 return False, f"no task selected on the tablet within {timeout:g} s"
             next_sct += 1.0 / SCT_RATE_HZ
-            self.advance(next_sct, ride=Ride(self._base, x_cmd) if chair else None)
+            self.advance(next_sct, ride=self._ride(x_cmd) if chair else None)
         self._release_chair()
         return True, ""
 
@@ -548,6 +597,7 @@ class Simulation(Plant):
         next_sct = next_inf = t0
         x_cmd = x
         chair = False
+        wish: Scheme | None = None
         n_inputs = run.interpreter.n_inputs
         r = None
         aimed_since: float | None = None
@@ -597,7 +647,7 @@ class Simulation(Plant):
                 else:
                     aimed_since = None
                 mode = "rotation" if at_aim and turning else "translation"
-                self._person_scheme(Scheme(mode))
+                wish = self._person_scheme(Scheme(mode), wish)
                 if mode == "rotation":
                     ideal = turn
                 elif dist > 2e-3:
@@ -635,7 +685,7 @@ class Simulation(Plant):
                         f"not started by task inference after {timeout:g} s of reaching: "
                         + "; ".join(st.why_not)
                     )
-            self.advance(min(next_inf, next_sct), ride=Ride(self._base, x_cmd) if chair else None)
+            self.advance(min(next_inf, next_sct), ride=self._ride(x_cmd) if chair else None)
 
     def run_task(
         self,
@@ -792,11 +842,11 @@ class Simulation(Plant):
                 if progress is not None and now >= next_progress:
                     next_progress += 1.0
                     progress(now - t0)
-                self.advance(next_sct, ride=Ride(self._base, step.x) if chair else None)
+                self.advance(next_sct, ride=self._ride(step.x) if chair else None)
         except SimulationDiverged as exc:
             reason = str(exc)
         finally:
-            self._release_chair()
+            self._let_go()
             if coordinator.state.task == me:
                 if finished:
                     coordinator.task_finished(me)

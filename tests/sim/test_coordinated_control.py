@@ -1,0 +1,185 @@
+"""The coordinator in charge of the simulation (§2.2): each device, control scheme, speed and
+wheelchair mode changes what the user's input does, measured on the plant; a running task
+ends when it is cancelled; an illegal event changes nothing."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+
+from sctkit.run.simulation import Simulation
+from sctkit.runtime.coordination import (
+    CoordinationState,
+    Coordinator,
+    Device,
+    IllegalEvent,
+    PlatformMotion,
+    Scheme,
+    Speed,
+)
+from sctkit.runtime.inference import TaskInference
+from sctkit.runtime.world_state import WorldState
+
+SECONDS = 1.5
+"""How long the user holds the command in each case."""
+BINDINGS = {"object": "red_mug", "surface": "table", "hand": "edan_hand"}
+
+
+class Hold:
+    """A user who holds one command (and never selects anything)."""
+
+    selects_on_tablet = True
+
+    def __init__(self, u: tuple[float, float, float]) -> None:
+        self.u = np.array(u, float)
+
+    def command(self, intent: Any, time: float) -> tuple[Any, bool]:
+        return self.u[: len(np.asarray(intent.u))], False
+
+
+def _pose(sim: Simulation) -> tuple[Any, Any, float, Any]:
+    """The hand in the chair's frame, the chair's (x, y), its yaw and the hand's closure."""
+    t_base = sim.base_pose()
+    ee = np.linalg.inv(t_base) @ sim.ee_pose()
+    return ee, t_base[:2, 3].copy(), math.atan2(t_base[1, 0], t_base[0, 0]), sim.closure()
+
+
+def _hold(lib: Any, state: CoordinationState, u: tuple[float, float, float]) -> dict[str, float]:
+    """From the home posture, ``u`` held for :data:`SECONDS` in ``state``: how far the hand
+    moved in the chair's frame (m), how far it turned (rad), how far the chair drove (m) and
+    turned (rad), and the hand's change of closure."""
+    ws = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, ws)
+    sim.coordinator = Coordinator(state)
+    inference = TaskInference(lib, ws)
+    sim.advance(0.3)  # settled at home
+    ee0, xy0, yaw0, c0 = _pose(sim)
+    try:
+        started, why = sim.await_selection(
+            "pick", BINDINGS, user=Hold(u), inference=inference, timeout=SECONDS
+        )
+    finally:
+        inference.close()
+    assert not started and "no task selected" in why
+    sim.advance(sim.time + 0.5)  # the interpolator and the chair catch up
+    ee1, xy1, yaw1, c1 = _pose(sim)
+    turn = np.clip((np.trace(ee0[:3, :3].T @ ee1[:3, :3]) - 1) / 2, -1.0, 1.0)
+    return {
+        "hand": float(np.linalg.norm(ee1[:3, 3] - ee0[:3, 3])),
+        "turn": float(math.acos(turn)),
+        "chair": float(np.linalg.norm(xy1 - xy0)),
+        "yaw": abs(math.remainder(yaw1 - yaw0, 2 * math.pi)),
+        "closure": c1 - c0,
+    }
+
+
+def test_the_arm_in_translation_moves_the_hand_and_nothing_else(lib: Any) -> None:
+    moved = _hold(lib, CoordinationState(device=Device.ARM), (0.0, 1.0, 0.0))
+    assert 0.08 < moved["hand"] < 0.14, moved  # k_trans 8 cm/s for 1.5 s
+    assert moved["turn"] < 0.05 and moved["chair"] < 0.01 and abs(moved["closure"]) < 0.05
+
+
+def test_a_slower_speed_moves_the_hand_half_as_far(lib: Any) -> None:
+    normal = _hold(lib, CoordinationState(device=Device.ARM), (0.0, 1.0, 0.0))
+    slow = _hold(lib, CoordinationState(device=Device.ARM, speed=Speed.SLOW), (0.0, 1.0, 0.0))
+    assert slow["hand"] == pytest.approx(normal["hand"] / 2, rel=0.2), (normal, slow)
+
+
+def test_the_arm_in_rotation_turns_the_hand_in_place(lib: Any) -> None:
+    state = CoordinationState(device=Device.ARM, scheme=Scheme.ROTATION)
+    moved = _hold(lib, state, (0.0, 0.0, 1.0))
+    assert moved["turn"] > 0.4, moved  # k_rot 0.5 rad/s for 1.5 s
+    assert moved["hand"] < 0.02 and moved["chair"] < 0.01, moved
+
+
+def test_grasp_control_closes_the_hand_and_moves_nothing_else(lib: Any) -> None:
+    state = CoordinationState(device=Device.ARM, scheme=Scheme.GRASP)
+    moved = _hold(lib, state, (1.0, 0.0, 0.0))
+    assert moved["closure"] > 0.5, moved
+    assert moved["hand"] < 0.01 and moved["turn"] < 0.02 and moved["chair"] < 0.01, moved
+
+
+@pytest.mark.parametrize(
+    ("motion", "u", "drives", "turns"),
+    [
+        (PlatformMotion.TRANSLATION, (1.0, 1.0, 0.0), True, False),
+        (PlatformMotion.ROTATION, (1.0, 1.0, 0.0), False, True),
+    ],
+)
+def test_the_wheelchair_as_the_device_drives_the_chair(
+    lib: Any, motion: PlatformMotion, u: Any, drives: bool, turns: bool
+) -> None:
+    state = CoordinationState(device=Device.WHEELCHAIR, platform_motion=motion)
+    moved = _hold(lib, state, u)
+    assert (moved["yaw"] > 0.1) is turns, moved
+    if drives:  # (turning about the rear axle moves the base's origin too)
+        assert moved["chair"] > 0.1, moved
+    assert moved["hand"] < 0.02, moved  # the arm rides with the chair
+
+
+@pytest.mark.parametrize("device", [Device.TABLET, Device.NOTHING])
+def test_on_the_tablet_or_nothing_the_input_moves_nothing(lib: Any, device: Device) -> None:
+    moved = _hold(lib, CoordinationState(device=device), (1.0, 1.0, 1.0))
+    assert moved["hand"] < 0.005 and moved["chair"] < 0.005 and abs(moved["closure"]) < 0.05
+
+
+def test_whole_body_control_lets_the_chair_follow_the_hand(lib: Any) -> None:
+    """Forward beyond the activation boundary (§2.3.2): with [WB] the chair drives after the
+    hand, without it the chair stays."""
+    push = (1.0, 0.0, 0.0)
+    wb = _hold(lib, CoordinationState(device=Device.ARM, whole_body=True), push)
+    still = _hold(lib, CoordinationState(device=Device.ARM), push)
+    assert still["chair"] < 0.005 and wb["chair"] > 0.01, (wb, still)
+
+
+def test_in_a_task_the_device_decides_and_a_cancel_ends_it(lib: Any) -> None:
+    """pick(red_mug) with the default user: once the head switch makes the tablet the device,
+    the template gets no input (its X_sct stays in the chair's frame, and a refused event
+    changes nothing); a cancel then ends the task, failed, and leaves direct control."""
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import TaskSpec, run_tasks
+
+    ws = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, ws)
+    marks: dict[str, float] = {}
+    refused: list[str] = []
+
+    def operate(s: Simulation, status: Any) -> None:
+        if status.phase != "task":
+            return
+        since = marks.setdefault("task", s.time)
+        if "switch" not in marks and s.time - since > 1.0:
+            marks["switch"] = s.time
+            s.coordinator.head_switch()
+            try:
+                s.coordinator.select_scheme(Scheme.GRASP)  # a task runs: refused
+            except IllegalEvent as exc:
+                refused.append(str(exc))
+        elif "switch" in marks and "cancel" not in marks and s.time - marks["switch"] > 2.0:
+            marks["cancel"] = s.time
+            s.coordinator.cancel()
+
+    sim.observers.append(operate)
+    _, results = run_tasks(
+        lib, ws, [TaskSpec("pick", "red_mug")], model=USER_MODELS["default"], sim=sim
+    )
+    (result,) = results
+    assert result.outcome == "failed" and result.reason.startswith("aborted on the tablet"), result
+    assert refused and "while task" in refused[0]
+    assert sim.coordinator.state.task is None and sim.coordinator.state.scheme is Scheme.TRANSLATION
+    held = [s for s in sim.samples if marks["switch"] + 0.1 < s.t < marks["cancel"]]
+    before = [s for s in sim.samples if marks["task"] < s.t < marks["switch"]]
+
+    def in_chair(sample: Any) -> Any:
+        x, y, yaw = (float(v) for v in sample.base)
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        d = sample.x_sct[:3, 3] - np.array([x, y, 0.0])
+        return np.array([c * d[0] + s_ * d[1], -s_ * d[0] + c * d[1], d[2]])
+
+    spread = max(float(np.linalg.norm(in_chair(s) - in_chair(held[0]))) for s in held)
+    moved = float(np.linalg.norm(in_chair(before[-1]) - in_chair(before[0])))
+    assert spread < 1e-3 < moved, (spread, moved)  # the user's input moved it before the switch
+    assert any(np.abs(s.u).max() > 0.1 for s in held)  # while the user kept giving input
