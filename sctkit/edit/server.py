@@ -35,7 +35,7 @@ from sctkit.runtime import se3
 from sctkit.runtime.se3 import Array
 from sctkit.web_guard import HostGuard, guard_server
 
-__all__ = ["EditorServer", "check_port", "value_text"]
+__all__ = ["EditorServer", "check_port", "draw_geoms", "value_text"]
 
 INPUT_RATE_HZ = 30.0
 
@@ -87,6 +87,65 @@ def stop_viser(server: Any) -> None:
     atexit.unregister(handler)
     with contextlib.redirect_stdout(sys.stderr), contextlib.suppress(Exception):
         server.stop()
+
+
+def draw_geoms(
+    sc: Any,
+    mdl: Any,
+    data: Any,
+    prefix: str,
+    log: Callable[[str], None],
+    stop: Callable[[], bool] = lambda: False,
+) -> dict[int, Any]:
+    """MuJoCo's visible geoms (boxes, spheres, cylinders, capsules, meshes; not group 3 and
+    up, not transparent) into the viser scene ``sc`` under ``prefix``, where ``data`` has them.
+
+    Returns:
+        Geom id -> its scene handle (whose ``position`` and ``wxyz`` move it).
+    """
+    import mujoco
+
+    handles: dict[int, Any] = {}
+    for g in range(mdl.ngeom):
+        if stop():
+            break
+        rgba = mdl.geom_rgba[g]
+        if mdl.geom_matid[g] >= 0:
+            rgba = mdl.mat_rgba[mdl.geom_matid[g]]
+        if rgba[3] < 0.05 or mdl.geom_group[g] >= 3:
+            continue
+        pos = data.geom_xpos[g]
+        wxyz = se3.matrix_to_quat(data.geom_xmat[g].reshape(3, 3))
+        color = (int(255 * rgba[0]), int(255 * rgba[1]), int(255 * rgba[2]))
+        size = mdl.geom_size[g]
+        kind = int(mdl.geom_type[g])
+        name = f"{prefix}/geom{g}"
+        try:
+            if kind == mujoco.mjtGeom.mjGEOM_BOX:
+                handles[g] = sc.add_box(name, color, 2 * size, position=pos, wxyz=wxyz)
+            elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+                handles[g] = sc.add_icosphere(
+                    name, float(size[0]), color, position=pos, wxyz=wxyz
+                )
+            elif kind in (mujoco.mjtGeom.mjGEOM_CYLINDER, mujoco.mjtGeom.mjGEOM_CAPSULE):
+                handles[g] = sc.add_cylinder(
+                    name, float(size[0]), float(2 * size[1]), color, position=pos, wxyz=wxyz
+                )
+            elif kind == mujoco.mjtGeom.mjGEOM_MESH:
+                mid = int(mdl.geom_dataid[g])
+                va, vn = int(mdl.mesh_vertadr[mid]), int(mdl.mesh_vertnum[mid])
+                fa, fn = int(mdl.mesh_faceadr[mid]), int(mdl.mesh_facenum[mid])
+                handles[g] = sc.add_mesh_simple(
+                    name,
+                    mdl.mesh_vert[va : va + vn].astype(np.float32),
+                    mdl.mesh_face[fa : fa + fn].astype(np.uint32),
+                    color=color,
+                    position=pos,
+                    wxyz=wxyz,
+                )
+        except Exception as exc:  # one odd geom must not stop the rest
+            log(f"geom {g} not drawn: {exc}")
+    return handles
 
 
 def value_text(value: Any) -> str:
@@ -515,44 +574,14 @@ class EditorServer:
         except Exception as exc:
             self.log(f"sct edit: robot and world not drawn: {type(exc).__name__}: {exc}")
             return
-        sc = self.server.scene
-        for g in range(mdl.ngeom):
-            if self._closed.is_set():
-                return
-            rgba = mdl.geom_rgba[g]
-            if mdl.geom_matid[g] >= 0:
-                rgba = mdl.mat_rgba[mdl.geom_matid[g]]
-            if rgba[3] < 0.05 or mdl.geom_group[g] >= 3:
-                continue
-            pos = data.geom_xpos[g]
-            wxyz = se3.matrix_to_quat(data.geom_xmat[g].reshape(3, 3))
-            color = (int(255 * rgba[0]), int(255 * rgba[1]), int(255 * rgba[2]))
-            size = mdl.geom_size[g]
-            kind = int(mdl.geom_type[g])
-            name = f"/scene/geom{g}"
-            try:
-                if kind == mujoco.mjtGeom.mjGEOM_BOX:
-                    sc.add_box(name, color, 2 * size, position=pos, wxyz=wxyz)
-                elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
-                    sc.add_icosphere(name, float(size[0]), color, position=pos, wxyz=wxyz)
-                elif kind in (mujoco.mjtGeom.mjGEOM_CYLINDER, mujoco.mjtGeom.mjGEOM_CAPSULE):
-                    sc.add_cylinder(
-                        name, float(size[0]), float(2 * size[1]), color, position=pos, wxyz=wxyz
-                    )
-                elif kind == mujoco.mjtGeom.mjGEOM_MESH:
-                    mid = int(mdl.geom_dataid[g])
-                    va, vn = int(mdl.mesh_vertadr[mid]), int(mdl.mesh_vertnum[mid])
-                    fa, fn = int(mdl.mesh_faceadr[mid]), int(mdl.mesh_facenum[mid])
-                    sc.add_mesh_simple(
-                        name,
-                        mdl.mesh_vert[va : va + vn].astype(np.float32),
-                        mdl.mesh_face[fa : fa + fn].astype(np.uint32),
-                        color=color,
-                        position=pos,
-                        wxyz=wxyz,
-                    )
-            except Exception as exc:  # one odd geom must not stop the rest
-                self.log(f"sct edit: geom {g} not drawn: {exc}")
+        draw_geoms(
+            self.server.scene,
+            mdl,
+            data,
+            "/scene",
+            lambda line: self.log(f"sct edit: {line}"),
+            self._closed.is_set,
+        )
 
     # --- the gizmo and the virtual input -------------------------------------------------------
 

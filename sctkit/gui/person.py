@@ -5,7 +5,7 @@
 seconds into a reach, the person chooses the task on the tablet instead (§2.1.2):
 
 1. **switch**: one press of the head switch (:func:`~sctkit.gui.tablet.head_switch`) makes the
-   tablet the controlled device (``Simulation.device``; the arm rests); the person lets go;
+   tablet the controlled device (the simulation's coordinator; the arm rests); the person lets go;
 2. **navigate**: the person reads the tablet (:class:`~sctkit.gui.tablet.TabletModel`: the
    tab, the task list, the highlighted row ``h``) and, with ``i`` the row of the wanted task:
    on another tab than the task list flicks x towards it; with ``h != i`` flicks y once (down,
@@ -13,14 +13,14 @@ seconds into a reach, the person chooses the task on the tablet instead (§2.1.2
    the user's reaction delay plus :data:`LOOK` s before reading the tablet again; with
    ``h == i`` wants the trigger until the tablet shows it pressed;
 3. **leave**: once the tablet shows the wanted task selected, the person lets go and, when
-   the input is at rest, presses the head switch until the robot is the device again (one
-   press per SCT step: tablet → wheelchair → nothing → robot).
+   the input is at rest, presses the head switch until the arm is the device again (one
+   press per SCT step: tablet → wheelchair → nothing → arm).
 
 Every deflection and press goes through the wrapped user (its reaction delay, low-pass,
 noise, tremor, wrong-direction episodes, trigger delay and hold), out of :meth:`command` into
 the simulation, and from its :class:`~sctkit.run.simulation.Status` into
 :meth:`TabletModel.navigate <sctkit.gui.tablet.TabletModel.navigate>`: the selection is made by
-the tablet's navigation, never here. While the device is not the robot, what reaches a running
+the tablet's navigation, never here. While the device is not the arm, what reaches a running
 task is no input at all (``nothing`` of Fig. 5 A).
 """
 
@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from sctkit.gui.tablet import RELEASE, TABS, TabletModel, head_switch
+from sctkit.runtime.coordination import Device, SelectTask
 from sctkit.run.person import Intent
 from sctkit.runtime.se3 import Array
 
@@ -55,6 +56,9 @@ class TabletUser:
         want: The task id to select; ``None``: the task being reached for.
         after: Seconds into the reach at which the person turns to the tablet.
     """
+
+    selects_on_tablet = True
+    """The simulation leaves every selection to this person (no abbreviated one)."""
 
     def __init__(
         self,
@@ -90,14 +94,26 @@ class TabletUser:
         self.log.append((self._now(), what))
 
     def _wanted(self) -> int | None:
-        """The row of the wanted task in the list the tablet shows."""
-        rows = [r.id for r in self.view.tasks]
+        """The row of the wanted task in the task list the tablet shows."""
+        rows = [
+            r.event.task if isinstance(r.event, SelectTask) else None
+            for r in self.view.rows(TABS.index("Tasks"))
+        ]
         if self.want is not None:
             return rows.index(self.want) if self.want in rows else None
         head = f"{self.view.template}({self.view.bindings.get('object', '')}"
         return next(
-            (i for i, r in enumerate(rows) if r == f"{head})" or r.startswith(f"{head},")), None
+            (
+                i
+                for i, r in enumerate(rows)
+                if r is not None and (r == f"{head})" or r.startswith(f"{head},"))
+            ),
+            None,
         )
+
+    def _task(self, row: int) -> str | None:
+        event = self.view.rows(TABS.index("Tasks"))[row].event
+        return event.task if isinstance(event, SelectTask) else None
 
     def _hand(self, n: int, time: float) -> tuple[Array, bool]:
         """The person's hand giving this step's tablet intent through the wrapped user."""
@@ -134,7 +150,7 @@ class TabletUser:
             if at_rest and now >= self._until:
                 device = head_switch(self.sim)
                 self._note(f"head switch → {device}")
-                if device == "robot":
+                if device is Device.ARM:
                     self.stage = "done"
             return np.zeros(n), False  # the person lets go of the tablet
         u, trigger = self.user.command(intent, time)
@@ -158,7 +174,7 @@ class TabletUser:
     def _decide(self, now: float) -> None:
         view, tasks = self.view, TABS.index("Tasks")
         want = self._wanted()
-        if want is not None and view.selected == view.tasks[want].id:
+        if want is not None and view.selected is not None and view.selected == self._task(want):
             self.stage, self._until = "leave", now + self.delay + LOOK
             self._note(f"sees {view.selected} selected")
         elif now - self._since > GIVE_UP:

@@ -2,26 +2,32 @@
 
 :class:`TabletModel` is the view's content, updated from the simulation's observer hook
 (:attr:`sctkit.run.simulation.Simulation.observers`, one call per 30 Hz SCT step with a
-:class:`~sctkit.run.simulation.Status`), and testable without a browser. Its panels:
+:class:`~sctkit.run.simulation.Status`), and testable without a browser. What it shows of the
+device, the scheme, the speed, the wheelchair's mode and the running task is the simulation's
+:class:`~sctkit.runtime.coordination.Coordinator`'s, and every choice made on it is an event
+to that coordinator: accepted, it takes effect in the simulation; refused, the page shows why
+and nothing changes. Its panels:
 
 - **A** the device the user controls, cycled by the head switch (:func:`head_switch`): robot
-  control (the arm in translation or rotation, or the SCT while a task runs), the tablet,
-  wheelchair control or nothing; with the whole-body (wheelchair) state;
-- **B** the control scheme: which input DoF moves what;
+  control, the tablet, wheelchair control or nothing; with the whole-body state [WB];
+- **B** the control scheme and what the input does under it (direct translation, rotation,
+  grasp, or the running state's input mappings), the interpolator and its speed;
 - **C** the decoded command ``u`` per DoF against the activity threshold, and the trigger;
-- **D** tabs: the control schemes, the task list of task inference (every offered task, most
-  likely first, each selectable even when not the most likely) and expert information (why
-  the other tasks are not offered, distances, residuals);
+- **D** tabs of selectable rows: *Control* (the schemes, the interpolation speed, the
+  wheelchair's mode), *Tasks* (the task list of task inference, most likely first, each
+  selectable even when not the most likely; while a task runs, a row that aborts it) and
+  *Expert* (distances, residuals, and why each other task is not offered);
 - **E** the world model: the objects coloured by state (held, target of the current task,
   true unary facts), the current task's target highlighted;
-- **F** the active task and its current state.
+- **F** the active task and its current state, the last choice's outcome, and at the end the
+  run's summary.
 
 It is operated with the 2-DoF + trigger input as the spec describes (:meth:`TabletModel.
-navigate`), while the head switch has made the tablet the controlled device
-(``Simulation.device == "tablet"``; the arm then rests and the simulation's ``u`` and trigger
-reach the tablet in each :class:`~sctkit.run.simulation.Status`): y moves the highlight through the
-task list, x switches the tab of D, and the trigger selects the highlighted task. The rule, per
-axis of the larger deflection ``d = max(|x|, |y|)``, is that of a joystick flicked by a person:
+navigate`), while the head switch has made the tablet the controlled device (the arm then
+rests and the simulation's ``u`` and trigger reach the tablet in each Status): y moves the
+highlight through the tab's rows, x switches the tab, the trigger selects the highlighted row.
+The rule, per axis of the larger deflection ``d = max(|x|, |y|)``, is that of a joystick
+flicked by a person:
 
 - a deflection ``d >= DEFLECTION`` from rest moves the highlight one row (``y < 0``: down) or
   the tab one step (``x > 0``: right), whichever of ``|x|``, ``|y|`` is larger;
@@ -31,13 +37,13 @@ axis of the larger deflection ``d = max(|x|, |y|)``, is that of a joystick flick
 - the trigger selects on its rising edge (held, it selects once); entering the tablet, a
   deflection or press held over the switch counts only after its release.
 
-A selection sets ``Simulation.selected_task``, which the simulation honours while reaching (the
-task starts by hand, as from the task list of §2.5). :class:`~sctkit.gui.person.TabletUser` is
-a simulated person who does this.
+The page's buttons (:meth:`TabletModel.press`) are discrete presses, one step each, apart from
+the joystick's hysteresis; once a person has used them, the page is the tablet's input and the
+simulated user's joystick no longer navigates it (it would step the highlight on its own).
+:class:`~sctkit.gui.person.TabletUser` is a simulated person who navigates with the joystick.
 
 :class:`TabletServer` serves the model with viser (bound to 127.0.0.1 by default) and paces
-the simulation to real time, so that a person can follow it; the page has buttons that give the
-same 2-DoF deflections and trigger presses, and a head switch.
+the simulation to real time, so that a person can follow it.
 """
 
 from __future__ import annotations
@@ -51,10 +57,27 @@ from typing import Any
 
 import numpy as np
 
+from sctkit.runtime.coordination import (
+    DIRECT_SCHEMES,
+    Cancel,
+    CoordinationEvent,
+    CoordinationState,
+    Device,
+    IllegalEvent,
+    PlatformMotion,
+    Scheme,
+    SelectScheme,
+    SelectSpeed,
+    SelectTask,
+    SelectWheelchairMode,
+    Speed,
+)
+
 __all__ = [
     "ACTIVITY_THRESHOLD",
     "DEVICES",
     "TABS",
+    "Row",
     "TabletModel",
     "TabletServer",
     "TaskRow",
@@ -71,36 +94,45 @@ REPEAT_DELAY = 0.8
 """A deflection held this long (s) steps again (auto-repeat)..."""
 REPEAT_PERIOD = 0.4
 """...and then once every this many seconds."""
-DEVICES = ("robot", "tablet", "wheelchair", "nothing")
-"""The devices the head switch cycles through, in order (``Simulation.device``)."""
+DEVICES = (Device.ARM, Device.TABLET, Device.WHEELCHAIR, Device.NOTHING)
+"""The devices in the head switch's order (Fig. 5 A)."""
 DEVICE_NAMES = {
-    "robot": "robot control",
-    "tablet": "tablet",
-    "wheelchair": "wheelchair control",
-    "nothing": "nothing",
+    Device.ARM: "robot control",
+    Device.TABLET: "tablet",
+    Device.WHEELCHAIR: "wheelchair control",
+    Device.NOTHING: "nothing",
 }
 """How panel A names them (Fig. 5 A; with ``nothing`` the user's commands have no effect)."""
-TABS = ("Control schemes", "Tasks", "Expert")
+TABS = ("Control", "Tasks", "Expert")
 """The tabs of panel D, in the order x moves through them."""
-SCHEMES = {
-    "translation": "u[0] → x, u[1] → y, u[2] → z (base frame), velocity integration",
-    "rotation": "u[0] → roll, u[1] → pitch, u[2] → yaw about the EE, velocity integration",
-    "sct": "the state's input mappings (shared control)",
+SCHEME_TEXT = {
+    Scheme.TRANSLATION: "direct translation: u moves the hand along the chair's x, y, z",
+    Scheme.ROTATION: "direct rotation: u turns the hand about the chair's x, y, z",
+    Scheme.GRASP: "direct grasp: u[0] closes (+) or opens (−) the hand",
+    Scheme.SHARED: "shared control: the task's input mappings",
 }
-"""The control schemes the head switch cycles through (panel B and tab D1)."""
+"""What the input does under each scheme (panel B, tab D · Control)."""
+SPEED_TEXT = {
+    Speed.NORMAL: "normal (the limits)",
+    Speed.SLOW: "slow (half)",
+    Speed.VERY_SLOW: "very slow (a quarter)",
+}
+"""The interpolation speeds as the tablet names them."""
+MOTION_TEXT = {
+    PlatformMotion.TRANSLATION: "drive forward and back (u[0])",
+    PlatformMotion.ROTATION: "turn on the spot (u[1])",
+}
+"""The wheelchair's motions as the tablet names them."""
 
 
-def head_switch(sim: Any) -> str:
-    """One press of the head switch: the next device of :data:`DEVICES`; returns it."""
-    current = str(getattr(sim, "device", DEVICES[0]))
-    i = DEVICES.index(current) if current in DEVICES else -1
-    sim.device = DEVICES[(i + 1) % len(DEVICES)]
-    return str(sim.device)
+def head_switch(sim: Any) -> Device:
+    """One press of the head switch: the coordinator's next device; returns it."""
+    return Device(sim.coordinator.head_switch().device)
 
 
 @dataclass(frozen=True)
 class TaskRow:
-    """One line of the task list."""
+    """One task of the task list."""
 
     id: str
     distance: float
@@ -108,16 +140,30 @@ class TaskRow:
     autostart: bool
 
 
+@dataclass(frozen=True)
+class Row:
+    """One selectable row of a tab: its text and the coordination event it sends (None: an
+    information row)."""
+
+    text: str
+    event: CoordinationEvent | None = None
+
+
+def _state_of(sim: Any) -> CoordinationState:
+    coordinator = getattr(sim, "coordinator", None)
+    return coordinator.state if coordinator is not None else CoordinationState(device=Device.ARM)
+
+
 @dataclass
 class TabletModel:
-    """What the tablet shows, and the 2-DoF navigation of its task list."""
+    """What the tablet shows, and its 2-DoF + trigger navigation."""
 
     time: float = 0.0
     phase: str = "idle"
-    mode: str = "translation"
-    device: str = "robot"
-    """The device the user controls (:data:`DEVICES`)."""
-    whole_body: bool = False
+    coordination: CoordinationState = field(default_factory=lambda: CoordinationState(Device.ARM))
+    """The coordinator's state, as of the last update."""
+    platform_on: bool = False
+    """Whether the platform follows the hand now (a state's or the user's whole-body mode)."""
     template: str = ""
     bindings: dict[str, str] = field(default_factory=dict)
     state: str = ""
@@ -134,42 +180,54 @@ class TabletModel:
     mappings: list[str] = field(default_factory=list)
     """The current state's input mappings, as text."""
     tab: int = 1
-    """The tab of panel D (0 control schemes, 1 tasks, 2 expert)."""
-    highlight: int = 0
-    """The highlighted row of the task list."""
+    """The tab of panel D (0 control, 1 tasks, 2 expert)."""
+    highlights: list[int] = field(default_factory=lambda: [0, 0, 0])
+    """The highlighted row of each tab."""
     selected: str | None = None
-    """The task chosen with the trigger."""
+    """The last task started from the task list."""
+    message: str = ""
+    """The outcome of the last choice: what it did, or why it was refused."""
+    summary: str = ""
+    """The run's summary, once it has ended."""
+    page_operated: bool = False
+    """A person uses the page's buttons: the simulated joystick no longer navigates."""
+    coordinator: Any = None
+    """Where the choices go (the simulation's :class:`~sctkit.runtime.coordination.Coordinator`)."""
     _neutral: bool = True
     _trigger_down: bool = False
     _held_since: float | None = None
     _last_step: float = 0.0
+    _inference: Any = None
 
     # --- from the simulation -----------------------------------------------------------
 
+    def __call__(self, sim: Any, status: Any) -> None:
+        """An observer of the simulation (:meth:`update`)."""
+        self.update(sim, status)
+
     def update(self, sim: Any, status: Any) -> None:
         """Take one :class:`~sctkit.run.simulation.Status` of the simulation."""
+        self.coordinator = getattr(sim, "coordinator", None)
+        before = self.coordination.device
+        self.coordination = _state_of(sim)
         self.time = float(status.time)
-        self.phase, self.mode, self.state = str(status.phase), str(status.mode), str(status.state)
+        self.phase, self.state = str(status.phase), str(status.state)
         self.template, self.bindings = str(status.template), dict(status.bindings)
         self.u = tuple(float(v) for v in np.asarray(status.u, dtype=float).ravel())
         self.trigger = bool(status.trigger)
-        self.whole_body = bool(getattr(getattr(sim, "platform", None), "enabled", False))
+        self.platform_on = bool(getattr(getattr(sim, "platform", None), "enabled", False))
         self.target = self.bindings.get("object", "")
         result = status.inference
-        if result is not None:
+        if result is not None and result is not self._inference:
+            self._inference = result
             self._tasks(result)
         if self.phase == "task":
-            if self.selected is not None and hasattr(sim, "selected_task"):
-                sim.selected_task = None  # started: a later reach is not started by it
             self._mappings(sim)
-        device = str(getattr(sim, "device", "robot"))
-        if device == "tablet":
-            if self.device != "tablet":
+        if self.coordination.device is Device.TABLET:
+            if before is not Device.TABLET:
                 self.enter()
-            chosen = self.navigate(self.u, self.trigger, self.time)
-            if chosen is not None and self.phase != "task" and hasattr(sim, "selected_task"):
-                sim.selected_task = chosen
-        self.device = device
+            if not self.page_operated:
+                self.navigate(self.u, self.trigger, self.time)
 
     def _tasks(self, result: Any) -> None:
         auto = result.autostart.id if result.autostart is not None else None
@@ -186,11 +244,10 @@ class TabletModel:
                 )
             )
         self.tasks = rows
-        self.highlight = min(self.highlight, max(len(rows) - 1, 0))
-        if self.tab == 2:  # the expert tab's texts are built only when shown
-            self.not_offered = [
-                (s.task.id, "; ".join(s.why_not)) for s in result.statuses if not s.applicable
-            ]
+        self.not_offered = [
+            (s.task.id, "; ".join(s.why_not)) for s in result.statuses if not s.applicable
+        ]
+        self._clamp()
 
     def _mappings(self, sim: Any) -> None:
         try:
@@ -213,18 +270,83 @@ class TabletModel:
             out.append((str(name), state, pos))
         self.objects = out
 
+    # --- the rows of each tab ------------------------------------------------------------
+
+    def rows(self, tab: int | None = None) -> list[Row]:
+        """The rows of tab ``tab`` (default: the current one)."""
+        tab = self.tab if tab is None else tab
+        c = self.coordination
+        if tab == 0:
+            out = [
+                Row(("▸ " if c.scheme is s else "") + SCHEME_TEXT[s], SelectScheme(s))
+                for s in (*DIRECT_SCHEMES, Scheme.SHARED)
+            ]
+            out += [
+                Row(("▸ " if c.speed is v else "") + f"interpolation speed: {SPEED_TEXT[v]}",
+                    SelectSpeed(v))
+                for v in Speed
+            ]  # fmt: skip
+            wb = "on" if c.whole_body else "off"
+            out.append(
+                Row(
+                    f"wheelchair: whole-body control [WB] is {wb}, turn it "
+                    + ("off" if c.whole_body else "on"),
+                    SelectWheelchairMode(whole_body=not c.whole_body),
+                )
+            )
+            out += [
+                Row(("▸ " if c.platform_motion is m else "") + f"wheelchair: {MOTION_TEXT[m]}",
+                    SelectWheelchairMode(platform_motion=m))
+                for m in PlatformMotion
+            ]  # fmt: skip
+            return out
+        if tab == 1:
+            out = []
+            if c.task is not None:
+                out.append(Row(f"■ abort the running task {c.task}", Cancel()))
+            offered = [r.id for r in self.tasks]
+            for r in self.tasks:
+                auto = " (autostart)" if r.autostart else ""
+                run = " ● running" if r.id == c.task else ""
+                out.append(
+                    Row(f"{r.id} — {r.distance:.2f} m{auto}{run}", SelectTask(r.id, offered))
+                )
+            return out or [Row("(no task offered)")]
+        out = [
+            Row(
+                f"{r.id}: distance {r.distance:.3f} m, constraint residual "
+                + ("—" if r.residual is None else f"{r.residual:.3f}")
+            )
+            for r in self.tasks
+        ]
+        out += [Row(f"not offered {t}: {why or 'its precondition fails'}") for t, why in
+                self.not_offered]  # fmt: skip
+        return out or [Row("(no task inference yet)")]
+
+    @property
+    def highlight(self) -> int:
+        """The highlighted row of the current tab."""
+        return self.highlights[self.tab]
+
+    def _clamp(self) -> None:
+        for tab in range(len(TABS)):
+            n = len(self.rows(tab))
+            self.highlights[tab] = min(self.highlights[tab], max(n - 1, 0))
+
     # --- the 2-DoF + trigger input --------------------------------------------------------
 
     def enter(self) -> None:
-        """The head switch made the tablet the device: the highlight starts at the most likely
-        task, and what is held over the switch counts only after its release."""
-        self.highlight, self._neutral, self._trigger_down = 0, False, True
+        """The head switch made the tablet the device: the task list's highlight starts at
+        its top, and what is held over the switch counts only after its release."""
+        self.highlights[1], self._neutral, self._trigger_down = 0, False, True
 
-    def navigate(self, u: Sequence[float], trigger: bool, time: float | None = None) -> str | None:
-        """One input sample (the rule of the module docstring): a deflection of y moves the
+    def navigate(
+        self, u: Sequence[float], trigger: bool, time: float | None = None
+    ) -> CoordinationEvent | None:
+        """One joystick sample (the rule of the module docstring): a deflection of y moves the
         highlight (down for negative y), of x the tab; the trigger's press selects the
-        highlighted task. ``time`` (s) enables the auto-repeat of a held deflection. Returns
-        the task selected by this sample, if any."""
+        highlighted row. ``time`` (s) enables the auto-repeat of a held deflection. Returns
+        the event this sample's selection sent and the coordinator accepted, if any."""
         x, y = (float(u[0]) if len(u) > 0 else 0.0), (float(u[1]) if len(u) > 1 else 0.0)
         d = max(abs(x), abs(y))
         if d < RELEASE:
@@ -243,48 +365,108 @@ class TabletModel:
                 self._last_step = time
                 self._step(x, y)
         chosen = None
-        if trigger and not self._trigger_down and self.tab == 1 and self.tasks:
-            chosen = self.tasks[min(self.highlight, len(self.tasks) - 1)].id
-            self.selected = chosen
+        if trigger and not self._trigger_down:
+            chosen = self.activate()
         self._trigger_down = trigger
         return chosen
 
+    def press(self, key: str) -> CoordinationEvent | None:
+        """One press of a page button (``up``, ``down``, ``left``, ``right``, ``trigger``):
+        one step or one selection, whatever the joystick holds. Refused, with a message, while
+        the tablet is not the device."""
+        self.page_operated = True
+        device = self.coordination.device
+        if self.coordinator is not None:
+            device = self.coordinator.state.device
+        if device is not Device.TABLET:
+            self.message = (
+                f"✖ refused: the input goes to {DEVICE_NAMES[device]}, not to the tablet; "
+                "press the head switch until the tablet is active"
+            )
+            return None
+        steps = {"up": (0.0, 1.0), "down": (0.0, -1.0), "left": (-1.0, 0.0), "right": (1.0, 0.0)}
+        if key in steps:
+            self._step(*steps[key])
+            return None
+        if key == "trigger":
+            return self.activate()
+        raise ValueError(f"unknown key {key!r}; keys: {', '.join([*steps, 'trigger'])}")
+
+    def activate(self) -> CoordinationEvent | None:
+        """The trigger on the highlighted row: its event to the coordinator. Returns the
+        event when accepted; refused, :attr:`message` says why and nothing changes."""
+        rows = self.rows()
+        row = rows[min(self.highlight, len(rows) - 1)]
+        if row.event is None:
+            self.message = f"✖ nothing to select here ({TABS[self.tab]} shows information)"
+            return None
+        if self.coordinator is None:  # a model without a simulation: the choice is recorded
+            accepted = True
+        else:
+            try:
+                self.coordination = self.coordinator.handle(row.event)
+                accepted = True
+            except IllegalEvent as exc:
+                self.message = f"✖ refused: {exc}"
+                return None
+        if isinstance(row.event, SelectTask):
+            self.selected = row.event.task
+            self.message = f"✔ started {row.event.task}"
+        elif isinstance(row.event, Cancel):
+            self.message = "✔ the task is aborted"
+        else:
+            self.message = f"✔ {row.text.removeprefix('▸ ')}"
+        self._clamp()
+        return row.event if accepted else None
+
     def _step(self, x: float, y: float) -> None:
         if abs(y) >= abs(x):
-            n = len(self.tasks)
+            n = len(self.rows())
             if n:
-                self.highlight = (self.highlight + (1 if y < 0 else -1)) % n
+                self.highlights[self.tab] = (self.highlight + (1 if y < 0 else -1)) % n
         else:
             self.tab = (self.tab + (1 if x > 0 else -1)) % len(TABS)
+            self._clamp()
 
     # --- as text (the panels' contents) ------------------------------------------------------
 
     def panel_a(self) -> str:
+        c = self.coordination
         devices = " | ".join(
-            f"**[{DEVICE_NAMES[d]}]**" if d == self.device else DEVICE_NAMES[d] for d in DEVICES
+            f"**[{DEVICE_NAMES[d]}]**" if d is c.device else DEVICE_NAMES[d] for d in DEVICES
         )
-        if self.device == "robot":
-            what = {
-                "translation": "arm, translation",
-                "rotation": "arm, rotation",
-                "wheelchair": "the wheelchair, driving to the task",
-            }.get(self.mode, "arm under shared control (SCT)")
-        elif self.device == "tablet":
+        if c.device is Device.ARM:
+            what = (
+                f"the arm under shared control of {c.task}"
+                if c.task
+                else f"the arm, {SCHEME_TEXT[c.scheme]}"
+            )
+        elif c.device is Device.TABLET:
             what = "this tablet: y moves the highlight, x the tab, the trigger selects"
-        elif self.device == "wheelchair":
-            what = "the wheelchair"
+        elif c.device is Device.WHEELCHAIR:
+            what = f"the wheelchair: {MOTION_TEXT[c.platform_motion]}"
         else:
             what = "nothing: the user's commands have no effect"
-        wb = "**[WB]** on: the wheelchair follows the hand" if self.whole_body else "off"
+        wb = "**[WB]** on: the wheelchair follows the hand" if c.whole_body else "off"
+        if self.platform_on and not c.whole_body:
+            wb += " (the task's state has the wheelchair follow the hand)"
         return (
-            f"**A · Device:** {devices}  \n{what}  \nwhole-body motion: {wb}  \n"
+            f"**A · Device:** {devices}  \n{what}  \nwhole-body control: {wb}  \n"
             f"t = {self.time:.1f} s"
         )
 
     def panel_b(self) -> str:
-        scheme = SCHEMES.get(self.mode, self.mode)
-        lines = [f"**B · Control scheme:** {self.mode} — {scheme}"]
-        lines += [f"- {m}" for m in self.mappings] if self.mode == "sct" else []
+        c = self.coordination
+        kind = (
+            "frame interpolator (§2.3.5)" if c.scheme is Scheme.SHARED
+            else "velocity integration (§2.3.4)"
+        )  # fmt: skip
+        lines = [
+            f"**B · Control scheme:** {SCHEME_TEXT[c.scheme]}  ",
+            f"interpolation: {kind}, speed {SPEED_TEXT[c.speed]}",
+        ]
+        if c.scheme is Scheme.SHARED and self.mappings:
+            lines += ["", *[f"- {m}" for m in self.mappings]]
         return "\n".join(lines)
 
     def panel_c(self) -> str:
@@ -303,38 +485,33 @@ class TabletModel:
     def panel_d(self) -> str:
         tabs = " | ".join(f"**[{t}]**" if i == self.tab else t for i, t in enumerate(TABS))
         lines = [f"**D** {tabs}", ""]  # a blank line: the rows are a Markdown list
-        if self.tab == 0:
-            lines += [f"- {'▶ ' if m == self.mode else ''}{m}: {s}" for m, s in SCHEMES.items()]
-        elif self.tab == 1:
-            if not self.tasks:
-                lines.append("- (no task offered)")
-            for i, row in enumerate(self.tasks):
-                mark = "▶" if i == self.highlight else "·"
-                chosen = " ✔ selected" if row.id == self.selected else ""
-                auto = " (autostart)" if row.autostart else ""
-                lines.append(f"- {mark} `{row.id}` {row.distance:.2f} m{auto}{chosen}")
-        else:
-            lines += [
-                f"- `{r.id}`: distance {r.distance:.3f} m, constraint residual "
-                + ("—" if r.residual is None else f"{r.residual:.3f}")
-                for r in self.tasks
-            ]
-            lines += [f"- not offered {t}: {why}" for t, why in self.not_offered]
+        for i, row in enumerate(self.rows()):
+            mark = "▶" if i == self.highlight and row.event is not None else "·"
+            lines.append(f"- {mark} {row.text}")
         return "\n".join(lines)
 
     def panel_e(self) -> str:
         lines = ["**E · World model**"]
         for name, state, _ in self.objects:
             mark = " ◀ target" if name == self.target and self.phase != "idle" else ""
-            lines.append(f"- `{name}`: {state}{mark}")
+            lines.append(f"- {name}: {state}{mark}")
         return "\n".join(lines)
 
     def panel_f(self) -> str:
         if self.phase == "task":
-            return f"**F · Active task:** {self.template}({self.target}) — state **{self.state}**"
-        if self.phase == "reach":
-            return f"**F · Active task:** none — reaching towards {self.template}({self.target})"
-        return "**F · Active task:** none"
+            head = f"**F · Active task:** {self.template}({self.target}) — state **{self.state}**"
+        elif self.phase == "reach":
+            head = f"**F · Active task:** none — reaching towards {self.template}({self.target})"
+        elif self.phase == "drive":
+            head = f"**F · Active task:** none — driving to {self.template}({self.target})"
+        else:
+            head = "**F · Active task:** none"
+        out = [head]
+        if self.message:
+            out.append(f"  \n{self.message}")
+        if self.summary:
+            out.append(f"  \n**The run has ended:** {self.summary}")
+        return "".join(out)
 
 
 def _color(state: str, target: bool) -> tuple[int, int, int]:
@@ -383,11 +560,12 @@ class TabletServer:
     """The tablet view on a viser page; an observer of a simulation (``sim.observers``).
 
     Args:
-        sim: The simulation (its ``selected_task`` is set by a selection).
+        sim: The simulation (its ``coordinator`` takes the page's choices).
         host: Address to bind (default loopback).
         port: Port (0: any free one).
         realtime: Pace the simulation to real time (a person watches it).
         refresh_hz: How often the page is updated (wall clock).
+        model: The view's content (default: a new :class:`TabletModel`).
     """
 
     def __init__(
@@ -399,6 +577,7 @@ class TabletServer:
         realtime: bool = True,
         refresh_hz: float = 5.0,
         log: Callable[[str], None] | None = None,
+        model: TabletModel | None = None,
     ) -> None:
         import sys
 
@@ -406,23 +585,22 @@ class TabletServer:
         from sctkit.web_guard import HostGuard, guard_server
 
         check_port(host, port)
-        self.sim, self.model = sim, TabletModel()
+        self.sim, self.model = sim, model or TabletModel()
+        self.model.coordinator = getattr(sim, "coordinator", None)
+        self.model.coordination = _state_of(sim)
         self.realtime, self.period = realtime, 1.0 / refresh_hz
+        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
         self.lock = threading.Lock()
         self.server = start_viser(host, port)
         self.host, self.port = host, self.server.get_port()
         self.guard = HostGuard(host, self.port)
         """Only the user's own page is served (:mod:`sctkit.web_guard`)."""
-        guard_server(
-            self.server,
-            self.guard,
-            log or (lambda line: print(line, file=sys.stderr, flush=True)),
-            "sct run --gui",
-        )
+        guard_server(self.server, self.guard, self.log, "sct run --gui")
         self.stopped = False
         self._pace: tuple[float, float] | None = None
         self._last_refresh = 0.0
         self._last_world = -1.0
+        self._geoms: dict[int, Any] = {}
         self._build()
 
     @property
@@ -434,6 +612,20 @@ class TabletServer:
         from sctkit.edit.server import stop_viser
 
         stop_viser(self.server)
+
+    def wait_for_browser(self, poll: float = 0.1) -> None:
+        """Block until a browser has the page open (``sct run --gui --wait``)."""
+        while not self.server.get_clients():
+            time.sleep(poll)
+
+    def finish(self, summary: str) -> None:
+        """The run has ended: the page shows ``summary`` (and stays up)."""
+        with self.lock:
+            self.model.summary = summary
+            self.model.phase = "idle"
+            self.model.world_model(self.sim)
+        self._draw_world()
+        self.refresh()
 
     def _build(self) -> None:
         gui, sc = self.server.gui, self.server.scene
@@ -448,43 +640,43 @@ class TabletServer:
             np.zeros((240, 320, 3), np.uint8), label="E · camera", format="jpeg", visible=False
         )
         with gui.add_folder("2-DoF + trigger input"):
-            buttons = {
-                "▲ up": (0.0, 1.0),
-                "▼ down": (0.0, -1.0),
-                "◀ left": (-1.0, 0.0),
-                "▶ right": (1.0, 0.0),
-            }
-            for label, u in buttons.items():
-                gui.add_button(label).on_click(self._pusher(u, False))
-            gui.add_button("Trigger", color="green").on_click(self._pusher((0.0, 0.0), True))
+            for label, key in (
+                ("▲ up", "up"),
+                ("▼ down", "down"),
+                ("◀ left", "left"),
+                ("▶ right", "right"),
+            ):
+                gui.add_button(label).on_click(self._pusher(key))
+            gui.add_button("Trigger", color="green").on_click(self._pusher("trigger"))
             gui.add_button("Head switch").on_click(self._head_switch)
+        self._draw_robot()
         self.refresh()
 
     # --- input ------------------------------------------------------------------------------
 
-    def _pusher(self, u: tuple[float, float], trigger: bool) -> Callable[[Any], None]:
+    def _pusher(self, key: str) -> Callable[[Any], None]:
         def push(_: Any) -> None:
-            self.input(u, trigger)
+            self.press(key)
 
         return push
 
     def _head_switch(self, _: Any) -> None:
-        """The page's head switch: the next device (``Simulation.device``)."""
+        """The page's head switch: the coordinator's next device."""
         with self.lock:
-            self.model.device = head_switch(self.sim)
-            if self.model.device == "tablet":
+            self.model.page_operated = True
+            device = head_switch(self.sim)
+            self.model.coordination = _state_of(self.sim)
+            if device is Device.TABLET:
                 self.model.enter()
+            self.model.message = f"head switch: {DEVICE_NAMES[device]}"
         self.refresh()
 
-    def input(self, u: Sequence[float], trigger: bool) -> str | None:
-        """One 2-DoF + trigger sample, then back to rest (a deflection or a press and release)."""
+    def press(self, key: str) -> CoordinationEvent | None:
+        """One press of a page button (:meth:`TabletModel.press`)."""
         with self.lock:
-            chosen = self.model.navigate(u, trigger)
-            self.model.navigate((0.0, 0.0), False)
-            if chosen is not None:
-                self.sim.selected_task = chosen
+            event = self.model.press(key)
         self.refresh()
-        return chosen
+        return event
 
     # --- the observer -----------------------------------------------------------------------
 
@@ -507,6 +699,7 @@ class TabletServer:
                     self.model.world_model(sim)
                 self._draw_world()
                 self._draw_camera(sim)
+            self._move_robot(sim)
             self.refresh()
 
     def refresh(self) -> None:
@@ -537,13 +730,45 @@ class TabletServer:
         self.camera.image = annotated(cycle)
         self.camera.visible = True
 
+    def _draw_robot(self) -> None:
+        """The robot, the chair and the world as MuJoCo has them (as ``sct edit`` draws them);
+        :meth:`_move_robot` keeps the moving ones where the simulation has them."""
+        model, data = getattr(self.sim, "model", None), getattr(self.sim, "data", None)
+        if model is None or data is None:
+            return
+        from sctkit.edit.server import draw_geoms
+
+        handles = draw_geoms(
+            self.server.scene, model, data, "/sim", lambda line: self.log(f"sct run --gui: {line}")
+        )
+        # only geoms on bodies that can move are updated (the world's are welded to it)
+        self._geoms = {g: h for g, h in handles.items() if model.body_weldid[model.geom_bodyid[g]]}
+
+    def _move_robot(self, sim: Any) -> None:
+        data = getattr(sim, "data", None)
+        if data is None or not self._geoms:
+            return
+        from sctkit.runtime import se3
+
+        for g, handle in self._geoms.items():
+            pos = np.array(data.geom_xpos[g], float)
+            wxyz = se3.matrix_to_quat(np.array(data.geom_xmat[g]).reshape(3, 3))
+            # a geom that moved less than a millimetre (and a milliradian) is not sent again
+            if float(np.abs(pos - handle.position).max()) > 1e-3 or float(
+                np.abs(wxyz - handle.wxyz).max()
+            ) > 5e-4:
+                handle.position, handle.wxyz = pos, wxyz
+
     def _draw_world(self) -> None:
+        """The world model's objects (what the robot believes, §2.4.5) as labels at their
+        believed positions, coloured by state (Fig. 5 E); the bodies are drawn by
+        :meth:`_draw_robot`."""
         sc = self.server.scene
         for name, state, pos in self.model.objects:
             if pos is None:
                 continue
-            target = name == self.model.target
+            target = name == self.model.target and self.model.phase != "idle"
             sc.add_icosphere(
-                f"/world/{name}", 0.06 if target else 0.04, _color(state, target), position=pos
+                f"/world/{name}", 0.015, _color(state, target), position=pos
             )
-            sc.add_label(f"/world/{name}/label", f"{name}: {state}", position=(0.0, 0.0, 0.08))
+            sc.add_label(f"/world/{name}/label", f"{name}: {state}", position=(0.0, 0.0, 0.06))

@@ -236,6 +236,8 @@ class Simulation(Plant):
             return vi.pose, chair
         if self.hand_velocity is not None:
             self.hand_velocity = 0.0  # out of grasp control the hand holds where it is
+        if not state.scheme.direct:  # a task was just started: it takes over at once
+            return vi.pose, chair
         return vi.step(uu, str(state.scheme), None, dt).pose, chair
 
     def _person_scheme(self, wanted: Scheme, before: Scheme | None) -> Scheme:

@@ -12,6 +12,14 @@ import pytest
 from sctkit.gui.tablet import TabletModel, TabletServer, TaskRow
 from sctkit.run.person import Intent
 from sctkit.runtime import se3
+from sctkit.runtime.coordination import (
+    CoordinationState,
+    Coordinator,
+    Device,
+    Scheme,
+    SelectTask,
+    Speed,
+)
 from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
@@ -32,7 +40,7 @@ class Status:
 class Sim:
     def __init__(self, world: WorldState) -> None:
         self.world, self.lib = world, world.lib
-        self.selected_task: str | None = None
+        self.coordinator = Coordinator(CoordinationState(device=Device.ARM))
 
 
 @pytest.fixture(scope="module")
@@ -49,17 +57,19 @@ def test_the_panels_show_the_status(kitchen: tuple[WorldState, Any]) -> None:
     m.update(sim, Status(result))
     m.world_model(sim)
     assert [r.id for r in m.tasks] == [t.id for t in result.likely]
-    assert "arm, translation" in m.panel_a()
+    assert "the arm, direct translation" in m.panel_a()
+    assert "velocity integration" in m.panel_b() and "{" not in m.panel_b()
     assert "u[0] +0.30` ●" in m.panel_c() and "u[1] -0.05` ○" in m.panel_c()
     assert m.panel_d().count("▶") == 1 and "[Tasks]" in m.panel_d()
-    assert "`red_mug`" in m.panel_e() and "◀ target" in m.panel_e()
+    assert "- red_mug: " in m.panel_e() and "◀ target" in m.panel_e()
     assert "reaching towards pick(red_mug)" in m.panel_f()
 
 
 def test_two_dofs_and_the_trigger_select_any_offered_task(kitchen: tuple[WorldState, Any]) -> None:
     world, result = kitchen
-    m = TabletModel()
-    m.update(Sim(world), Status(result))
+    m, sim = TabletModel(), Sim(world)
+    m.update(sim, Status(result))
+    sim.coordinator.head_switch()  # the tablet: its selections are accepted
     assert len(m.tasks) >= 2
     m.navigate((0.0, -1.0), False)
     m.navigate((0.0, -0.9), False)  # held: one step only
@@ -71,12 +81,15 @@ def test_two_dofs_and_the_trigger_select_any_offered_task(kitchen: tuple[WorldSt
     m.navigate((0.0, -1.0), False)
     m.navigate((0.0, 0.0), False)
     chosen = m.navigate((0.0, 0.0), True)  # the second most likely, not the first
-    assert chosen == m.tasks[1].id == m.selected
+    assert isinstance(chosen, SelectTask) and chosen.task == m.tasks[1].id == m.selected
     assert m.navigate((0.0, 0.0), True) is None  # held down: selects once
     m.navigate((1.0, 0.0), False)
     assert m.tab == 2 and "Expert" in m.panel_d()
     first = m.tasks[0]
-    assert f"`{first.id}`: distance {first.distance:.3f} m, constraint residual" in m.panel_d()
+    assert f"{first.id}: distance {first.distance:.3f} m, constraint residual" in m.panel_d()
+    assert "not offered " in m.panel_d()  # why the others are not, as the inference says
+    why = next(w for t, w in m.not_offered if w)
+    assert why in m.panel_d()
 
 
 def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) -> None:
@@ -126,6 +139,13 @@ def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) ->
         page.get_by_text("pick(red_mug", exact=False).first.wait_for(timeout=TIMEOUT_MS)
         ids = [r.id for r in tablet.model.tasks]
         want = next(i for i, t in enumerate(ids) if t.startswith("pick(red_mug"))
+        page.get_by_role("button", name="▼ down").click()  # the arm is the device: refused
+        page.get_by_text("✖ refused: the input goes to robot control").first.wait_for(
+            timeout=TIMEOUT_MS
+        )
+        assert tablet.model.highlight == 0
+        page.get_by_role("button", name="Head switch").click()
+        page.get_by_text("[tablet]").first.wait_for(timeout=TIMEOUT_MS)
         for _ in range(want - tablet.model.highlight):
             page.get_by_role("button", name="▼ down").click()
         page.get_by_text(f"▶ {ids[want]}", exact=False).first.wait_for(timeout=TIMEOUT_MS)
@@ -143,20 +163,21 @@ def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) ->
     assert not thread.is_alive(), "the run did not stop"
     assert not errors, errors
     assert tablet.model.selected == ids[want]
+    assert [type(e).__name__ for e, _ in sim.coordinator.history][:2] == ["HeadSwitch", "SelectTask"]
     entered = [state for _, index, state in sim.events if index == 0]
     assert entered[:2] == ["reach", "approach"]  # pick's start state, entered on the selection
     assert sim.time < 40.0  # started by the selection, long before the reach gave up
 
 
-# --- the 2-DoF + trigger input through the simulation (Simulation.device == "tablet") ----------
+# --- the 2-DoF + trigger input through the simulation (the coordinator's device: the tablet) -----
 
 
 class DeviceSim(Sim):
-    """A stand-in for the simulation: its clock, the head switch's device, the selection."""
+    """A stand-in for the simulation: its clock and its coordinator."""
 
     def __init__(self, world: WorldState) -> None:
         super().__init__(world)
-        self.time, self.device = 0.0, "robot"
+        self.time = 0.0
 
 
 def _status(result: Any, t: float, u: Any, trigger: bool) -> Status:
@@ -182,11 +203,12 @@ def test_the_navigation_rule_steps_once_per_flick_and_repeats_when_held() -> Non
     assert m.highlight == 2
     m.navigate((0.1, 0.0), False, 1.5)
     m.navigate((0.8, 0.3), False, 1.6)  # x larger: the tab, not the row
-    assert (m.tab, m.highlight) == (2, 2)
+    assert (m.tab, m.highlights[1]) == (2, 2)  # each tab keeps its own highlight
     assert m.navigate((0.0, 0.0), True, 1.7) is None  # not on the task list: no selection
     m.navigate((0.0, 0.0), False, 1.8)
     m.navigate((-1.0, 0.0), False, 1.9)
-    assert m.navigate((0.0, 0.0), True, 2.0) == "t2" == m.selected
+    chosen = m.navigate((0.0, 0.0), True, 2.0)
+    assert isinstance(chosen, SelectTask) and chosen.task == "t2" == m.selected
 
 
 def test_the_input_reaches_the_tablet_only_when_it_is_the_device(
@@ -197,14 +219,15 @@ def test_the_input_reaches_the_tablet_only_when_it_is_the_device(
     flicks = [((0.0, -1.0), False), ((0.0, 0.0), False), ((0.0, 0.0), True)]
     for k, (u, trig) in enumerate(flicks):  # on the robot: the arm's input, not the tablet's
         m.update(sim, _status(result, k / 30, u, trig))
-    assert (m.highlight, m.selected, sim.selected_task) == (0, None, None)
-    sim.device = "tablet"
+    assert (m.highlight, m.selected, sim.coordinator.state.task) == (0, None, None)
+    sim.coordinator.head_switch()
     m.update(sim, _status(result, 0.2, (0.0, -1.0), True))  # held over the switch: ignored
-    assert (m.highlight, sim.selected_task) == (0, None)
+    assert (m.highlight, sim.coordinator.state.task) == (0, None)
     assert "**[tablet]**" in m.panel_a()
     for k, (u, trig) in enumerate([((0.0, 0.0), False), *flicks]):
         m.update(sim, _status(result, 0.3 + k / 30, u, trig))
-    assert m.highlight == 1 and sim.selected_task == m.tasks[1].id == m.selected
+    assert m.highlight == 1 and sim.coordinator.state.task == m.tasks[1].id == m.selected
+    assert sim.coordinator.state.scheme is Scheme.SHARED and "✔ started" in m.panel_f()
 
 
 def _person_selects(kitchen: tuple[WorldState, Any], model: str, seed: int) -> Any:
@@ -233,11 +256,11 @@ def test_a_simulated_person_selects_the_second_task_with_the_2dof_input(
     _, result = kitchen
     person, m, sim = _person_selects(kitchen, model, seed)
     second = result.likely[1].id
-    assert person.stage == "done" and sim.device == "robot", person.log
-    assert person.chosen_row == 1 and m.selected == second == sim.selected_task, person.log
+    assert person.stage == "done" and sim.coordinator.state.device is Device.ARM, person.log
+    assert person.chosen_row == 1 and m.selected == second == sim.coordinator.state.task, person.log
     assert any("flicks y -1" in what for _, what in person.log)
     devices = [what for _, what in person.log if what.startswith("head switch")]
-    assert devices == [f"head switch → {d}" for d in ("tablet", "wheelchair", "nothing", "robot")]
+    assert devices == [f"head switch → {d}" for d in ("tablet", "wheelchair", "nothing", "arm")]
 
 
 def test_the_person_cannot_select_without_the_tablets_navigation(
@@ -257,7 +280,7 @@ def test_the_person_cannot_select_without_the_tablets_navigation(
     for k in range(30 * 20):
         sim.time = k / 30
         person.command(Intent(np.zeros(3)), sim.time)  # the status never reaches the tablet
-    assert sim.selected_task is None and m.selected is None
+    assert sim.coordinator.state.task is None and m.selected is None
     assert any("gives up" in what for _, what in person.log)
 
 
@@ -320,7 +343,7 @@ def test_the_2dof_input_selects_a_task_during_a_run(browser: Any, artefacts: Pat
         page.get_by_text("Active task: pick(red_mug) — state", exact=False).first.wait_for(
             timeout=TIMEOUT_MS
         )
-        page.get_by_text("✔ selected").first.wait_for(timeout=TIMEOUT_MS)
+        page.get_by_text(f"✔ started {ids[1]}").first.wait_for(timeout=TIMEOUT_MS)
         page.get_by_text("[robot control]").first.wait_for(timeout=TIMEOUT_MS)
         page.screenshot(path=str(artefacts / "tablet_2dof_task.png"))
     finally:
@@ -333,7 +356,7 @@ def test_the_2dof_input_selects_a_task_during_a_run(browser: Any, artefacts: Pat
     assert not errors, errors
     assert reached == [(True, "")]
     assert person.chosen_row == 1 and tablet.model.selected == ids[1] != ids[0], person.log
-    assert person.stage == "done" and sim.device == "robot", person.log
+    assert person.stage == "done" and sim.coordinator.state.device is Device.ARM, person.log
     entered = [state for _, index, state in sim.events if index == 0]
     assert entered[:2] == ["reach", "approach"]
     # on the tablet the arm rested: the commanded hand, in the chair's frame, did not move
