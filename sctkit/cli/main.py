@@ -562,7 +562,8 @@ def main(argv: Sequence[str] | None = None) -> None:
     default="default",
     show_default=True,
     help="Simulated user: default, ideal, tremor, sluggish, idle, stubborn [:key=value,...]; "
-    "semg or hybrid: the default user through the sEMG (or joystick + sEMG) interface.",
+    "semg or hybrid: the default user through the sEMG (or joystick + sEMG) interface; "
+    "tablet: the default user selecting every task on the tablet with the 2-DoF input.",
 )
 @click.option(
     "--replay",
@@ -604,6 +605,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     default=0,
     show_default=True,
     help="The tablet view's port with --gui (0: any free one).",
+)
+@click.option(
+    "--wait",
+    is_flag=True,
+    help="With --gui: hold the simulation until a browser has the tablet view open.",
 )
 @FORMAT
 @LIBRARY

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -93,6 +94,7 @@ def run_command(
     fmt: str,
     gui: bool = False,
     port: int = 0,
+    wait: bool = False,
     perception: str = "sim",
     given: frozenset[str] | set[str] = frozenset(),
     library: Path | None,
@@ -124,16 +126,22 @@ def run_command(
         raise UsageError(f"--port {port}: not a port number (0-65535)")
     if port and not gui:
         raise UsageError("--port is the tablet view's: add --gui")
+    if wait and not gui:
+        raise UsageError("--wait holds the run for the tablet view's browser: add --gui")
     if not (timeout > 0 and timeout < 1e6):
         raise UsageError(f"--timeout must be a positive number of seconds, got {timeout}")
     # --user semg|hybrid[:key=value,...]: the default person, through the sEMG interface
+    # --user tablet[:key=value,...]: the default person, selecting each task on the tablet
     kind, _, rest = user_model.partition(":")
     interface_kind = kind if kind in ("semg", "hybrid") else None
+    on_tablet = kind == "tablet"
+    if on_tablet and replay is not None:
+        raise UsageError("--user tablet selects tasks with a simulated person; --replay replays")
     model = parse_user_model(
         f"default:{rest}"
-        if interface_kind and rest
+        if (interface_kind or on_tablet) and rest
         else "default"
-        if interface_kind
+        if interface_kind or on_tablet
         else user_model
     )
     lib, world_name = runtime_library(world, library)
@@ -217,6 +225,27 @@ def run_command(
         tablet = TabletServer(sim, port=port)
         sim.observers.append(tablet)
         click.echo(f"sct run: tablet view at {tablet.url}", err=True)
+        if wait:
+            click.echo("sct run: waiting for a browser to open the tablet view ...", err=True)
+            try:
+                tablet.wait_for_browser()
+            except KeyboardInterrupt:
+                tablet.close()
+                click.echo("sct run: interrupted before the run", err=True)
+                return 130
+    wrap = None
+    if on_tablet:  # the person reads the tablet (the page's, or one nobody sees)
+        from sctkit.gui.person import NEAR, TabletUser
+        from sctkit.gui.tablet import TabletModel
+
+        if gui:
+            view = tablet.model
+        else:
+            view = TabletModel()
+            sim.observers.append(view)
+
+        def wrap(user: Any) -> Any:
+            return TabletUser(user, sim, view, near=NEAR)
     interface = None
     if interface_kind is not None and rows is None:
         from sctkit.emg.source import SemgInterface
@@ -245,6 +274,7 @@ def run_command(
             sim=sim,
             bindings=bindings,
             interface=interface,
+            wrap=wrap,
         )
     except KeyboardInterrupt:
         interrupted = True
@@ -290,17 +320,30 @@ def run_command(
     else:
         click.echo(_table(table))
         click.echo(
-            f"{summary(table, len(specs))}; "
+            f"{summary(table, max(len(specs), len(table)))}; "
             f"{sim.time:.1f} s simulated in {sim.wall:.1f} s ({rtf:.1f}x real time)"
             + (f"; recorded in {record}" if record else ""),
             err=True,
         )
         if seen:
             click.echo(_perception_table(seen), err=True)
+    ok = len(table) >= len(specs) and not any(r["outcome"] == "failed" for r in table)
+    if gui and not interrupted:  # the page stays up with the summary until Ctrl-C
+        tablet.finish(
+            f"{summary(table, max(len(specs), len(table)))}; {sim.time:.1f} s simulated"
+            + "".join(f"  \n- {r['task']}: {r['outcome']} ({r['reason']})" for r in table)
+        )
+        click.echo(f"sct run: the tablet view stays at {tablet.url}; Ctrl-C to end", err=True)
+        try:
+            while True:
+                time.sleep(0.5)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            tablet.close()
     if interrupted:
         click.echo("sct run: interrupted; the recording holds the run so far", err=True)
         return 130
-    ok = len(table) == len(specs) and not any(r["outcome"] == "failed" for r in table)
     return 0 if ok else 1
 
 

@@ -26,6 +26,7 @@ task is no input at all (``nothing`` of Fig. 5 A).
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,12 @@ __all__ = ["FLICK", "LOOK", "TabletUser"]
 FLICK = 0.3
 """How long (s) the person deflects the input for one step of the highlight (shorter than the
 tablet's auto-repeat delay)."""
+NEAR = 0.3
+"""How close (m) a person selecting every task on the tablet (``sct run --user tablet``) reaches
+before selecting it: beyond the bundled autostart distances (at most 0.25 m)."""
+NEAR_RESIDUAL = 0.15
+"""...and how well lined up with the task's first state's constraints (the Expert tab's
+residual, m and 0.1 m/rad): three times the bundled autostart residual."""
 LOOK = 0.4
 """How long (s), after an input has taken effect, the person takes to read the tablet."""
 GIVE_UP = 15.0
@@ -68,9 +75,13 @@ class TabletUser:
         *,
         want: str | None = None,
         after: float = 0.5,
+        near: float | None = None,
     ) -> None:
         self.user, self.sim, self.view = user, sim, view
         self.want, self.after = want, float(after)
+        self.near = near
+        """Reach on until the tablet shows the wanted task this close (m), then select it
+        (None: at ``after``); a task the list gives no distance is selected at once."""
         self.model = getattr(user, "model", None)
         """The wrapped user's model (lends its pacing to the intents, ``Source``)."""
         self.delay = float(getattr(self.model, "reaction_delay", 0.0))
@@ -111,6 +122,25 @@ class TabletUser:
             None,
         )
 
+    def _close_enough(self, now: float) -> bool:
+        """Whether the wanted task is near enough on the list to select it now (``near``);
+        after :data:`GIVE_UP` seconds of reaching the person selects it from wherever."""
+        if self.near is None or self._reach_since is None:
+            return True
+        if now - self._reach_since > GIVE_UP:
+            return True
+        row = self._wanted()
+        if row is None:
+            return False
+        task = self._task(row)
+        shown = next((r for r in self.view.tasks if r.id == task), None)
+        if shown is None or not math.isfinite(shown.distance):
+            return shown is not None
+        # near, and the hand lined up as the task's first state wants it (the Expert tab's
+        # residual): a task started with the hand beside the object, turned away, fails
+        lined_up = shown.residual is not None and shown.residual <= NEAR_RESIDUAL
+        return shown.distance <= self.near and lined_up
+
     def _task(self, row: int) -> str | None:
         event = self.view.rows(TABS.index("Tasks"))[row].event
         return event.task if isinstance(event, SelectTask) else None
@@ -135,7 +165,7 @@ class TabletUser:
             if view.phase == "reach":
                 if self._reach_since is None:
                     self._reach_since = now
-                if now - self._reach_since >= self.after - 1e-9:
+                if now - self._reach_since >= self.after - 1e-9 and self._close_enough(now):
                     self.stage, self._since = "switch", now
                     self._note(f"head switch → {head_switch(self.sim)}")
                     self._until = now + self.delay + LOOK  # lets go of the reach first

@@ -157,6 +157,7 @@ def run_tasks(
     sim: Simulation | None = None,
     bindings: Sequence[Mapping[str, str]] | None = None,
     interface: Any = None,
+    wrap: Callable[[Any], Any] | None = None,
 ) -> tuple[Simulation, list[TaskResult]]:
     """Run the tasks in order on one simulation.
 
@@ -167,6 +168,8 @@ def run_tasks(
         bindings: :func:`plan_tasks`'s result, when the caller has checked the tasks already.
         interface: A :class:`~sctkit.emg.source.SemgInterface` the simulated user's commands
             go through (``--user semg``); ``None``: the user's device gives them directly.
+        wrap: Puts each task's simulated user behind another source (``--user tablet``: a
+            person who selects the task on the tablet, :class:`~sctkit.gui.person.TabletUser`).
 
     After a task fails, the next ones still run while their PDDL precondition holds in the
     world state (what task inference would offer now, as a user would go on); one that is not
@@ -190,6 +193,8 @@ def run_tasks(
                 from sctkit.emg.source import SemgUser
 
                 user = SemgUser(user, interface)
+            if wrap is not None and shared is None:
+                user = wrap(user)
             label = f"{spec.template}({spec.object})"
 
             def failed(

@@ -418,3 +418,77 @@ def test_sct_run_gui_port_is_checked_before_the_run() -> None:
         code, err = run("--gui", "--port", str(port), "--perception", "truth")
     assert code == 2 and f"--port {port}: cannot listen on 127.0.0.1:{port}" in err
     assert len(err.strip().splitlines()) == 1, err
+
+
+# --- every action of the spec by up, down, left, right and the trigger -------------------------
+
+
+def _go(m: TabletModel, tab: int, row: int) -> Any:
+    """Presses that bring the highlight to ``row`` of ``tab``, then the trigger."""
+    while m.tab != tab:
+        m.press("right")
+    while m.highlight != row:
+        m.press("down")
+    return m.press("trigger")
+
+
+def _row(m: TabletModel, tab: int, text: str) -> int:
+    return next(i for i, r in enumerate(m.rows(tab)) if text in r.text)
+
+
+def test_every_choice_is_reachable_with_the_four_directions_and_the_trigger(
+    kitchen: tuple[WorldState, Any],
+) -> None:
+    world, result = kitchen
+    m, sim = TabletModel(), Sim(world)
+    m.update(sim, Status(result))
+    m.press("down")  # the arm is the device: refused, nothing moves
+    assert m.highlight == 0 and m.message.startswith("✖ refused: the input goes to robot control")
+    sim.coordinator.head_switch()
+    c = sim.coordinator
+    for text, want in [
+        ("direct rotation", lambda s: s.scheme is Scheme.ROTATION),
+        ("direct grasp", lambda s: s.scheme is Scheme.GRASP),
+        ("direct translation", lambda s: s.scheme is Scheme.TRANSLATION),
+        ("speed: slow", lambda s: s.speed is Speed.SLOW),
+        ("speed: very slow", lambda s: s.speed is Speed.VERY_SLOW),
+        ("speed: normal", lambda s: s.speed is Speed.NORMAL),
+        ("whole-body control [WB] is off", lambda s: s.whole_body),
+        ("whole-body control [WB] is on", lambda s: not s.whole_body),
+        ("turn on the spot", lambda s: s.platform_motion.value == "rotation"),
+        ("drive forward and back", lambda s: s.platform_motion.value == "translation"),
+    ]:
+        assert _go(m, 0, _row(m, 0, text)) is not None, (text, m.message)
+        assert want(c.state), (text, c.state)
+        assert m.message.startswith("✔"), m.message
+    # shared control needs a task: refused, with the coordinator's reason on the page
+    before = c.state
+    assert _go(m, 0, _row(m, 0, "shared control")) is None
+    assert c.state == before and "✖ refused: shared control needs a task" in m.panel_f()
+    # any offered task, not only the likeliest: the third one starts
+    third = m.tasks[2].id
+    assert isinstance(_go(m, 1, _row(m, 1, third)), SelectTask)
+    assert c.state.task == third and c.state.scheme is Scheme.SHARED
+    assert f"✔ started {third}" in m.panel_f() and "● running" in m.panel_d()
+    # another task while it runs: refused, nothing changes
+    before = c.state
+    assert _go(m, 1, _row(m, 1, m.tasks[0].id)) is None
+    assert c.state == before
+    assert f"✖ refused: cannot start '{m.tasks[0].id}' while task '{third}' runs" in m.panel_f()
+    # the abort row, on top of the task list while a task runs
+    assert _go(m, 1, _row(m, 1, "■ abort")) is not None
+    assert c.state.task is None and "■ abort" not in m.panel_d()
+    # the expert tab: information only
+    assert _go(m, 2, 0) is None and "nothing to select here" in m.message
+
+
+def test_panels_read_as_text(kitchen: tuple[WorldState, Any]) -> None:
+    """No Python reprs on the page: no dicts, no enum reprs, no quotes of lists."""
+    world, result = kitchen
+    m, sim = TabletModel(), Sim(world)
+    m.update(sim, Status(result))
+    m.world_model(sim)
+    for tab in range(3):
+        m.tab = tab
+        for text in (m.panel_a(), m.panel_b(), m.panel_c(), m.panel_d(), m.panel_e(), m.panel_f()):
+            assert "{" not in text and "<" not in text and "Scheme." not in text, text
