@@ -492,3 +492,90 @@ def test_panels_read_as_text(kitchen: tuple[WorldState, Any]) -> None:
         m.tab = tab
         for text in (m.panel_a(), m.panel_b(), m.panel_c(), m.panel_d(), m.panel_e(), m.panel_f()):
             assert "{" not in text and "<" not in text and "Scheme." not in text, text
+
+
+def test_sct_run_gui_wait_user_tablet_in_a_browser(browser: Any, artefacts: Path) -> None:
+    """``sct run pick --object red_mug --gui --wait --user tablet``: the run holds until the
+    page is open; the simulated person selects the task on the page's tablet with the 2-DoF
+    input (the page shows the tablet as the device and the task started); when the run ends
+    the page stays up with the summary until Ctrl-C, which ends the command with the run's
+    exit code."""
+    import os
+    import re
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sctkit", "run", "pick", "--object", "red_mug", "--gui",
+         "--wait", "--user", "tablet", "--perception", "truth"],
+        stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env,
+    )  # fmt: skip
+    lines: list[str] = []
+
+    def read_until(pattern: str, timeout: float = 60.0) -> re.Match[str]:
+        assert proc.stderr is not None
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            line = proc.stderr.readline()
+            if not line:
+                break
+            lines.append(line)
+            found = re.search(pattern, line)
+            if found:
+                return found
+        raise AssertionError(f"no {pattern!r} in:\n{''.join(lines)}")
+
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    try:
+        url = read_until(r"tablet view at (\S+)").group(1)
+        read_until("waiting for a browser")
+        time.sleep(2.0)
+        assert proc.poll() is None and not any("pick(red_mug):" in x for x in lines)  # held
+        page.goto(url)
+        page.get_by_text("[tablet]").first.wait_for(timeout=60_000)
+        page.get_by_text("✔ started pick(red_mug, table, edan_hand)").first.wait_for(
+            timeout=60_000
+        )
+        page.screenshot(path=str(artefacts / "tablet_user_selected.png"))
+        page.get_by_text("The run has ended: 1/1 tasks succeeded").first.wait_for(timeout=120_000)
+        page.screenshot(path=str(artefacts / "tablet_user_summary.png"))
+        read_until("stays at")
+        time.sleep(1.0)
+        assert proc.poll() is None  # the page is still served
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        page.close()
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, "".join(lines) + err
+    assert "Traceback" not in err and "pick(red_mug)" in out and "yes" in out
+
+
+def test_sct_run_user_tablet_and_wait_are_checked(tmp_path: Path) -> None:
+    """``--user tablet`` runs a task headless (the person reads a tablet nobody sees);
+    ``--wait`` without ``--gui`` and ``--user tablet`` with ``--replay`` are one line, exit 2."""
+    from click.testing import CliRunner
+
+    from sctkit.cli.main import cli
+
+    def run(*args: str) -> Any:
+        return CliRunner().invoke(cli, ["run", "pick", "--object", "red_mug", *args])
+
+    out = run("--user", "tablet", "--perception", "truth", "--format", "json")
+    assert out.exit_code == 0, out.output
+    import json
+
+    assert json.loads(out.stdout)["results"][0]["outcome"] == "ok"
+    out = run("--wait")
+    assert out.exit_code == 2 and "--wait holds the run for the tablet view's browser: add --gui" in (
+        out.stderr
+    )
+    replay = tmp_path / "inputs.csv"
+    replay.write_text("t,u0\n0,0\n")
+    out = run("--user", "tablet", "--replay", str(replay))
+    assert out.exit_code == 2 and "--user tablet selects tasks" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
