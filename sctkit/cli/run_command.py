@@ -246,6 +246,7 @@ def run_command(
 
         def wrap(user: Any) -> Any:
             return TabletUser(user, sim, view, near=NEAR)
+
     interface = None
     if interface_kind is not None and rows is None:
         from sctkit.emg.source import SemgInterface

@@ -124,9 +124,7 @@ def draw_geoms(
             if kind == mujoco.mjtGeom.mjGEOM_BOX:
                 handles[g] = sc.add_box(name, color, 2 * size, position=pos, wxyz=wxyz)
             elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
-                handles[g] = sc.add_icosphere(
-                    name, float(size[0]), color, position=pos, wxyz=wxyz
-                )
+                handles[g] = sc.add_icosphere(name, float(size[0]), color, position=pos, wxyz=wxyz)
             elif kind in (mujoco.mjtGeom.mjGEOM_CYLINDER, mujoco.mjtGeom.mjGEOM_CAPSULE):
                 handles[g] = sc.add_cylinder(
                     name, float(size[0]), float(2 * size[1]), color, position=pos, wxyz=wxyz

@@ -32,8 +32,8 @@ from typing import Any
 import numpy as np
 
 from sctkit.gui.tablet import RELEASE, TABS, TabletModel, head_switch
-from sctkit.runtime.coordination import Device, SelectTask
 from sctkit.run.person import Intent
+from sctkit.runtime.coordination import Device, SelectTask
 from sctkit.runtime.se3 import Array
 
 __all__ = ["FLICK", "LOOK", "TabletUser"]

@@ -754,9 +754,10 @@ class TabletServer:
             pos = np.array(data.geom_xpos[g], float)
             wxyz = se3.matrix_to_quat(np.array(data.geom_xmat[g]).reshape(3, 3))
             # a geom that moved less than a millimetre (and a milliradian) is not sent again
-            if float(np.abs(pos - handle.position).max()) > 1e-3 or float(
-                np.abs(wxyz - handle.wxyz).max()
-            ) > 5e-4:
+            if (
+                float(np.abs(pos - handle.position).max()) > 1e-3
+                or float(np.abs(wxyz - handle.wxyz).max()) > 5e-4
+            ):
                 handle.position, handle.wxyz = pos, wxyz
 
     def _draw_world(self) -> None:
@@ -768,7 +769,5 @@ class TabletServer:
             if pos is None:
                 continue
             target = name == self.model.target and self.model.phase != "idle"
-            sc.add_icosphere(
-                f"/world/{name}", 0.015, _color(state, target), position=pos
-            )
+            sc.add_icosphere(f"/world/{name}", 0.015, _color(state, target), position=pos)
             sc.add_label(f"/world/{name}/label", f"{name}: {state}", position=(0.0, 0.0, 0.06))

@@ -428,7 +428,9 @@ class Plant:
         :data:`HAND_EFFORT` (the grip once the fingers stall on an object); none while
         ``hand_lock`` holds the fingers round a free object."""
         if self.hand_velocity is not None:  # the user's direct grasp control
-            return HandDrive(self._tendon, self._hand_act, self.hand_velocity, HAND_GAIN, HAND_EFFORT)
+            return HandDrive(
+                self._tendon, self._hand_act, self.hand_velocity, HAND_GAIN, HAND_EFFORT
+            )
         v_des = -HAND_SPEED if self.hand_command == "open" else HAND_SPEED
         if self.hand_command != "open" and self.data.eq_active[self._hand_lock]:
             return HandDrive(self._tendon, self._hand_act, 0.0, HAND_GAIN, 0.0)  # it rests

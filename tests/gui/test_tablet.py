@@ -163,7 +163,10 @@ def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) ->
     assert not thread.is_alive(), "the run did not stop"
     assert not errors, errors
     assert tablet.model.selected == ids[want]
-    assert [type(e).__name__ for e, _ in sim.coordinator.history][:2] == ["HeadSwitch", "SelectTask"]
+    assert [type(e).__name__ for e, _ in sim.coordinator.history][:2] == [
+        "HeadSwitch",
+        "SelectTask",
+    ]
     entered = [state for _, index, state in sim.events if index == 0]
     assert entered[:2] == ["reach", "approach"]  # pick's start state, entered on the selection
     assert sim.time < 40.0  # started by the selection, long before the reach gave up
@@ -536,9 +539,7 @@ def test_sct_run_gui_wait_user_tablet_in_a_browser(browser: Any, artefacts: Path
         assert proc.poll() is None and not any("pick(red_mug):" in x for x in lines)  # held
         page.goto(url)
         page.get_by_text("[tablet]").first.wait_for(timeout=60_000)
-        page.get_by_text("✔ started pick(red_mug, table, edan_hand)").first.wait_for(
-            timeout=60_000
-        )
+        page.get_by_text("✔ started pick(red_mug, table, edan_hand)").first.wait_for(timeout=60_000)
         page.screenshot(path=str(artefacts / "tablet_user_selected.png"))
         page.get_by_text("The run has ended: 1/1 tasks succeeded").first.wait_for(timeout=120_000)
         page.screenshot(path=str(artefacts / "tablet_user_summary.png"))
@@ -571,8 +572,9 @@ def test_sct_run_user_tablet_and_wait_are_checked(tmp_path: Path) -> None:
 
     assert json.loads(out.stdout)["results"][0]["outcome"] == "ok"
     out = run("--wait")
-    assert out.exit_code == 2 and "--wait holds the run for the tablet view's browser: add --gui" in (
-        out.stderr
+    assert (
+        out.exit_code == 2
+        and "--wait holds the run for the tablet view's browser: add --gui" in (out.stderr)
     )
     replay = tmp_path / "inputs.csv"
     replay.write_text("t,u0\n0,0\n")

@@ -183,3 +183,35 @@ def test_in_a_task_the_device_decides_and_a_cancel_ends_it(lib: Any) -> None:
     moved = float(np.linalg.norm(in_chair(before[-1]) - in_chair(before[0])))
     assert spread < 1e-3 < moved, (spread, moved)  # the user's input moved it before the switch
     assert any(np.abs(s.u).max() > 0.1 for s in held)  # while the user kept giving input
+
+
+def test_a_reach_interrupted_by_the_tablet_goes_on_after_it(lib: Any) -> None:
+    """The head switch to the tablet during a reach rests the arm; back on the arm, the
+    simulated person's reach goes on and the task starts and succeeds (a new user found the
+    run never recovered)."""
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import TaskSpec, run_tasks
+
+    ws = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, ws)
+    times: dict[str, float] = {}
+
+    def operate(s: Simulation, status: Any) -> None:
+        if status.phase != "reach":
+            return
+        since = times.setdefault("reach", s.time)
+        if "tablet" not in times and s.time - since > 1.0:
+            times["tablet"] = s.time
+            s.coordinator.head_switch()
+        elif "tablet" in times and "arm" not in times and s.time - times["tablet"] > 2.0:
+            times["arm"] = s.time
+            while s.coordinator.head_switch().device is not Device.ARM:
+                pass
+
+    sim.observers.append(operate)
+    _, results = run_tasks(
+        lib, ws, [TaskSpec("pick", "red_mug")], model=USER_MODELS["default"], sim=sim
+    )
+    assert "arm" in times and results[0].success, results[0]
+    rested = [s.x_sct[:3, 3] for s in sim.samples if times["tablet"] + 0.1 < s.t < times["arm"]]
+    assert max(float(np.linalg.norm(p - rested[0])) for p in rested) < 2e-3  # the arm rested
