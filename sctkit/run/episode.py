@@ -110,7 +110,8 @@ class Status:
     state: str
     """The template's state (``reach`` while reaching)."""
     mode: str
-    """The control scheme: ``translation``/``rotation`` (direct control) or ``sct``."""
+    """The control scheme: ``translation``/``rotation``/``grasp`` (direct control), ``sct``
+    in a task, ``wheelchair`` while the person drives the chair to a task."""
     u: Array
     trigger: bool
     inference: Any = None
