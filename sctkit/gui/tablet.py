@@ -484,7 +484,7 @@ class TabletModel:
 
     def panel_d(self) -> str:
         tabs = " | ".join(f"**[{t}]**" if i == self.tab else t for i, t in enumerate(TABS))
-        lines = [f"**D** {tabs}", ""]  # a blank line: the rows are a Markdown list
+        lines = [f"**D** {tabs}  ", "▶ highlighted, ▸ in effect", ""]  # then a Markdown list
         for i, row in enumerate(self.rows()):
             mark = "▶" if i == self.highlight and row.event is not None else "·"
             lines.append(f"- {mark} {row.text}")

@@ -12,8 +12,17 @@ runs one template on it, the spec's loop at its three rates:
   state its ``robot`` parameters are applied: stiffness and damping ratio of the impedance,
   the elbow target of the null-space task, the hand command.
 - **10 Hz, task inference**, while the user reaches for a task (:meth:`Simulation.reach`): a
-  cycle on the commanded EE pose, until it starts the task. Once a template runs, nothing
-  here reads the inference's proposals (no tablet view yet), so it is not cycled then.
+  cycle on the commanded EE pose, until it starts the task. Once a template runs it is cycled
+  only for observers (the tablet view's task list), given ``inference``.
+
+**Coordination** (§2.2): :attr:`Simulation.coordinator` holds the device the user controls,
+the control scheme, the interpolators' speed, the wheelchair's mode and the running task. The
+user's input goes to that device: the arm (direct translation, rotation or grasp while
+reaching, the template's input mappings in a task), the wheelchair (driven through the
+platform's admittance, the arm riding with it), the tablet or nothing (the arm rests, the
+template sees no input). Task inference's autostart, a selection on the tablet (or the
+simulated person's, abbreviated) and a template's end are its events; a task cancelled on
+the tablet ends at once, failed.
 - **1 kHz, the control tick**: interpolator → impedance controller → ``mj_step`` with the
   divergence guard (:class:`~sctkit.sim.runner.SimulationDiverged` ends the run with a report).
 
@@ -76,12 +85,18 @@ from sctkit.run.plant_view import PlantView
 from sctkit.run.success import Success
 from sctkit.runtime import se3
 from sctkit.runtime.coordination import (
+    Cancel,
+    CoordinationEvent,
     CoordinationState,
     Coordinator,
     Device,
     IllegalEvent,
     PlatformMotion,
     Scheme,
+    SelectScheme,
+    SelectTask,
+    TaskFinished,
+    TaskStartedByInference,
 )
 from sctkit.runtime.inference import task_id
 from sctkit.runtime.interpreter import SCT_RATE_HZ
@@ -246,7 +261,7 @@ class Simulation(Plant):
         a scheme chosen on the tablet meanwhile stays. Returns the wish."""
         state = self.coordinator.state
         if wanted is not before and state.scheme is not wanted and not state.task:
-            self.coordinator.select_scheme(wanted, via_tablet=False)
+            self._process(SelectScheme(wanted, via_tablet=False))
         return wanted
 
     def _set_speed(self, params: Any) -> None:
@@ -434,7 +449,7 @@ class Simulation(Plant):
         )
         target_ref = task.fsm.get("target", {}) if task is not None else {}
         self._rest_platform()  # while the user drives and reaches
-        planned = task_id(template, bindings)
+        planned = self._task_id(template, bindings)
         if self.coordinator.state.task is not None:
             return True, ""  # chosen on the tablet already
         by_hand = task is None or task.autostart is None or target_ref.get("object") != "object"
@@ -467,10 +482,26 @@ class Simulation(Plant):
             self.wall += _time.perf_counter() - wall0
             self.cpu += _time.thread_time() - cpu0
 
+    def _task_id(self, template: str, bindings: Mapping[str, str]) -> str:
+        """The grounded task's id (task inference's), in the template's parameter order."""
+        names = [name for name, _ in self.lib.templates[template].parameters]
+        if set(names) != set(bindings):
+            return task_id(template, bindings)
+        return task_id(template, {name: bindings[name] for name in names})
+
     def _start_by_hand(self, planned: str) -> None:
         """The simulated person picks ``planned`` from the task list (their navigation not
         simulated)."""
-        self.coordinator.select_task(planned, via_tablet=False)
+        self._process(SelectTask(planned, via_tablet=False))
+
+    def _process(self, event: CoordinationEvent) -> bool:
+        """An event of this loop's to the coordinator; False when refused: only when the
+        tablet's thread changed the state since this loop read it (its event came first)."""
+        try:
+            self.coordinator.handle(event)
+        except IllegalEvent:
+            return False
+        return True
 
     def await_selection(
         self,
@@ -615,7 +646,7 @@ class Simulation(Plant):
                 lined_up = len(waypoints) == 1  # on the last leg, behind the target
                 if lined_up and r.autostart is not None and r.autostart.id == task.id:
                     self._release_chair()
-                    self.coordinator.task_started_by_inference(task.id)
+                    self._process(TaskStartedByInference(task.id))
                     return True, ""
             if now >= next_sct - 1e-9:
                 next_sct += dt_sct
@@ -719,7 +750,7 @@ class Simulation(Plant):
         """
         index = len(self.results)
         run = TaskRun(self.lib, self.world, template, bindings)
-        me = task_id(template, run.bindings)
+        me = self._task_id(template, run.bindings)
         coordinator = self.coordinator
         if coordinator.state.task is None:  # run directly (a replay, a test): started by hand
             self._start_by_hand(me)
@@ -850,10 +881,8 @@ class Simulation(Plant):
         finally:
             self._let_go()
             if coordinator.state.task == me:
-                if finished:
-                    coordinator.task_finished(me)
-                else:  # timed out, diverged, the replay ended: the task is stopped
-                    coordinator.cancel()
+                # finished, or timed out, diverged, the replay ended: the task is stopped
+                self._process(TaskFinished(me) if finished else Cancel())
         self.wall += _time.perf_counter() - wall0
         self.cpu += _time.thread_time() - cpu0
         outcome = "failed"

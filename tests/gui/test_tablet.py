@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -60,7 +61,7 @@ def test_the_panels_show_the_status(kitchen: tuple[WorldState, Any]) -> None:
     assert "the arm, direct translation" in m.panel_a()
     assert "velocity integration" in m.panel_b() and "{" not in m.panel_b()
     assert "u[0] +0.30` ●" in m.panel_c() and "u[1] -0.05` ○" in m.panel_c()
-    assert m.panel_d().count("▶") == 1 and "[Tasks]" in m.panel_d()
+    assert m.panel_d().count("- ▶") == 1 and "[Tasks]" in m.panel_d()
     assert "- red_mug: " in m.panel_e() and "◀ target" in m.panel_e()
     assert "reaching towards pick(red_mug)" in m.panel_f()
 
@@ -449,7 +450,7 @@ def test_every_choice_is_reachable_with_the_four_directions_and_the_trigger(
     assert m.highlight == 0 and m.message.startswith("✖ refused: the input goes to robot control")
     sim.coordinator.head_switch()
     c = sim.coordinator
-    for text, want in [
+    checks: list[tuple[str, Callable[[CoordinationState], bool]]] = [
         ("direct rotation", lambda s: s.scheme is Scheme.ROTATION),
         ("direct grasp", lambda s: s.scheme is Scheme.GRASP),
         ("direct translation", lambda s: s.scheme is Scheme.TRANSLATION),
@@ -460,7 +461,8 @@ def test_every_choice_is_reachable_with_the_four_directions_and_the_trigger(
         ("whole-body control [WB] is on", lambda s: not s.whole_body),
         ("turn on the spot", lambda s: s.platform_motion.value == "rotation"),
         ("drive forward and back", lambda s: s.platform_motion.value == "translation"),
-    ]:
+    ]
+    for text, want in checks:
         assert _go(m, 0, _row(m, 0, text)) is not None, (text, m.message)
         assert want(c.state), (text, c.state)
         assert m.message.startswith("✔"), m.message
@@ -480,7 +482,8 @@ def test_every_choice_is_reachable_with_the_four_directions_and_the_trigger(
     assert f"✖ refused: cannot start '{m.tasks[0].id}' while task '{third}' runs" in m.panel_f()
     # the abort row, on top of the task list while a task runs
     assert _go(m, 1, _row(m, 1, "■ abort")) is not None
-    assert c.state.task is None and "■ abort" not in m.panel_d()
+    after: CoordinationState = c.state
+    assert after.task is None and "■ abort" not in m.panel_d()
     # the expert tab: information only
     assert _go(m, 2, 0) is None and "nothing to select here" in m.message
 
@@ -581,3 +584,43 @@ def test_sct_run_user_tablet_and_wait_are_checked(tmp_path: Path) -> None:
     out = run("--user", "tablet", "--replay", str(replay))
     assert out.exit_code == 2 and "--user tablet selects tasks" in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_page_presses_count_once_each_whatever_the_joystick_holds(
+    kitchen: tuple[WorldState, Any],
+) -> None:
+    """A simulated user holding the joystick right (which would step the tab on auto-repeat)
+    while a person presses the page's buttons: every press counts once, and the held
+    joystick steps nothing once the page is in use."""
+    world, result = kitchen
+    m, sim = TabletModel(), Sim(world)
+    sim.coordinator.head_switch()
+    t = 0.0
+    for k in range(90):  # 3 s of a held deflection, a press every 0.3 s
+        t = k / 30
+        m.update(sim, _status(result, t, (1.0, 0.0), False))
+        if k % 9 == 4:
+            m.press("down")
+    assert (m.tab, m.highlight) == (1, 10 % len(m.rows(1))), (m.tab, m.highlight)
+
+
+def test_the_task_list_stays_live_during_a_task(lib: Any) -> None:
+    """Task inference is cycled for the tablet while a template runs: the list's distances
+    follow the hand."""
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import TaskSpec, run_tasks
+    from sctkit.run.simulation import Simulation
+
+    ws = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, ws)
+    m = TabletModel()
+    seen: list[tuple[float, ...]] = []
+
+    def watch(_sim: Any, status: Any) -> None:
+        if status.phase == "task":
+            seen.append(tuple(r.distance for r in m.tasks))
+
+    sim.observers += [m, watch]
+    run_tasks(lib, ws, [TaskSpec("pick", "red_mug")], model=USER_MODELS["ideal"], sim=sim)
+    assert len(seen) > 30 and len(set(seen)) > 5, seen[:3]
+    assert m.not_offered  # and the why-not list with it
