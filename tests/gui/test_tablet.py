@@ -624,3 +624,39 @@ def test_the_task_list_stays_live_during_a_task(lib: Any) -> None:
     run_tasks(lib, ws, [TaskSpec("pick", "red_mug")], model=USER_MODELS["ideal"], sim=sim)
     assert len(seen) > 30 and len(set(seen)) > 5, seen[:3]
     assert m.not_offered  # and the why-not list with it
+
+
+@pytest.mark.slow
+def test_the_kitchen_through_the_tablet(lib: Any) -> None:
+    """``--user tablet``'s person does the whole kitchen scenario (seed 0, on the truth),
+    selecting every task on the tablet with the 2-DoF input: none is started by task
+    inference or by the simulation's abbreviated selection."""
+    from sctkit.dsl.library import bundled_root
+    from sctkit.gui.person import NEAR, TabletUser
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import load_scenario, run_tasks
+    from sctkit.run.simulation import Simulation
+
+    _, world_name, specs = load_scenario(bundled_root() / "scenarios" / "kitchen.yaml")
+    ws = WorldState.from_world(lib, world_name)
+    sim = Simulation(lib, ws)
+    view = TabletModel()
+    sim.observers.append(view)
+    people: list[TabletUser] = []
+
+    def wrap(user: Any) -> TabletUser:
+        people.append(TabletUser(user, sim, view, near=NEAR))
+        return people[-1]
+
+    _, results = run_tasks(lib, ws, specs, model=USER_MODELS["default"], sim=sim, wrap=wrap)
+    assert [r.outcome for r in results] == ["ok"] * len(specs), [
+        (r.task, r.reason) for r in results
+    ]
+    from sctkit.runtime.coordination import TaskStartedByInference
+
+    starts = [
+        e for e, _ in sim.coordinator.history if isinstance(e, SelectTask | TaskStartedByInference)
+    ]
+    assert len(starts) == len(specs), starts
+    assert all(isinstance(e, SelectTask) and e.via_tablet for e in starts), starts
+    assert all(any("pulls the trigger" in w for _, w in p.log) for p in people)
