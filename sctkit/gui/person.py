@@ -16,6 +16,12 @@ seconds into a reach, the person chooses the task on the tablet instead (§2.1.2
    the input is at rest, presses the head switch until the arm is the device again (one
    press per SCT step: tablet → wheelchair → nothing → arm).
 
+With ``near`` (``sct run --user tablet``: :data:`NEAR`) the person first reaches on until the
+tablet lists the task that close and lined up (:data:`NEAR_RESIDUAL`), so that it starts where
+the reach would have started it. The simulation leaves every start to this person
+(``selects_on_tablet``): no abbreviated selection, and a task offered by hand only waits for
+theirs (:meth:`~sctkit.run.simulation.Simulation.await_selection`).
+
 Every deflection and press goes through the wrapped user (its reaction delay, low-pass,
 noise, tremor, wrong-direction episodes, trigger delay and hold), out of :meth:`command` into
 the simulation, and from its :class:`~sctkit.run.simulation.Status` into
@@ -36,7 +42,7 @@ from sctkit.run.person import Intent
 from sctkit.runtime.coordination import Device, SelectTask
 from sctkit.runtime.se3 import Array
 
-__all__ = ["FLICK", "LOOK", "TabletUser"]
+__all__ = ["FLICK", "LOOK", "NEAR", "NEAR_RESIDUAL", "TabletUser"]
 
 FLICK = 0.3
 """How long (s) the person deflects the input for one step of the highlight (shorter than the

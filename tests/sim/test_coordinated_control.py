@@ -215,3 +215,30 @@ def test_a_reach_interrupted_by_the_tablet_goes_on_after_it(lib: Any) -> None:
     assert "arm" in times and results[0].success, results[0]
     rested = [s.x_sct[:3, 3] for s in sim.samples if times["tablet"] + 0.1 < s.t < times["arm"]]
     assert max(float(np.linalg.norm(p - rested[0])) for p in rested) < 2e-3  # the arm rested
+
+
+def test_another_task_chosen_on_the_tablet_runs_before_the_planned_one(lib: Any) -> None:
+    """Reaching for pick(red_mug), the user starts pick(lab_bottle) on the tablet: that task
+    runs (it is reported first), then the plan goes on with pick(red_mug)."""
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import TaskSpec, run_tasks
+
+    ws = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, ws)
+    other = "pick(lab_bottle, table, edan_hand)"
+
+    def choose(s: Simulation, status: Any) -> None:
+        if status.phase == "reach" and not s.results and s.coordinator.state.task is None:
+            if s.coordinator.state.device is Device.ARM:
+                s.coordinator.head_switch()
+            offered = [t.id for t in status.inference.likely] if status.inference else []
+            if other in offered:
+                s.coordinator.select_task(other, offered)
+
+    sim.observers.append(choose)
+    _, results = run_tasks(
+        lib, ws, [TaskSpec("pick", "red_mug")], model=USER_MODELS["idle"], sim=sim, timeout=3.0
+    )
+    assert [r.task for r in results] == ["pick(lab_bottle)", "pick(red_mug)"], results
+    assert results[0].states[0][1] == "approach"  # it started (and, with no input, timed out)
+    assert results[1].template == "pick" and results[1].bindings["object"] == "red_mug"
