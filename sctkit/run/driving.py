@@ -20,6 +20,7 @@ from sctkit.run.episode import (
 )
 from sctkit.run.person import Intent
 from sctkit.runtime import se3
+from sctkit.runtime.coordination import Device
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.se3 import Array
 from sctkit.runtime.task import TaskRun
@@ -62,6 +63,10 @@ HAND_CLEARANCE = 0.30
 """How close (m) the hand's centre may come to the world's geoms' bounding boxes, as predicted,
 while the chair turns in place: the fingers reach 8.5 cm past the palm, and a chair turning on
 its casters drifts 0.2-0.3 m from its axle (measured)."""
+
+DRIVING_DEVICES = (Device.ARM, Device.WHEELCHAIR)
+"""The devices with which the simulated person's drive to a task moves the chair (their switch
+between the arm and the wheelchair is not simulated); on the tablet or nothing it rests."""
 
 DRIVE_SETTLE = 2.0
 """At most this long (s) the chair is given to come to rest after driving."""
@@ -338,7 +343,8 @@ class Driver:
                     except ReplayEnded:
                         return False, "the replay ended while driving"
                     uu = np.zeros(3)
-                    uu[: len(u)] = u
+                    if self.sim.coordinator.state.device in DRIVING_DEVICES:
+                        uu[: len(u)] = u  # on the tablet or nothing: the chair and arm rest
                     if leg == "hand":
                         self.sim.platform.command = None
                         x_cmd = vi.step(uu, "translation", None, dt_sct).pose

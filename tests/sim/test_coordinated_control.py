@@ -242,3 +242,36 @@ def test_another_task_chosen_on_the_tablet_runs_before_the_planned_one(lib: Any)
     assert [r.task for r in results] == ["pick(lab_bottle)", "pick(red_mug)"], results
     assert results[0].states[0][1] == "approach"  # it started (and, with no input, timed out)
     assert results[1].template == "pick" and results[1].bindings["object"] == "red_mug"
+
+
+def test_the_drive_to_a_task_rests_while_the_tablet_is_the_device(lib: Any) -> None:
+    """open_drawer's target is beyond the arm's reach: the person drives the chair there; for
+    the two seconds the head switch has the tablet active the chair comes to rest, then the
+    drive goes on and the task succeeds."""
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import TaskSpec, run_tasks
+
+    ws = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, ws)
+    times: dict[str, float] = {}
+
+    def operate(s: Simulation, status: Any) -> None:
+        if status.phase != "drive":
+            return
+        since = times.setdefault("drive", s.time)
+        if "tablet" not in times and s.time - since > 1.0:
+            times["tablet"] = s.time
+            s.coordinator.head_switch()
+        elif "tablet" in times and "arm" not in times and s.time - times["tablet"] > 2.0:
+            times["arm"] = s.time
+            while s.coordinator.head_switch().device is not Device.ARM:
+                pass
+
+    sim.observers.append(operate)
+    _, results = run_tasks(
+        lib, ws, [TaskSpec("open_drawer", "kitchen_drawer")], model=USER_MODELS["default"], sim=sim
+    )
+    assert "arm" in times and results[0].success, results[0]
+    # the last second on the tablet: the chair at rest (its admittance lag is the first)
+    still = [s.base for s in sim.samples if times["tablet"] + 1.0 < s.t < times["arm"]]
+    assert still and max(float(np.abs(b - still[0])[:2].max()) for b in still) < 5e-3
