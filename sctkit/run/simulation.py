@@ -235,9 +235,12 @@ class Simulation(Plant):
             self.platform.command, self._user_drives = None, False
             self.platform.pi.reset()
 
-    def _direct(self, vi: VelocityIntegrator, u: Array, dt: float) -> tuple[Array, bool]:
+    def _direct(
+        self, vi: VelocityIntegrator, u: Array, dt: float, f_v: Array | None = None
+    ) -> tuple[Array, bool]:
         """One step of direct control (§2.3.4) with the coordinator's device and scheme:
-        ``(X_d in the base frame, whether the chair is driven)``."""
+        ``(X_d in the base frame, whether the chair is driven)``; ``f_v``: the workspace
+        boundary force (base frame) that stops the translation into a wall, if any."""
         state = self.coordinator.state
         uu = np.zeros(3)
         if state.device is Device.ARM:
@@ -253,7 +256,7 @@ class Simulation(Plant):
             self.hand_velocity = 0.0  # out of grasp control the hand holds where it is
         if not state.scheme.direct:  # a task was just started: it takes over at once
             return vi.pose, chair
-        return vi.step(uu, str(state.scheme), None, dt).pose, chair
+        return vi.step(uu, str(state.scheme), f_v, dt).pose, chair
 
     def _person_scheme(self, wanted: Scheme, before: Scheme | None) -> Scheme:
         """The simulated person's own switch between translation and rotation while reaching
