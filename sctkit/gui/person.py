@@ -5,7 +5,7 @@
 seconds into a reach, the person chooses the task on the tablet instead (§2.1.2):
 
 1. **switch**: one press of the head switch (:func:`~sctkit.gui.tablet.head_switch`) makes the
-   tablet the controlled device (``Simulation.device``; the arm rests); the person lets go;
+   tablet the controlled device (the simulation's coordinator; the arm rests); the person lets go;
 2. **navigate**: the person reads the tablet (:class:`~sctkit.gui.tablet.TabletModel`: the
    tab, the task list, the highlighted row ``h``) and, with ``i`` the row of the wanted task:
    on another tab than the task list flicks x towards it; with ``h != i`` flicks y once (down,
@@ -13,32 +13,46 @@ seconds into a reach, the person chooses the task on the tablet instead (§2.1.2
    the user's reaction delay plus :data:`LOOK` s before reading the tablet again; with
    ``h == i`` wants the trigger until the tablet shows it pressed;
 3. **leave**: once the tablet shows the wanted task selected, the person lets go and, when
-   the input is at rest, presses the head switch until the robot is the device again (one
-   press per SCT step: tablet → wheelchair → nothing → robot).
+   the input is at rest, presses the head switch until the arm is the device again (one
+   press per SCT step: tablet → wheelchair → nothing → arm).
+
+With ``near`` (``sct run --user tablet``: :data:`NEAR`) the person first reaches on until the
+tablet lists the task that close and lined up (:data:`NEAR_RESIDUAL`), so that it starts where
+the reach would have started it. The simulation leaves every start to this person
+(``selects_on_tablet``): no abbreviated selection, and a task offered by hand only waits for
+theirs (:meth:`~sctkit.run.simulation.Simulation.await_selection`).
 
 Every deflection and press goes through the wrapped user (its reaction delay, low-pass,
 noise, tremor, wrong-direction episodes, trigger delay and hold), out of :meth:`command` into
 the simulation, and from its :class:`~sctkit.run.simulation.Status` into
 :meth:`TabletModel.navigate <sctkit.gui.tablet.TabletModel.navigate>`: the selection is made by
-the tablet's navigation, never here. While the device is not the robot, what reaches a running
+the tablet's navigation, never here. While the device is not the arm, what reaches a running
 task is no input at all (``nothing`` of Fig. 5 A).
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
 from sctkit.gui.tablet import RELEASE, TABS, TabletModel, head_switch
 from sctkit.run.person import Intent
+from sctkit.runtime.coordination import Device, SelectTask
 from sctkit.runtime.se3 import Array
 
-__all__ = ["FLICK", "LOOK", "TabletUser"]
+__all__ = ["FLICK", "LOOK", "NEAR", "NEAR_RESIDUAL", "TabletUser"]
 
 FLICK = 0.3
 """How long (s) the person deflects the input for one step of the highlight (shorter than the
 tablet's auto-repeat delay)."""
+NEAR = 0.3
+"""How close (m) a person selecting every task on the tablet (``sct run --user tablet``) reaches
+before selecting it: beyond the bundled autostart distances (at most 0.25 m)."""
+NEAR_RESIDUAL = 0.15
+"""...and how well lined up with the task's first state's constraints (the Expert tab's
+residual, m and 0.1 m/rad): three times the bundled autostart residual."""
 LOOK = 0.4
 """How long (s), after an input has taken effect, the person takes to read the tablet."""
 GIVE_UP = 15.0
@@ -56,6 +70,9 @@ class TabletUser:
         after: Seconds into the reach at which the person turns to the tablet.
     """
 
+    selects_on_tablet = True
+    """The simulation leaves every selection to this person (no abbreviated one)."""
+
     def __init__(
         self,
         user: Any,
@@ -64,9 +81,13 @@ class TabletUser:
         *,
         want: str | None = None,
         after: float = 0.5,
+        near: float | None = None,
     ) -> None:
         self.user, self.sim, self.view = user, sim, view
         self.want, self.after = want, float(after)
+        self.near = near
+        """Reach on until the tablet shows the wanted task this close (m), then select it
+        (None: at ``after``); a task the list gives no distance is selected at once."""
         self.model = getattr(user, "model", None)
         """The wrapped user's model (lends its pacing to the intents, ``Source``)."""
         self.delay = float(getattr(self.model, "reaction_delay", 0.0))
@@ -90,14 +111,45 @@ class TabletUser:
         self.log.append((self._now(), what))
 
     def _wanted(self) -> int | None:
-        """The row of the wanted task in the list the tablet shows."""
-        rows = [r.id for r in self.view.tasks]
+        """The row of the wanted task in the task list the tablet shows."""
+        rows = [
+            r.event.task if isinstance(r.event, SelectTask) else None
+            for r in self.view.rows(TABS.index("Tasks"))
+        ]
         if self.want is not None:
             return rows.index(self.want) if self.want in rows else None
         head = f"{self.view.template}({self.view.bindings.get('object', '')}"
         return next(
-            (i for i, r in enumerate(rows) if r == f"{head})" or r.startswith(f"{head},")), None
+            (
+                i
+                for i, r in enumerate(rows)
+                if r is not None and (r == f"{head})" or r.startswith(f"{head},"))
+            ),
+            None,
         )
+
+    def _close_enough(self, now: float) -> bool:
+        """Whether the wanted task is near enough on the list to select it now (``near``);
+        after :data:`GIVE_UP` seconds of reaching the person selects it from wherever."""
+        if self.near is None or self._reach_since is None:
+            return True
+        if now - self._reach_since > GIVE_UP:
+            return True
+        row = self._wanted()
+        if row is None:
+            return False
+        task = self._task(row)
+        shown = next((r for r in self.view.tasks if r.id == task), None)
+        if shown is None or not math.isfinite(shown.distance):
+            return shown is not None
+        # near, and the hand lined up as the task's first state wants it (the Expert tab's
+        # residual): a task started with the hand beside the object, turned away, fails
+        lined_up = shown.residual is not None and shown.residual <= NEAR_RESIDUAL
+        return shown.distance <= self.near and lined_up
+
+    def _task(self, row: int) -> str | None:
+        event = self.view.rows(TABS.index("Tasks"))[row].event
+        return event.task if isinstance(event, SelectTask) else None
 
     def _hand(self, n: int, time: float) -> tuple[Array, bool]:
         """The person's hand giving this step's tablet intent through the wrapped user."""
@@ -119,7 +171,7 @@ class TabletUser:
             if view.phase == "reach":
                 if self._reach_since is None:
                     self._reach_since = now
-                if now - self._reach_since >= self.after - 1e-9:
+                if now - self._reach_since >= self.after - 1e-9 and self._close_enough(now):
                     self.stage, self._since = "switch", now
                     self._note(f"head switch → {head_switch(self.sim)}")
                     self._until = now + self.delay + LOOK  # lets go of the reach first
@@ -134,7 +186,7 @@ class TabletUser:
             if at_rest and now >= self._until:
                 device = head_switch(self.sim)
                 self._note(f"head switch → {device}")
-                if device == "robot":
+                if device is Device.ARM:
                     self.stage = "done"
             return np.zeros(n), False  # the person lets go of the tablet
         u, trigger = self.user.command(intent, time)
@@ -158,7 +210,7 @@ class TabletUser:
     def _decide(self, now: float) -> None:
         view, tasks = self.view, TABS.index("Tasks")
         want = self._wanted()
-        if want is not None and view.selected == view.tasks[want].id:
+        if want is not None and view.selected is not None and view.selected == self._task(want):
             self.stage, self._until = "leave", now + self.delay + LOOK
             self._note(f"sees {view.selected} selected")
         elif now - self._since > GIVE_UP:

@@ -12,8 +12,17 @@ runs one template on it, the spec's loop at its three rates:
   state its ``robot`` parameters are applied: stiffness and damping ratio of the impedance,
   the elbow target of the null-space task, the hand command.
 - **10 Hz, task inference**, while the user reaches for a task (:meth:`Simulation.reach`): a
-  cycle on the commanded EE pose, until it starts the task. Once a template runs, nothing
-  here reads the inference's proposals (no tablet view yet), so it is not cycled then.
+  cycle on the commanded EE pose, until it starts the task. Once a template runs it is cycled
+  only for observers (the tablet view's task list), given ``inference``.
+
+**Coordination** (§2.2): :attr:`Simulation.coordinator` holds the device the user controls,
+the control scheme, the interpolators' speed, the wheelchair's mode and the running task. The
+user's input goes to that device: the arm (direct translation, rotation or grasp while
+reaching, the template's input mappings in a task), the wheelchair (driven through the
+platform's admittance, the arm riding with it), the tablet or nothing (the arm rests, the
+template sees no input). Task inference's autostart, a selection on the tablet (or the
+simulated person's, abbreviated) and a template's end are its events; a task cancelled on
+the tablet ends at once, failed.
 - **1 kHz, the control tick**: interpolator → impedance controller → ``mj_step`` with the
   divergence guard (:class:`~sctkit.sim.runner.SimulationDiverged` ends the run with a report).
 
@@ -50,6 +59,8 @@ import numpy as np
 
 from sctkit.control.velocity_integration import VelocityIntegrator
 from sctkit.run.driving import (
+    DRIVE_SETTLE,
+    DRIVE_SPEED,
     Driver,
 )
 from sctkit.run.episode import (
@@ -73,17 +84,33 @@ from sctkit.run.person import Intent, IntentModel
 from sctkit.run.plant_view import PlantView
 from sctkit.run.success import Success
 from sctkit.runtime import se3
+from sctkit.runtime.coordination import (
+    Cancel,
+    CoordinationEvent,
+    CoordinationState,
+    Coordinator,
+    Device,
+    IllegalEvent,
+    PlatformMotion,
+    Scheme,
+    SelectScheme,
+    SelectTask,
+    TaskFinished,
+    TaskStartedByInference,
+)
+from sctkit.runtime.inference import task_id
 from sctkit.runtime.interpreter import SCT_RATE_HZ
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.se3 import Array
 from sctkit.runtime.task import TaskRun
 from sctkit.runtime.world_state import WorldState
 from sctkit.sim.plant import (
+    HAND_SPEED,
     MOVING_FRAME,
     Plant,
     _yaw,
 )
-from sctkit.sim.runner import SimulationDiverged
+from sctkit.sim.runner import Ride, SimulationDiverged
 
 __all__ = [
     "Observer",
@@ -102,6 +129,16 @@ REACH_BACK = 0.10
 """The reach aims this far (m) back from the task's target along its approach axis (x): the
 open fingers reach 8.5 cm past the palm, which stops 2 cm short of a graspable; the arm does
 not reach much closer to the chair with the palm forward."""
+
+K_ROT = 0.5
+"""``k_rot`` (rad/s) of direct control while reaching (the velocity integrator's default)."""
+
+K_GRASP = HAND_SPEED
+"""``k_grasp``: the synergy's tendon velocity (rad/s) at full deflection in direct grasp
+control, the speed of the hand's own open and close commands."""
+
+CHAIR_AT_REST = 1e-3
+"""The chair's desired twist (m/s, rad/s) under which a chair the user let go of is at rest."""
 
 SELECT_AFTER = 2.0
 """Seconds at the aim, hand turned, without an automatic start, after which the simulated
@@ -133,13 +170,16 @@ class Simulation(Plant):
         operating system gave the core to other processes (a shared machine's)."""
         self.worst_penetration = 0.0
         """The deepest penetration of a workspace boundary over the run, every phase (m)."""
-        self.selected_task: str | None = None
-        """A task id chosen by the user on the tablet view: reaching for it starts it at once."""
-        self.device: str = "robot"
-        """The device the user's input controls, cycled by the head switch (§2.1.2): ``robot``,
-        ``tablet``, ``wheelchair`` or ``nothing``; set by an observer (the tablet view) or a
-        scripted user. While reaching, only ``robot`` moves the arm; the input reaches the
-        observers in the :class:`Status` (``u`` and the trigger) whatever the device."""
+        self.coordinator = Coordinator(CoordinationState(device=Device.ARM))
+        """The one source of the device the user controls, the control scheme, the
+        interpolators' speed, the wheelchair's mode and the running task (§2.2); events come
+        from the tablet view, a scripted user and this loop. The user's input goes to the
+        device: the arm (direct control, or the running task's template), the wheelchair
+        (driven through the platform's admittance), the tablet (it reaches the observers in
+        each :class:`Status`, whatever the device) or nothing."""
+        self._user_drives = False  # the platform's command is the user's (device wheelchair)
+        self._coasting = False  # the chair the user drove is not at rest yet
+        self._ride_pose = np.eye(4)  # where the hand rides with the chair (base frame)
         self.observers: list[Observer] = []
         """Called at every SCT step of :meth:`reach` and :meth:`run_task` (:data:`Observer`)."""
         self.plant_view = PlantView(self, dict(lib.robot_parts))
@@ -169,6 +209,72 @@ class Simulation(Plant):
         self, run: TaskRun, dock: tuple[float, float, float], **kwargs: Any
     ) -> tuple[bool, str]:
         return self.driving._drive(run, dock, **kwargs)
+
+    # ------------------------------------------------------------------ the user's device
+    def _chair_input(self, u: Array, state: CoordinationState) -> bool:
+        """The wheelchair as the device: ``u`` drives it through the platform's admittance,
+        ``u[0]`` forward in translation, ``u[1]`` turning in rotation (the axes the simulated
+        person drives with); the user's whole-body choice on the platform otherwise. Returns
+        whether the chair is the device (the arm then rides with it)."""
+        if state.device is Device.WHEELCHAIR:
+            v = DRIVE_SPEED[0] * float(u[0]) if len(u) > 0 else 0.0
+            w = DRIVE_SPEED[1] * float(u[1]) if len(u) > 1 else 0.0
+            if state.platform_motion is PlatformMotion.TRANSLATION:
+                self.platform.command = np.array([v, 0.0])
+            else:
+                self.platform.command = np.array([0.0, w])
+            self._user_drives = self._coasting = True
+            return True
+        self._release_chair()
+        if self._coasting:  # the arm rides with the chair until it is at rest
+            self._coasting = float(np.abs(self.platform.eta).max()) > CHAIR_AT_REST
+        return self._coasting
+
+    def _release_chair(self) -> None:
+        """The user lets go of the chair: its admittance brings it to rest, the wheel loop's
+        integral from zero (wound up while driving, it turned the chair on at 0.06 rad/s)."""
+        if self._user_drives:
+            self.platform.command, self._user_drives = None, False
+            self.platform.pi.reset()
+
+    def _direct(
+        self, vi: VelocityIntegrator, u: Array, dt: float, f_v: Array | None = None
+    ) -> tuple[Array, bool]:
+        """One step of direct control (§2.3.4) with the coordinator's device and scheme:
+        ``(X_d in the base frame, whether the chair is driven)``; ``f_v``: the workspace
+        boundary force (base frame) that stops the translation into a wall, if any."""
+        state = self.coordinator.state
+        uu = np.zeros(3)
+        if state.device is Device.ARM:
+            uu[: len(u)] = u
+        chair = self._chair_input(np.asarray(u, float), state)
+        self.platform.enabled = state.whole_body  # [WB]: the chair follows the hand (§2.3.2)
+        scale = state.speed_scale
+        vi.k_trans, vi.k_rot = REACH_SPEED * scale, K_ROT * scale
+        if state.scheme is Scheme.GRASP:  # u[0] is the hand's joint velocity
+            self.hand_velocity = K_GRASP * scale * float(uu[0])
+            return vi.pose, chair
+        if self.hand_velocity is not None:
+            self.hand_velocity = 0.0  # out of grasp control the hand holds where it is
+        if not state.scheme.direct:  # a task was just started: it takes over at once
+            return vi.pose, chair
+        return vi.step(uu, str(state.scheme), f_v, dt).pose, chair
+
+    def _person_scheme(self, wanted: Scheme, before: Scheme | None) -> Scheme:
+        """The simulated person's own switch between translation and rotation while reaching
+        (their tablet navigation not simulated), made when their wish changes from ``before``:
+        a scheme chosen on the tablet meanwhile stays. Returns the wish."""
+        state = self.coordinator.state
+        if wanted is not before and state.scheme is not wanted and not state.task:
+            self._process(SelectScheme(wanted, via_tablet=False))
+        return wanted
+
+    def _set_speed(self, params: Any) -> None:
+        """The user's interpolator speed into the plant, when it changed."""
+        scale = self.coordinator.state.speed_scale
+        if scale != self.speed_scale:
+            self.speed_scale = scale
+            self._apply_interpolator(params)
 
     def _notify(self, status: Status) -> None:
         for observer in self.observers:
@@ -349,13 +455,25 @@ class Simulation(Plant):
         )
         target_ref = task.fsm.get("target", {}) if task is not None else {}
         self._rest_platform()  # while the user drives and reaches
-        if task is None or task.autostart is None or target_ref.get("object") != "object":
+        planned = self._task_id(template, bindings)
+        if self.coordinator.state.task is not None:
+            return True, ""  # chosen on the tablet already
+        by_hand = task is None or task.autostart is None or target_ref.get("object") != "object"
+        if by_hand and not getattr(user, "selects_on_tablet", False):
             # started by hand from the task list: a task offered only by hand, or one whose
             # target is not on its object (place's surface.top, drink's mouth) and so gives
             # no pose to reach for
+            self._start_by_hand(planned)
             return True, ""
         wall0, cpu0 = _time.perf_counter(), _time.thread_time()
         try:
+            if by_hand:  # a person who selects it on the tablet: no reach meanwhile
+                return self._await_selection(
+                    TaskRun(self.lib, self.world, template, bindings),
+                    user=user,
+                    inference=inference,
+                    timeout=timeout,
+                )
             return self._reach(
                 task,
                 TaskRun(self.lib, self.world, template, bindings),
@@ -366,8 +484,107 @@ class Simulation(Plant):
         except SimulationDiverged as exc:
             return False, str(exc)
         finally:
+            self._let_go()
             self.wall += _time.perf_counter() - wall0
             self.cpu += _time.thread_time() - cpu0
+
+    def _task_id(self, template: str, bindings: Mapping[str, str]) -> str:
+        """The grounded task's id (task inference's), in the template's parameter order."""
+        names = [name for name, _ in self.lib.templates[template].parameters]
+        if set(names) != set(bindings):
+            return task_id(template, bindings)
+        return task_id(template, {name: bindings[name] for name in names})
+
+    def _start_by_hand(self, planned: str) -> None:
+        """The simulated person picks ``planned`` from the task list (their navigation not
+        simulated)."""
+        self._process(SelectTask(planned, via_tablet=False))
+
+    def _process(self, event: CoordinationEvent) -> bool:
+        """An event of this loop's to the coordinator; False when refused: only when the
+        tablet's thread changed the state since this loop read it (its event came first)."""
+        try:
+            self.coordinator.handle(event)
+        except IllegalEvent:
+            return False
+        return True
+
+    def await_selection(
+        self,
+        template: str,
+        bindings: Mapping[str, str],
+        *,
+        user: Source,
+        inference: Any,
+        timeout: float = 30.0,
+    ) -> tuple[bool, str]:
+        """Direct control with no target to reach for, until a task is started (on the
+        tablet) or ``timeout`` simulated seconds pass: the user's input goes to the
+        coordinator's device and scheme as it is (``template`` and ``bindings``: the objects
+        whose poses the world state follows meanwhile). Returns ``(started, why not)``."""
+        wall0, cpu0 = _time.perf_counter(), _time.thread_time()
+        try:
+            return self._await_selection(
+                TaskRun(self.lib, self.world, template, bindings),
+                user=user,
+                inference=inference,
+                timeout=timeout,
+            )
+        except SimulationDiverged as exc:
+            return False, str(exc)
+        finally:
+            self._let_go()
+            self.wall += _time.perf_counter() - wall0
+            self.cpu += _time.thread_time() - cpu0
+
+    def _let_go(self) -> None:
+        """Direct control over: a chair the user drove comes to rest, the arm riding with it."""
+        self._release_chair()
+        if self._coasting:
+            self.advance(self.time + DRIVE_SETTLE, ride=self._ride(), settled=CHAIR_AT_REST)
+            self._coasting = False
+
+    def _ride(self, x_base: Array | None = None) -> Ride:
+        """The hand held at ``x_base`` (base frame; None: where it was last held so) while the
+        chair moves."""
+        if x_base is not None:
+            self._ride_pose = x_base
+        return Ride(self._base, self._ride_pose)
+
+    def _await_selection(
+        self, run: TaskRun, *, user: Source, inference: Any, timeout: float
+    ) -> tuple[bool, str]:
+        _, t_base_world, ee = self._sync_world(run)
+        vi = VelocityIntegrator(t_base_world @ ee, k_trans=REACH_SPEED)
+        index = len(self.results)
+        self.events.append((self.time, index, "reach"))
+        t0 = next_sct = next_inf = self.time
+        n_inputs = run.interpreter.n_inputs
+        r = None
+        while self.coordinator.state.task is None:
+            now = self.time
+            t_base, t_base_world, ee = self._sync_world(run)
+            if now >= next_inf - 1e-9:
+                next_inf += 1.0 / INFERENCE_RATE_HZ
+                r = inference.cycle(vi.pose)
+            try:
+                u, trigger = user.command(Intent(np.zeros(n_inputs)), now - t0)
+            except ReplayEnded:
+                return False, "the replay ended while waiting for a selection"
+            x_cmd, chair = self._direct(vi, u, 1.0 / SCT_RATE_HZ)
+            self.interpolator.set_target(t_base @ x_cmd, now)
+            self._sample(index, "reach", u, False, t_base @ x_cmd, ee, t_base)
+            self._notify(
+                Status(now, "reach", index, run.template, run.bindings, "reach",
+                       str(self.coordinator.state.scheme), np.asarray(u, float), bool(trigger), r)
+            )  # fmt: skip
+            if now - t0 >= timeout:
+                self._release_chair()
+                return False, f"no task selected on the tablet within {timeout:g} s"
+            next_sct += 1.0 / SCT_RATE_HZ
+            self.advance(next_sct, ride=self._ride(x_cmd) if chair else None)
+        self._release_chair()
+        return True, ""
 
     def _reach(
         self, task: Any, run: TaskRun, *, user: Source, inference: Any, timeout: float
@@ -418,6 +635,8 @@ class Simulation(Plant):
         dt_sct = 1.0 / SCT_RATE_HZ
         next_sct = next_inf = t0
         x_cmd = x
+        chair = False
+        wish: Scheme | None = None
         n_inputs = run.interpreter.n_inputs
         r = None
         aimed_since: float | None = None
@@ -427,10 +646,13 @@ class Simulation(Plant):
             if now >= next_inf - 1e-9:
                 next_inf += 1.0 / INFERENCE_RATE_HZ
                 r = inference.cycle(x_cmd)
-                if self.selected_task == task.id:  # chosen on the tablet (sctkit.gui)
+                if self.coordinator.state.task is not None:  # chosen on the tablet (sctkit.gui)
+                    self._release_chair()
                     return True, ""
                 lined_up = len(waypoints) == 1  # on the last leg, behind the target
                 if lined_up and r.autostart is not None and r.autostart.id == task.id:
+                    self._release_chair()
+                    self._process(TaskStartedByInference(task.id))
                     return True, ""
             if now >= next_sct - 1e-9:
                 next_sct += dt_sct
@@ -452,12 +674,19 @@ class Simulation(Plant):
                     # picks it from the tablet's task list (selectable even when it is not
                     # the most likely, §2.1.2) once it is offered
                     aimed_since = now if aimed_since is None else aimed_since
-                    if now - aimed_since >= SELECT_AFTER and r.status(task.id).applicable:
+                    if (
+                        now - aimed_since >= SELECT_AFTER
+                        and r.status(task.id).applicable
+                        and not getattr(user, "selects_on_tablet", False)
+                    ):
                         self.events.append((now, index, "selected"))
+                        self._release_chair()
+                        self._start_by_hand(task.id)
                         return True, ""
                 else:
                     aimed_since = None
                 mode = "rotation" if at_aim and turning else "translation"
+                wish = self._person_scheme(Scheme(mode), wish)
                 if mode == "rotation":
                     ideal = turn
                 elif dist > 2e-3:
@@ -472,12 +701,10 @@ class Simulation(Plant):
                     u, trigger = user.command(Intent(ideal[:n_inputs], towards=towards), now - t0)
                 except ReplayEnded:
                     return False, "the replay ended while reaching"
-                uu = np.zeros(3)
-                if self.device == "robot":  # another device (the tablet): the arm rests
-                    uu[: len(u)] = u
                 # §2.3.4's c(f_V, ẋ_d): the integration stops into a workspace boundary
                 f_v = t_base[:3, :3].T @ self.controller.workspace.total_force
-                x_cmd = vi.step(uu, mode, f_v, dt_sct).pose
+                # the coordinator's device and scheme: the arm, the chair, the hand, or rest
+                x_cmd, chair = self._direct(vi, u, dt_sct, f_v)
                 self.interpolator.set_target(t_base @ x_cmd, now)
                 self._sample(index, "reach", u, False, t_base @ x_cmd, ee, t_base)
                 if self.observers:
@@ -489,19 +716,20 @@ class Simulation(Plant):
                             run.template,
                             run.bindings,
                             "reach",
-                            mode,
+                            str(self.coordinator.state.scheme),
                             np.asarray(u, float),
                             bool(trigger),
                             r,
                         )
                     )
                 if now - t0 >= timeout:
+                    self._release_chair()
                     st = inference.cycle(x_cmd).status(task.id)
                     return False, (
                         f"not started by task inference after {timeout:g} s of reaching: "
                         + "; ".join(st.why_not)
                     )
-            self.advance(min(next_inf, next_sct))
+            self.advance(min(next_inf, next_sct), ride=self._ride(x_cmd) if chair else None)
 
     def run_task(
         self,
@@ -512,6 +740,7 @@ class Simulation(Plant):
         timeout: float = 60.0,
         spots: Mapping[str, Array] | None = None,
         progress: Callable[[float], None] | None = None,
+        inference: Any = None,
     ) -> TaskResult:
         """Run ``template`` on ``bindings`` until it ends, fails or times out.
 
@@ -523,9 +752,24 @@ class Simulation(Plant):
             spots: Binding -> where the bound object stood when it was last picked up (world
                 xyz of its origin): the simulated person's ``spot`` measure.
             progress: Called with the task's elapsed simulated time, about once a second.
+            inference: Task inference, cycled at 10 Hz for the observers (the tablet's task
+                list stays live during a task); None, or no observers: not cycled.
+
+        The user's input reaches the template only while the arm is the device (the
+        coordinator's); with the wheelchair it drives the chair, with the tablet or nothing
+        the template sees no input. A task cancelled on the tablet ends here, failed.
         """
         index = len(self.results)
         run = TaskRun(self.lib, self.world, template, bindings)
+        me = self._task_id(template, run.bindings)
+        coordinator = self.coordinator
+        if coordinator.state.task is None:  # run directly (a replay, a test): started by hand
+            self._start_by_hand(me)
+        elif coordinator.state.task != me:
+            raise IllegalEvent(
+                f"cannot run '{me}': the coordinator's active task is '{coordinator.state.task}'"
+            )
+        self.hand_velocity = None  # the template's hand commands
         t_base, t_base_world, ee = self._sync_world(run)
         run.start(t_base_world @ ee)
         t_base0 = t_base
@@ -545,7 +789,11 @@ class Simulation(Plant):
             min_speed=model.min_speed,
             body=self.body_distance if model.push == "body" else None,
         )
-        self._rest_platform()  # unless a state asks for whole-body motion
+        self._rest_platform()  # unless a state asks for whole-body motion, or the user
+        whole_body = coordinator.state.whole_body
+        if whole_body:
+            self.platform.enabled = True
+        self.speed_scale = coordinator.state.speed_scale
         self._apply_robot(it.robot_parameters)
         self.events.append((self.time, index, it.state))
         states = [(0.0, it.state)]
@@ -557,12 +805,23 @@ class Simulation(Plant):
         last_p = ee[:3, 3].copy()
         reason = ""
         finished = False
+        chair = False
+        next_inf = t0
+        inferred = None
+        no_input = np.zeros(it.n_inputs)
         wall0, cpu0 = _time.perf_counter(), _time.thread_time()
         try:
             while True:
                 now = self.time
                 if now >= next_sct - 1e-9:
                     next_sct += dt_sct
+                    state = coordinator.state
+                    if state.task != me:  # cancelled on the tablet
+                        reason = f"aborted on the tablet in state '{it.state}'"
+                        break
+                    if state.whole_body != whole_body:  # the user's [WB] choice
+                        whole_body = self.platform.enabled = state.whole_body
+                    self._set_speed(it.robot_parameters)
                     t_base, t_base_world, ee = self._sync_world(run)
                     readings = self.readings(run, ee)
                     x_meas = t_base_world @ ee
@@ -572,7 +831,12 @@ class Simulation(Plant):
                     except ReplayEnded:
                         reason = f"the replay ended in state '{it.state}'"
                         break
-                    step = run.step(u, replace(readings, trigger=trigger, ee=x_meas))
+                    chair = self._chair_input(np.asarray(u, float), state)
+                    arm = state.device is Device.ARM  # else the template sees no input
+                    step = run.step(
+                        u if arm else no_input,
+                        replace(readings, trigger=bool(trigger) and arm, ee=x_meas),
+                    )
                     if step.entered is not None:
                         self._apply_robot(it.robot_parameters)
                         self.events.append((now, index, step.entered))
@@ -594,6 +858,9 @@ class Simulation(Plant):
                     max_pen = max(max_pen, pen)
                     success.update(dt_sct, it.state)
                     if self.observers:
+                        if inference is not None and now >= next_inf - 1e-9:
+                            next_inf += 1.0 / INFERENCE_RATE_HZ
+                            inferred = inference.cycle(x_meas)
                         self._notify(
                             Status(
                                 now,
@@ -605,6 +872,7 @@ class Simulation(Plant):
                                 "sct",
                                 np.asarray(u, float),
                                 bool(trigger),
+                                inferred,
                             )
                         )
                     if step.finished:
@@ -619,9 +887,14 @@ class Simulation(Plant):
                 if progress is not None and now >= next_progress:
                     next_progress += 1.0
                     progress(now - t0)
-                self.advance(next_sct)
+                self.advance(next_sct, ride=self._ride(step.x) if chair else None)
         except SimulationDiverged as exc:
             reason = str(exc)
+        finally:
+            self._let_go()
+            if coordinator.state.task == me:
+                # finished, or timed out, diverged, the replay ended: the task is stopped
+                self._process(TaskFinished(me) if finished else Cancel())
         self.wall += _time.perf_counter() - wall0
         self.cpu += _time.thread_time() - cpu0
         outcome = "failed"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -12,6 +13,14 @@ import pytest
 from sctkit.gui.tablet import TabletModel, TabletServer, TaskRow
 from sctkit.run.person import Intent
 from sctkit.runtime import se3
+from sctkit.runtime.coordination import (
+    CoordinationState,
+    Coordinator,
+    Device,
+    Scheme,
+    SelectTask,
+    Speed,
+)
 from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
@@ -32,7 +41,7 @@ class Status:
 class Sim:
     def __init__(self, world: WorldState) -> None:
         self.world, self.lib = world, world.lib
-        self.selected_task: str | None = None
+        self.coordinator = Coordinator(CoordinationState(device=Device.ARM))
 
 
 @pytest.fixture(scope="module")
@@ -49,17 +58,19 @@ def test_the_panels_show_the_status(kitchen: tuple[WorldState, Any]) -> None:
     m.update(sim, Status(result))
     m.world_model(sim)
     assert [r.id for r in m.tasks] == [t.id for t in result.likely]
-    assert "arm, translation" in m.panel_a()
+    assert "the arm, direct translation" in m.panel_a()
+    assert "velocity integration" in m.panel_b() and "{" not in m.panel_b()
     assert "u[0] +0.30` ●" in m.panel_c() and "u[1] -0.05` ○" in m.panel_c()
-    assert m.panel_d().count("▶") == 1 and "[Tasks]" in m.panel_d()
-    assert "`red_mug`" in m.panel_e() and "◀ target" in m.panel_e()
+    assert m.panel_d().count("- ▶") == 1 and "[Tasks]" in m.panel_d()
+    assert "- red_mug: " in m.panel_e() and "◀ target" in m.panel_e()
     assert "reaching towards pick(red_mug)" in m.panel_f()
 
 
 def test_two_dofs_and_the_trigger_select_any_offered_task(kitchen: tuple[WorldState, Any]) -> None:
     world, result = kitchen
-    m = TabletModel()
-    m.update(Sim(world), Status(result))
+    m, sim = TabletModel(), Sim(world)
+    m.update(sim, Status(result))
+    sim.coordinator.head_switch()  # the tablet: its selections are accepted
     assert len(m.tasks) >= 2
     m.navigate((0.0, -1.0), False)
     m.navigate((0.0, -0.9), False)  # held: one step only
@@ -71,12 +82,15 @@ def test_two_dofs_and_the_trigger_select_any_offered_task(kitchen: tuple[WorldSt
     m.navigate((0.0, -1.0), False)
     m.navigate((0.0, 0.0), False)
     chosen = m.navigate((0.0, 0.0), True)  # the second most likely, not the first
-    assert chosen == m.tasks[1].id == m.selected
+    assert isinstance(chosen, SelectTask) and chosen.task == m.tasks[1].id == m.selected
     assert m.navigate((0.0, 0.0), True) is None  # held down: selects once
     m.navigate((1.0, 0.0), False)
     assert m.tab == 2 and "Expert" in m.panel_d()
     first = m.tasks[0]
-    assert f"`{first.id}`: distance {first.distance:.3f} m, constraint residual" in m.panel_d()
+    assert f"{first.id}: distance {first.distance:.3f} m, constraint residual" in m.panel_d()
+    assert "not offered " in m.panel_d()  # why the others are not, as the inference says
+    why = next(w for t, w in m.not_offered if w)
+    assert why in m.panel_d()
 
 
 def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) -> None:
@@ -126,6 +140,13 @@ def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) ->
         page.get_by_text("pick(red_mug", exact=False).first.wait_for(timeout=TIMEOUT_MS)
         ids = [r.id for r in tablet.model.tasks]
         want = next(i for i, t in enumerate(ids) if t.startswith("pick(red_mug"))
+        page.get_by_role("button", name="▼ down").click()  # the arm is the device: refused
+        page.get_by_text("✖ refused: the input goes to robot control").first.wait_for(
+            timeout=TIMEOUT_MS
+        )
+        assert tablet.model.highlight == 0
+        page.get_by_role("button", name="Head switch").click()
+        page.get_by_text("[tablet]").first.wait_for(timeout=TIMEOUT_MS)
         for _ in range(want - tablet.model.highlight):
             page.get_by_role("button", name="▼ down").click()
         page.get_by_text(f"▶ {ids[want]}", exact=False).first.wait_for(timeout=TIMEOUT_MS)
@@ -143,20 +164,24 @@ def test_selecting_on_the_page_starts_the_task(browser: Any, artefacts: Path) ->
     assert not thread.is_alive(), "the run did not stop"
     assert not errors, errors
     assert tablet.model.selected == ids[want]
+    assert [type(e).__name__ for e, _ in sim.coordinator.history][:2] == [
+        "HeadSwitch",
+        "SelectTask",
+    ]
     entered = [state for _, index, state in sim.events if index == 0]
     assert entered[:2] == ["reach", "approach"]  # pick's start state, entered on the selection
     assert sim.time < 40.0  # started by the selection, long before the reach gave up
 
 
-# --- the 2-DoF + trigger input through the simulation (Simulation.device == "tablet") ----------
+# --- the 2-DoF + trigger input through the simulation (the coordinator's device: the tablet) -----
 
 
 class DeviceSim(Sim):
-    """A stand-in for the simulation: its clock, the head switch's device, the selection."""
+    """A stand-in for the simulation: its clock and its coordinator."""
 
     def __init__(self, world: WorldState) -> None:
         super().__init__(world)
-        self.time, self.device = 0.0, "robot"
+        self.time = 0.0
 
 
 def _status(result: Any, t: float, u: Any, trigger: bool) -> Status:
@@ -182,11 +207,12 @@ def test_the_navigation_rule_steps_once_per_flick_and_repeats_when_held() -> Non
     assert m.highlight == 2
     m.navigate((0.1, 0.0), False, 1.5)
     m.navigate((0.8, 0.3), False, 1.6)  # x larger: the tab, not the row
-    assert (m.tab, m.highlight) == (2, 2)
+    assert (m.tab, m.highlights[1]) == (2, 2)  # each tab keeps its own highlight
     assert m.navigate((0.0, 0.0), True, 1.7) is None  # not on the task list: no selection
     m.navigate((0.0, 0.0), False, 1.8)
     m.navigate((-1.0, 0.0), False, 1.9)
-    assert m.navigate((0.0, 0.0), True, 2.0) == "t2" == m.selected
+    chosen = m.navigate((0.0, 0.0), True, 2.0)
+    assert isinstance(chosen, SelectTask) and chosen.task == "t2" == m.selected
 
 
 def test_the_input_reaches_the_tablet_only_when_it_is_the_device(
@@ -197,14 +223,15 @@ def test_the_input_reaches_the_tablet_only_when_it_is_the_device(
     flicks = [((0.0, -1.0), False), ((0.0, 0.0), False), ((0.0, 0.0), True)]
     for k, (u, trig) in enumerate(flicks):  # on the robot: the arm's input, not the tablet's
         m.update(sim, _status(result, k / 30, u, trig))
-    assert (m.highlight, m.selected, sim.selected_task) == (0, None, None)
-    sim.device = "tablet"
+    assert (m.highlight, m.selected, sim.coordinator.state.task) == (0, None, None)
+    sim.coordinator.head_switch()
     m.update(sim, _status(result, 0.2, (0.0, -1.0), True))  # held over the switch: ignored
-    assert (m.highlight, sim.selected_task) == (0, None)
+    assert (m.highlight, sim.coordinator.state.task) == (0, None)
     assert "**[tablet]**" in m.panel_a()
     for k, (u, trig) in enumerate([((0.0, 0.0), False), *flicks]):
         m.update(sim, _status(result, 0.3 + k / 30, u, trig))
-    assert m.highlight == 1 and sim.selected_task == m.tasks[1].id == m.selected
+    assert m.highlight == 1 and sim.coordinator.state.task == m.tasks[1].id == m.selected
+    assert sim.coordinator.state.scheme is Scheme.SHARED and "✔ started" in m.panel_f()
 
 
 def _person_selects(kitchen: tuple[WorldState, Any], model: str, seed: int) -> Any:
@@ -233,11 +260,11 @@ def test_a_simulated_person_selects_the_second_task_with_the_2dof_input(
     _, result = kitchen
     person, m, sim = _person_selects(kitchen, model, seed)
     second = result.likely[1].id
-    assert person.stage == "done" and sim.device == "robot", person.log
-    assert person.chosen_row == 1 and m.selected == second == sim.selected_task, person.log
+    assert person.stage == "done" and sim.coordinator.state.device is Device.ARM, person.log
+    assert person.chosen_row == 1 and m.selected == second == sim.coordinator.state.task, person.log
     assert any("flicks y -1" in what for _, what in person.log)
     devices = [what for _, what in person.log if what.startswith("head switch")]
-    assert devices == [f"head switch → {d}" for d in ("tablet", "wheelchair", "nothing", "robot")]
+    assert devices == [f"head switch → {d}" for d in ("tablet", "wheelchair", "nothing", "arm")]
 
 
 def test_the_person_cannot_select_without_the_tablets_navigation(
@@ -257,7 +284,7 @@ def test_the_person_cannot_select_without_the_tablets_navigation(
     for k in range(30 * 20):
         sim.time = k / 30
         person.command(Intent(np.zeros(3)), sim.time)  # the status never reaches the tablet
-    assert sim.selected_task is None and m.selected is None
+    assert sim.coordinator.state.task is None and m.selected is None
     assert any("gives up" in what for _, what in person.log)
 
 
@@ -320,7 +347,7 @@ def test_the_2dof_input_selects_a_task_during_a_run(browser: Any, artefacts: Pat
         page.get_by_text("Active task: pick(red_mug) — state", exact=False).first.wait_for(
             timeout=TIMEOUT_MS
         )
-        page.get_by_text("✔ selected").first.wait_for(timeout=TIMEOUT_MS)
+        page.get_by_text(f"✔ started {ids[1]}").first.wait_for(timeout=TIMEOUT_MS)
         page.get_by_text("[robot control]").first.wait_for(timeout=TIMEOUT_MS)
         page.screenshot(path=str(artefacts / "tablet_2dof_task.png"))
     finally:
@@ -333,7 +360,7 @@ def test_the_2dof_input_selects_a_task_during_a_run(browser: Any, artefacts: Pat
     assert not errors, errors
     assert reached == [(True, "")]
     assert person.chosen_row == 1 and tablet.model.selected == ids[1] != ids[0], person.log
-    assert person.stage == "done" and sim.device == "robot", person.log
+    assert person.stage == "done" and sim.coordinator.state.device is Device.ARM, person.log
     entered = [state for _, index, state in sim.events if index == 0]
     assert entered[:2] == ["reach", "approach"]
     # on the tablet the arm rested: the commanded hand, in the chair's frame, did not move
@@ -395,3 +422,241 @@ def test_sct_run_gui_port_is_checked_before_the_run() -> None:
         code, err = run("--gui", "--port", str(port), "--perception", "truth")
     assert code == 2 and f"--port {port}: cannot listen on 127.0.0.1:{port}" in err
     assert len(err.strip().splitlines()) == 1, err
+
+
+# --- every action of the spec by up, down, left, right and the trigger -------------------------
+
+
+def _go(m: TabletModel, tab: int, row: int) -> Any:
+    """Presses that bring the highlight to ``row`` of ``tab``, then the trigger."""
+    while m.tab != tab:
+        m.press("right")
+    while m.highlight != row:
+        m.press("down")
+    return m.press("trigger")
+
+
+def _row(m: TabletModel, tab: int, text: str) -> int:
+    return next(i for i, r in enumerate(m.rows(tab)) if text in r.text)
+
+
+def test_every_choice_is_reachable_with_the_four_directions_and_the_trigger(
+    kitchen: tuple[WorldState, Any],
+) -> None:
+    world, result = kitchen
+    m, sim = TabletModel(), Sim(world)
+    m.update(sim, Status(result))
+    m.press("down")  # the arm is the device: refused, nothing moves
+    assert m.highlight == 0 and m.message.startswith("✖ refused: the input goes to robot control")
+    sim.coordinator.head_switch()
+    c = sim.coordinator
+    checks: list[tuple[str, Callable[[CoordinationState], bool]]] = [
+        ("direct rotation", lambda s: s.scheme is Scheme.ROTATION),
+        ("direct grasp", lambda s: s.scheme is Scheme.GRASP),
+        ("direct translation", lambda s: s.scheme is Scheme.TRANSLATION),
+        ("speed: slow", lambda s: s.speed is Speed.SLOW),
+        ("speed: very slow", lambda s: s.speed is Speed.VERY_SLOW),
+        ("speed: normal", lambda s: s.speed is Speed.NORMAL),
+        ("whole-body control [WB] is off", lambda s: s.whole_body),
+        ("whole-body control [WB] is on", lambda s: not s.whole_body),
+        ("turn on the spot", lambda s: s.platform_motion.value == "rotation"),
+        ("drive forward and back", lambda s: s.platform_motion.value == "translation"),
+    ]
+    for text, want in checks:
+        assert _go(m, 0, _row(m, 0, text)) is not None, (text, m.message)
+        assert want(c.state), (text, c.state)
+        assert m.message.startswith("✔"), m.message
+    # shared control needs a task: refused, with the coordinator's reason on the page
+    before = c.state
+    assert _go(m, 0, _row(m, 0, "shared control")) is None
+    assert c.state == before and "✖ refused: shared control needs a task" in m.panel_f()
+    # any offered task, not only the likeliest: the third one starts
+    third = m.tasks[2].id
+    assert isinstance(_go(m, 1, _row(m, 1, third)), SelectTask)
+    assert c.state.task == third and c.state.scheme is Scheme.SHARED
+    assert f"✔ started {third}" in m.panel_f() and "● running" in m.panel_d()
+    # another task while it runs: refused, nothing changes
+    before = c.state
+    assert _go(m, 1, _row(m, 1, m.tasks[0].id)) is None
+    assert c.state == before
+    assert f"✖ refused: cannot start '{m.tasks[0].id}' while task '{third}' runs" in m.panel_f()
+    # the abort row, on top of the task list while a task runs
+    assert _go(m, 1, _row(m, 1, "■ abort")) is not None
+    after: CoordinationState = c.state
+    assert after.task is None and "■ abort" not in m.panel_d()
+    # the expert tab: information only
+    assert _go(m, 2, 0) is None and "nothing to select here" in m.message
+
+
+def test_panels_read_as_text(kitchen: tuple[WorldState, Any]) -> None:
+    """No Python reprs on the page: no dicts, no enum reprs, no quotes of lists."""
+    world, result = kitchen
+    m, sim = TabletModel(), Sim(world)
+    m.update(sim, Status(result))
+    m.world_model(sim)
+    for tab in range(3):
+        m.tab = tab
+        for text in (m.panel_a(), m.panel_b(), m.panel_c(), m.panel_d(), m.panel_e(), m.panel_f()):
+            assert "{" not in text and "<" not in text and "Scheme." not in text, text
+
+
+def test_sct_run_gui_wait_user_tablet_in_a_browser(browser: Any, artefacts: Path) -> None:
+    """``sct run pick --object red_mug --gui --wait --user tablet``: the run holds until the
+    page is open; the simulated person selects the task on the page's tablet with the 2-DoF
+    input (the page shows the tablet as the device and the task started); when the run ends
+    the page stays up with the summary until Ctrl-C, which ends the command with the run's
+    exit code."""
+    import os
+    import re
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sctkit", "run", "pick", "--object", "red_mug", "--gui",
+         "--wait", "--user", "tablet", "--perception", "truth"],
+        stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env,
+    )  # fmt: skip
+    lines: list[str] = []
+
+    def read_until(pattern: str, timeout: float = 60.0) -> re.Match[str]:
+        assert proc.stderr is not None
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            line = proc.stderr.readline()
+            if not line:
+                break
+            lines.append(line)
+            found = re.search(pattern, line)
+            if found:
+                return found
+        raise AssertionError(f"no {pattern!r} in:\n{''.join(lines)}")
+
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    try:
+        url = read_until(r"tablet view at (\S+)").group(1)
+        read_until("waiting for a browser")
+        time.sleep(2.0)
+        assert proc.poll() is None and not any("pick(red_mug):" in x for x in lines)  # held
+        page.goto(url)
+        page.get_by_text("[tablet]").first.wait_for(timeout=60_000)
+        page.get_by_text("✔ started pick(red_mug, table, edan_hand)").first.wait_for(timeout=60_000)
+        page.screenshot(path=str(artefacts / "tablet_user_selected.png"))
+        page.get_by_text("The run has ended: 1/1 tasks succeeded").first.wait_for(timeout=120_000)
+        page.screenshot(path=str(artefacts / "tablet_user_summary.png"))
+        read_until("stays at")
+        time.sleep(1.0)
+        assert proc.poll() is None  # the page is still served
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        page.close()
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, "".join(lines) + err
+    assert "Traceback" not in err and "pick(red_mug)" in out and "yes" in out
+
+
+def test_sct_run_user_tablet_and_wait_are_checked(tmp_path: Path) -> None:
+    """``--user tablet`` runs a task headless (the person reads a tablet nobody sees);
+    ``--wait`` without ``--gui`` and ``--user tablet`` with ``--replay`` are one line, exit 2."""
+    from click.testing import CliRunner
+
+    from sctkit.cli.main import cli
+
+    def run(*args: str) -> Any:
+        return CliRunner().invoke(cli, ["run", "pick", "--object", "red_mug", *args])
+
+    out = run("--user", "tablet", "--perception", "truth", "--format", "json")
+    assert out.exit_code == 0, out.output
+    import json
+
+    assert json.loads(out.stdout)["results"][0]["outcome"] == "ok"
+    out = run("--wait")
+    assert (
+        out.exit_code == 2
+        and "--wait holds the run for the tablet view's browser: add --gui" in (out.stderr)
+    )
+    replay = tmp_path / "inputs.csv"
+    replay.write_text("t,u0\n0,0\n")
+    out = run("--user", "tablet", "--replay", str(replay))
+    assert out.exit_code == 2 and "--user tablet selects tasks" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_page_presses_count_once_each_whatever_the_joystick_holds(
+    kitchen: tuple[WorldState, Any],
+) -> None:
+    """A simulated user holding the joystick right (which would step the tab on auto-repeat)
+    while a person presses the page's buttons: every press counts once, and the held
+    joystick steps nothing once the page is in use."""
+    world, result = kitchen
+    m, sim = TabletModel(), Sim(world)
+    sim.coordinator.head_switch()
+    t = 0.0
+    for k in range(90):  # 3 s of a held deflection, a press every 0.3 s
+        t = k / 30
+        m.update(sim, _status(result, t, (1.0, 0.0), False))
+        if k % 9 == 4:
+            m.press("down")
+    assert (m.tab, m.highlight) == (1, 10 % len(m.rows(1))), (m.tab, m.highlight)
+
+
+def test_the_task_list_stays_live_during_a_task(lib: Any) -> None:
+    """Task inference is cycled for the tablet while a template runs: the list's distances
+    follow the hand."""
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import TaskSpec, run_tasks
+    from sctkit.run.simulation import Simulation
+
+    ws = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, ws)
+    m = TabletModel()
+    seen: list[tuple[float, ...]] = []
+
+    def watch(_sim: Any, status: Any) -> None:
+        if status.phase == "task":
+            seen.append(tuple(r.distance for r in m.tasks))
+
+    sim.observers += [m, watch]
+    run_tasks(lib, ws, [TaskSpec("pick", "red_mug")], model=USER_MODELS["ideal"], sim=sim)
+    assert len(seen) > 30 and len(set(seen)) > 5, seen[:3]
+    assert m.not_offered  # and the why-not list with it
+
+
+@pytest.mark.slow
+def test_the_kitchen_through_the_tablet(lib: Any) -> None:
+    """``--user tablet``'s person does the whole kitchen scenario (seed 0, on the truth),
+    selecting every task on the tablet with the 2-DoF input: none is started by task
+    inference or by the simulation's abbreviated selection."""
+    from sctkit.dsl.library import bundled_root
+    from sctkit.gui.person import NEAR, TabletUser
+    from sctkit.run.person import USER_MODELS
+    from sctkit.run.scenario import load_scenario, run_tasks
+    from sctkit.run.simulation import Simulation
+
+    _, world_name, specs = load_scenario(bundled_root() / "scenarios" / "kitchen.yaml")
+    ws = WorldState.from_world(lib, world_name)
+    sim = Simulation(lib, ws)
+    view = TabletModel()
+    sim.observers.append(view)
+    people: list[TabletUser] = []
+
+    def wrap(user: Any) -> TabletUser:
+        people.append(TabletUser(user, sim, view, near=NEAR))
+        return people[-1]
+
+    _, results = run_tasks(lib, ws, specs, model=USER_MODELS["default"], sim=sim, wrap=wrap)
+    assert [r.outcome for r in results] == ["ok"] * len(specs), [
+        (r.task, r.reason) for r in results
+    ]
+    from sctkit.runtime.coordination import TaskStartedByInference
+
+    starts = [
+        e for e, _ in sim.coordinator.history if isinstance(e, SelectTask | TaskStartedByInference)
+    ]
+    assert len(starts) == len(specs), starts
+    assert all(isinstance(e, SelectTask) and e.via_tablet for e in starts), starts
+    assert all(any("pulls the trigger" in w for _, w in p.log) for p in people)
