@@ -93,6 +93,11 @@ class PlatformGains:
     """The chair backs away while the elbow is within this of a joint limit (rad; 0: never)."""
     elbow_stiffness: float = 300.0
     """``K_e`` (N/rad) of that backing away (:func:`sctkit.control.platform.elbow_force`)."""
+    external_force: bool = False
+    """Whether ``τ_b^ext`` (the external force observer's) is added to ``τ_b`` in whole-body
+    mode. Off by default: on, the kitchen's close_drawer moved the chair (its push on the
+    drawer's front is external) and the fridge's and the door's rates after it fell (18/20 and
+    17/20 over 20 seeds, contacts with the person's head in the fridge's swing)."""
     external_deadband: tuple[float, float] = (20.0, 8.0)
     """``τ_b^ext`` below this (N forward, N m yaw) moves no chair: what a task's own contacts
     put on the hand; beyond it, the excess is added to ``τ_b`` (a push makes the chair yield)."""
@@ -172,6 +177,7 @@ def parse_controller_config(data: Any, source: str = "<data>") -> ControllerConf
         max_linear=_positive(pf, "platform.max_linear", d.max_linear, source),
         max_angular=_positive(pf, "platform.max_angular", d.max_angular, source),
         elbow_stiffness=_non_negative(pf, "platform.elbow_stiffness", d.elbow_stiffness, source),
+        external_force=_flag(pf, "platform.external_force", d.external_force, source),
         external_deadband=_pair(
             pf, "platform.external_deadband", d.external_deadband, source, positive=False
         ),
@@ -179,6 +185,13 @@ def parse_controller_config(data: Any, source: str = "<data>") -> ControllerConf
     if platform.y_min >= platform.y_max:
         raise ControllerConfigError(f"{source}: platform.y_min must be below platform.y_max")
     return ControllerConfig(impedance, null_space, workspace, platform, source)
+
+
+def _flag(sec: dict[str, Any], key: str, default: bool, source: str) -> bool:
+    value = sec.get(key.rpartition(".")[2], default)
+    if not isinstance(value, bool):
+        raise ControllerConfigError(f"{source}: {key} must be true or false, got {value!r}")
+    return value
 
 
 def _section(data: dict[str, Any], key: str, source: str) -> dict[str, Any]:

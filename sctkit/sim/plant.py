@@ -533,7 +533,7 @@ class Plant:
         # a held fixture's pull on the hand is the task's own (its whole-body boundaries move
         # the chair): the chair yields to what pushes a hand that holds none
         fixture = self.held is not None and self.held not in self._free_geoms
-        if pc.enabled and not fixture:
+        if pc.enabled and not fixture and pc.gains.external_force:
             pc.tau_ext = self.external_platform_force(until - self.time)
         else:
             pc.tau_ext, self._ext_filtered = np.zeros(2), np.zeros(2)
