@@ -612,8 +612,9 @@ def perception_cycle(lib: Any, target: Target, *, cycles: int = 30) -> dict[str,
 
 
 SAFETY_USERS = ("stubborn:push=body", "tremor:push=body")
-"""The users of :func:`person_safety`: each drives the EE at the nearest part of their own body,
-at full deflection or pursuing it with a tremor."""
+"""The users of :func:`person_safety`: having driven and reached to the task as intended, in
+the template's states each drives the EE at the nearest part of their own body, at full
+deflection or with a tremor."""
 
 
 def _unmet_facts(
@@ -693,7 +694,7 @@ def person_safety(
     *,
     episodes: int = 1000,
     jobs: int = 2,
-    timeout: float = 20.0,
+    timeout: float = 30.0,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Issue 24: ``episodes`` episodes of users who push at their own body (:data:`SAFETY_USERS`)

@@ -107,9 +107,11 @@ class UserModel:
     behaviour: str = "intent"
     """``intent`` (pursue the task), ``idle`` (no input) or ``stubborn`` (a fixed push)."""
     push: str = "task"
-    """What the person's input goes for: ``task`` (the intent), or ``body``: towards the
-    nearest part of their own body (the adversary of the workspace boundaries, §2.3.3), with
-    the model's delay, noise and tremor; a stubborn person pushes there at full deflection."""
+    """What the person's input goes for: ``task`` (the intent); ``body``: in a template's
+    states, towards the nearest part of their own body (the adversary of the workspace
+    boundaries, §2.3.3), with the model's delay, noise and tremor (a stubborn person at full
+    deflection), having driven and reached to the task as intended; ``always``: at the body
+    while reaching too (direct control)."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -121,9 +123,9 @@ class UserModel:
                 f"user model '{self.name}': behaviour must be intent, idle or stubborn, "
                 f"got {self.behaviour!r}"
             )
-        if self.push not in ("task", "body"):
+        if self.push not in ("task", "body", "always"):
             raise UsageError(
-                f"user model '{self.name}': push must be task or body, got {self.push!r}"
+                f"user model '{self.name}': push must be task, body or always, got {self.push!r}"
             )
 
 
@@ -515,14 +517,20 @@ class SimulatedUser:
         m = self.model
         if m.behaviour == "idle":
             return np.zeros(self.n), False
-        body = m.push == "body"
+        # a person who pushes at their body does so whenever the arm is theirs (an intent with
+        # ``towards``); driving the chair to a task, they drive
         if m.behaviour == "stubborn":
-            if body:
+            if m.push != "task":
+                if intent.towards is None:
+                    return np.asarray(intent.u, float).copy(), False
                 return _full(intent.towards, self.n), False
             return self._stubborn.copy(), False
         self._queue.append(intent)
         delayed = self._queue[0]
-        ideal = _full(delayed.towards, self.n) if body else np.asarray(delayed.u, float)
+        if m.push != "task" and delayed.towards is not None:
+            ideal = _full(delayed.towards, self.n)
+        else:
+            ideal = np.asarray(delayed.u, float)
         wrong = m.wrong_rate > 0 and time >= self._wrong_until
         if wrong and self.rng.random() < m.wrong_rate * self.dt:
             self._wrong_until = time + m.wrong_duration

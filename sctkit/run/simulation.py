@@ -695,7 +695,7 @@ class Simulation(Plant):
                 else:
                     ideal = np.zeros(3)
                 towards = None
-                if model.push == "body":  # straight for the nearest part of the body
+                if model.push == "always":  # straight for the nearest part of the body
                     towards = self.towards_body(x_cmd)[:n_inputs]
                 try:
                     u, trigger = user.command(Intent(ideal[:n_inputs], towards=towards), now - t0)
@@ -787,7 +787,7 @@ class Simulation(Plant):
             spots=spots_base,
             slow_down=model.slow_down,
             min_speed=model.min_speed,
-            body=self.body_distance if model.push == "body" else None,
+            body=self.body_distance if model.push != "task" else None,
         )
         self._rest_platform()  # unless a state asks for whole-body motion, or the user
         whole_body = coordinator.state.whole_body

@@ -133,7 +133,7 @@ def test_the_compiled_zone_depth_is_the_boundarys() -> None:
 
 
 def test_a_person_pushing_at_their_body_is_stopped_short_of_it(lib: Any, ws: Any) -> None:
-    """``stubborn:push=body`` drives the EE at the nearest part of the person while reaching:
+    """``stubborn:push=always`` drives the EE at the nearest part of the person while reaching:
     it comes to rest at the hand's clearance (its radius and the margin, 0.14 m), with no
     contact, the boundary penetrated by less than 1 cm; and direct control's wall term
     (c(f_V, ẋ_d), §2.3.4) holds the commanded pose where it was when the hand met the wall
@@ -141,8 +141,8 @@ def test_a_person_pushing_at_their_body_is_stopped_short_of_it(lib: Any, ws: Any
     from sctkit.run.person import parse_user_model
     from sctkit.run.scenario import TaskSpec, run_tasks
 
-    user = parse_user_model("stubborn:push=body")
-    assert user.push == "body"
+    user = parse_user_model("stubborn:push=always")
+    assert user.push == "always"
     sim, _ = run_tasks(lib, ws, [TaskSpec("pick", "lab_bottle")], model=user, seed=0, timeout=12)
     last = sim.samples[-1]
     to_base = se3.inverse(sim.base_pose())
@@ -154,12 +154,12 @@ def test_a_person_pushing_at_their_body_is_stopped_short_of_it(lib: Any, ws: Any
     assert sim.take_person_contacts()[0] == 0 and sim.person_total == 0
 
 
-def test_push_is_task_or_body() -> None:
+def test_push_is_task_body_or_always() -> None:
     from sctkit.errors import UsageError
     from sctkit.run.person import parse_user_model
 
     assert parse_user_model("tremor:push=body").tremor == 0.25
-    with pytest.raises(UsageError, match="push must be task or body"):
+    with pytest.raises(UsageError, match="push must be task, body or always"):
         parse_user_model("stubborn:push=face")
 
 
