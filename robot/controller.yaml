@@ -17,8 +17,10 @@ null_space:
   # Initial elbow target: a name of robot/edan.yaml's elbow_targets.
   elbow_target: outward
 workspace:
-  # Defaults of the virtual boundaries (§2.3.3); each boundary may override them.
-  stiffness: 20000.0
+  # Defaults of the virtual boundaries (§2.3.3); each boundary may override them. A person
+  # pushing the hand at themselves squeezed the forearm 13 mm into its clearance at 20000 N/m
+  # (the impedance's 800 N/m pulling the arm across several zones), 6.8 mm at 40000.
+  stiffness: 40000.0
   damping: 200.0
 platform:
   # Boundaries of Fig. 6, in W (m): [x_min, r_x], [y_min, y_max].

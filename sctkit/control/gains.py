@@ -70,7 +70,7 @@ class NullSpaceGains:
 class WorkspaceGains:
     """Default ``K_V`` (N/m) and ``D_V`` (N s/m) of the virtual boundaries (§2.3.3)."""
 
-    stiffness: float = 20000.0
+    stiffness: float = 40000.0
     damping: float = 200.0
 
 
@@ -160,7 +160,7 @@ def parse_controller_config(data: Any, source: str = "<data>") -> ControllerConf
         elbow_target=str(nul.get("elbow_target", "outward")),
     )
     workspace = WorkspaceGains(
-        stiffness=_non_negative(ws, "workspace.stiffness", 20000.0, source),
+        stiffness=_non_negative(ws, "workspace.stiffness", 40000.0, source),
         damping=_non_negative(ws, "workspace.damping", 200.0, source),
     )
     d = PlatformGains()
