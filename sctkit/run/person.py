@@ -170,7 +170,7 @@ def parse_user_model(text: str) -> UserModel:
             raise UsageError(
                 f"user model '{name}': '{item}' is not key=value with a key of " + ", ".join(fields)
             )
-        if key in ("behaviour", "push"):
+        if fields[key].type in ("str", str):  # behaviour, push: words
             changes[key] = value.strip()
             continue
         try:

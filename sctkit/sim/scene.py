@@ -730,11 +730,12 @@ def build_scene(
     base = spec.body(ROBOT_BASE_BODY)
     if base is None:
         raise SceneError(f"{path}: the robot has no body '{ROBOT_BASE_BODY}'")
-    if lib.boundaries is not None:
+    boundaries = getattr(lib, "boundaries", None)  # a library without a boundary file: no one
+    if boundaries is not None:
         from sctkit.control.workspace import boundary_file
 
-        parts = {b for bodies in lib.robot_parts.values() for b in bodies}
-        _add_person(spec, base, boundary_file(lib.boundaries).person, parts)
+        parts = {b for bodies in getattr(lib, "robot_parts", {}).values() for b in bodies}
+        _add_person(spec, base, boundary_file(boundaries).person, parts)
     base_pos, base_quat = _pose_of(T_base)
     base.pos = base_pos
     base.quat = base_quat
