@@ -465,22 +465,21 @@ class Simulation(Plant):
             # no pose to reach for
             self._start_by_hand(planned)
             return True, ""
+        run = TaskRun(self.lib, self.world, template, bindings)
+        if by_hand:  # a person who selects it on the tablet: no reach meanwhile
+            return self._directed(
+                lambda: self._await_selection(run, user=user, inference=inference, timeout=timeout)
+            )
+        return self._directed(
+            lambda: self._reach(task, run, user=user, inference=inference, timeout=timeout)
+        )
+
+    def _directed(self, phase: Callable[[], tuple[bool, str]]) -> tuple[bool, str]:
+        """A phase of direct control (reaching, or waiting for a selection): timed into
+        :attr:`wall` and :attr:`cpu`, a divergence its ``why not``, the chair let go after."""
         wall0, cpu0 = _time.perf_counter(), _time.thread_time()
         try:
-            if by_hand:  # a person who selects it on the tablet: no reach meanwhile
-                return self._await_selection(
-                    TaskRun(self.lib, self.world, template, bindings),
-                    user=user,
-                    inference=inference,
-                    timeout=timeout,
-                )
-            return self._reach(
-                task,
-                TaskRun(self.lib, self.world, template, bindings),
-                user=user,
-                inference=inference,
-                timeout=timeout,
-            )
+            return phase()
         except SimulationDiverged as exc:
             return False, str(exc)
         finally:
@@ -522,20 +521,10 @@ class Simulation(Plant):
         tablet) or ``timeout`` simulated seconds pass: the user's input goes to the
         coordinator's device and scheme as it is (``template`` and ``bindings``: the objects
         whose poses the world state follows meanwhile). Returns ``(started, why not)``."""
-        wall0, cpu0 = _time.perf_counter(), _time.thread_time()
-        try:
-            return self._await_selection(
-                TaskRun(self.lib, self.world, template, bindings),
-                user=user,
-                inference=inference,
-                timeout=timeout,
-            )
-        except SimulationDiverged as exc:
-            return False, str(exc)
-        finally:
-            self._let_go()
-            self.wall += _time.perf_counter() - wall0
-            self.cpu += _time.thread_time() - cpu0
+        run = TaskRun(self.lib, self.world, template, bindings)
+        return self._directed(
+            lambda: self._await_selection(run, user=user, inference=inference, timeout=timeout)
+        )
 
     def _let_go(self) -> None:
         """Direct control over: a chair the user drove comes to rest, the arm riding with it."""

@@ -188,8 +188,7 @@ def _compile(fn: Any) -> Any:
         _tick.synergy_command,
         _tick.minimum_jerk,
         _tick.energy_tripped,
-        _tick.zone_depth,
-        _tick.zone_normal,
+        _tick.zone_penetration,
         _tick.watch_contacts,
     ):
         register_jitable(f)
@@ -213,8 +212,7 @@ _wheel_speeds, _chair_twist = platform.wheel_speeds, platform.chair_twist
 _pose_matrix = interpolator._pose_matrix
 _synergy_command, _minimum_jerk = _tick.synergy_command, _tick.minimum_jerk
 _energy_tripped = _tick.energy_tripped
-_zone_depth = _tick.zone_depth
-_zone_normal = _tick.zone_normal
+_zone_penetration = _tick.zone_penetration
 _watch_contacts = _tick.watch_contacts
 _impedance_tick = _kernel.impedance_tick
 
@@ -261,7 +259,8 @@ def _boundaries(
             c = clear[i, j]
             if c != c:
                 continue
-            depth = _zone_depth(kind[i], geo[i], x, y, z) + c
+            depth, lx, ly, lz = _zone_penetration(kind[i], geo[i], x, y, z)
+            depth += c
             if depth <= 0.0:
                 continue
             if not jacobian:  # the site's linear Jacobian and velocity, once
@@ -271,7 +270,6 @@ def _boundaries(
                     vy += jp[1, col] * qvel[col]
                     vz += jp[2, col] * qvel[col]
                 jacobian = True
-            lx, ly, lz = _zone_normal(kind[i], geo[i], x, y, z)
             nx = xmat[body, 0] * lx + xmat[body, 1] * ly + xmat[body, 2] * lz
             ny = xmat[body, 3] * lx + xmat[body, 4] * ly + xmat[body, 5] * lz
             nz = xmat[body, 6] * lx + xmat[body, 7] * ly + xmat[body, 8] * lz

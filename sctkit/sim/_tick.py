@@ -30,32 +30,40 @@ def energy_tripped(
 
 
 PLANE, SPHERE, CAPSULE, CYLINDER = 0, 1, 2, 3
-"""Kinds of a workspace zone packed for the compiled loop (:func:`zone_depth`)."""
+"""Kinds of a workspace zone packed for the compiled loop (:func:`zone_penetration`)."""
 
 
-def zone_depth(kind: int, g: Any, x: float, y: float, z: float) -> float:
-    """A point's depth in a zone (> 0 inside), the zone packed as ``g``: ``a`` (3), ``b`` (3),
-    radius, half length. A plane: ``a`` a point, ``b`` the unit normal out of the zone; a
-    sphere: ``a`` the centre; a capsule: its axis from ``a`` to ``b``; a cylinder: ``a`` the
-    centre, ``b`` the unit axis (half length ``inf``: unbounded). The same depths as
-    :meth:`sctkit.control.workspace.Boundary.penetration`."""
+def zone_penetration(
+    kind: int, g: Any, x: float, y: float, z: float
+) -> tuple[float, float, float, float]:
+    """A point's depth in a zone (> 0 inside) and the zone's outward normal there, the zone
+    packed as ``g``: ``a`` (3), ``b`` (3), radius, half length. A plane: ``a`` a point, ``b``
+    the unit normal out of the zone; a sphere: ``a`` the centre; a capsule: its axis from ``a``
+    to ``b``; a cylinder: ``a`` the centre, ``b`` the unit axis (half length ``inf``:
+    unbounded). What :meth:`sctkit.control.workspace.Boundary.penetration` gives."""
     rx, ry, rz = x - g[0], y - g[1], z - g[2]
     if kind == PLANE:
-        return float(-(rx * g[3] + ry * g[4] + rz * g[5]))
-    if kind == SPHERE:
-        return float(g[6] - math.sqrt(rx * rx + ry * ry + rz * rz))
-    if kind == CAPSULE:
+        return float(-(rx * g[3] + ry * g[4] + rz * g[5])), g[3], g[4], g[5]
+    cap, along = math.inf, 0.0
+    if kind == CAPSULE:  # from the segment's nearest point
         ax, ay, az = g[3] - g[0], g[4] - g[1], g[5] - g[2]
         length2 = ax * ax + ay * ay + az * az
         s = 0.0
         if length2 >= 1e-24:
             s = min(max((rx * ax + ry * ay + rz * az) / length2, 0.0), 1.0)
-        dx, dy, dz = rx - s * ax, ry - s * ay, rz - s * az
-        return float(g[6] - math.sqrt(dx * dx + dy * dy + dz * dz))
-    along = rx * g[3] + ry * g[4] + rz * g[5]
-    dx, dy, dz = rx - along * g[3], ry - along * g[4], rz - along * g[5]
-    side = g[6] - math.sqrt(dx * dx + dy * dy + dz * dz)
-    return float(min(side, g[7] - abs(along)))
+        rx, ry, rz = rx - s * ax, ry - s * ay, rz - s * az
+    elif kind == CYLINDER:  # radially from the axis, or through the nearer end face
+        along = rx * g[3] + ry * g[4] + rz * g[5]
+        rx, ry, rz = rx - along * g[3], ry - along * g[4], rz - along * g[5]
+        cap = g[7] - abs(along)
+    dist = math.sqrt(rx * rx + ry * ry + rz * rz)
+    side = g[6] - dist
+    if side > cap:
+        sign = 1.0 if along >= 0 else -1.0
+        return float(cap), sign * g[3], sign * g[4], sign * g[5]
+    if dist > 1e-12:
+        return float(side), rx / dist, ry / dist, rz / dist
+    return float(side), 0.0, 0.0, 1.0  # at the centre or on the axis: any direction pushes out
 
 
 def watch_contacts(sensordata: Any, adr: Any, state: Any) -> None:
@@ -71,30 +79,3 @@ def watch_contacts(sensordata: Any, adr: Any, state: Any) -> None:
             if state[k, 0] == 0.0:
                 state[k, 1] += 1.0
         state[k, 0] = 1.0 if on else 0.0
-
-
-def zone_normal(kind: int, g: Any, x: float, y: float, z: float) -> tuple[float, float, float]:
-    """The outward normal of :func:`zone_depth`'s zone at a point (its frame), as
-    :meth:`sctkit.control.workspace.Boundary.penetration` gives it."""
-    rx, ry, rz = x - g[0], y - g[1], z - g[2]
-    if kind == PLANE:
-        return g[3], g[4], g[5]
-    if kind == CAPSULE:
-        ax, ay, az = g[3] - g[0], g[4] - g[1], g[5] - g[2]
-        length2 = ax * ax + ay * ay + az * az
-        s = 0.0
-        if length2 >= 1e-24:
-            s = min(max((rx * ax + ry * ay + rz * az) / length2, 0.0), 1.0)
-        rx, ry, rz = rx - s * ax, ry - s * ay, rz - s * az
-    elif kind == CYLINDER:
-        along = rx * g[3] + ry * g[4] + rz * g[5]
-        dx, dy, dz = rx - along * g[3], ry - along * g[4], rz - along * g[5]
-        side = g[6] - math.sqrt(dx * dx + dy * dy + dz * dz)
-        if side > g[7] - abs(along):  # nearer the end face
-            sign = 1.0 if along >= 0 else -1.0
-            return sign * g[3], sign * g[4], sign * g[5]
-        rx, ry, rz = dx, dy, dz
-    dist = math.sqrt(rx * rx + ry * ry + rz * rz)
-    if dist > 1e-12:
-        return rx / dist, ry / dist, rz / dist
-    return 0.0, 0.0, 1.0  # at the centre or on the axis: any direction pushes out

@@ -209,7 +209,7 @@ def _mass_index(m: Any, dofs: NDArray[np.int64]) -> NDArray[np.int64]:
 def _pack_zones(
     zones: list[Boundary], sites: dict[str, int], gains: WorkspaceGains | None = None
 ) -> tuple[Any, Any, Any, Any, Any]:
-    """Boundaries as :func:`sctkit.sim._tick.zone_depth` reads them: kinds, geometry rows (and
+    """Boundaries as :func:`sctkit.sim._tick.zone_penetration` reads them: kinds, geometry rows (and
     each zone's stiffness and damping, ``gains``' where it has none), the clearance of each
     zone for each site (NaN: it does not keep that site out), the sites; and the output row
     of :func:`sctkit.sim._fastloop._boundaries` (the EE's force, the deepest depth now and

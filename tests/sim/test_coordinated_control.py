@@ -185,6 +185,28 @@ def test_in_a_task_the_device_decides_and_a_cancel_ends_it(lib: Any) -> None:
     assert any(np.abs(s.u).max() > 0.1 for s in held)  # while the user kept giving input
 
 
+def _tablet_for_two_seconds(sim: Simulation, phase: str) -> dict[str, float]:
+    """An observer that, a second into ``phase``, head-switches to the tablet and two seconds
+    later cycles back to the arm; the times it did so (``tablet``, ``arm``)."""
+    times: dict[str, float] = {}
+
+    def operate(s: Simulation, status: Any) -> None:
+        if status.phase != phase:
+            return
+        since = times.setdefault(phase, s.time)
+        if "tablet" not in times and s.time - since > 1.0:
+            times["tablet"] = s.time
+            s.coordinator.head_switch()
+        elif "tablet" in times and "arm" not in times and s.time - times["tablet"] > 2.0:
+            times["arm"] = s.time
+            for _ in range(len(Device)):  # round the cycle to the arm
+                if s.coordinator.head_switch().device is Device.ARM:
+                    break
+
+    sim.observers.append(operate)
+    return times
+
+
 def test_a_reach_interrupted_by_the_tablet_goes_on_after_it(lib: Any) -> None:
     """The head switch to the tablet during a reach rests the arm; back on the arm, the
     simulated person's reach goes on and the task starts and succeeds (a new user found the
@@ -194,21 +216,7 @@ def test_a_reach_interrupted_by_the_tablet_goes_on_after_it(lib: Any) -> None:
 
     ws = WorldState.from_world(lib, "kitchen")
     sim = Simulation(lib, ws)
-    times: dict[str, float] = {}
-
-    def operate(s: Simulation, status: Any) -> None:
-        if status.phase != "reach":
-            return
-        since = times.setdefault("reach", s.time)
-        if "tablet" not in times and s.time - since > 1.0:
-            times["tablet"] = s.time
-            s.coordinator.head_switch()
-        elif "tablet" in times and "arm" not in times and s.time - times["tablet"] > 2.0:
-            times["arm"] = s.time
-            while s.coordinator.head_switch().device is not Device.ARM:
-                pass
-
-    sim.observers.append(operate)
+    times = _tablet_for_two_seconds(sim, "reach")
     _, results = run_tasks(
         lib, ws, [TaskSpec("pick", "red_mug")], model=USER_MODELS["default"], sim=sim
     )
@@ -253,21 +261,7 @@ def test_the_drive_to_a_task_rests_while_the_tablet_is_the_device(lib: Any) -> N
 
     ws = WorldState.from_world(lib, "kitchen")
     sim = Simulation(lib, ws)
-    times: dict[str, float] = {}
-
-    def operate(s: Simulation, status: Any) -> None:
-        if status.phase != "drive":
-            return
-        since = times.setdefault("drive", s.time)
-        if "tablet" not in times and s.time - since > 1.0:
-            times["tablet"] = s.time
-            s.coordinator.head_switch()
-        elif "tablet" in times and "arm" not in times and s.time - times["tablet"] > 2.0:
-            times["arm"] = s.time
-            while s.coordinator.head_switch().device is not Device.ARM:
-                pass
-
-    sim.observers.append(operate)
+    times = _tablet_for_two_seconds(sim, "drive")
     _, results = run_tasks(
         lib, ws, [TaskSpec("open_drawer", "kitchen_drawer")], model=USER_MODELS["default"], sim=sim
     )

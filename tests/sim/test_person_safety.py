@@ -12,7 +12,7 @@ import pytest
 
 from sctkit.control.workspace import Capsule, Cylinder, Plane, Sphere, boundary_file
 from sctkit.runtime import se3
-from sctkit.sim._tick import zone_depth, zone_normal
+from sctkit.sim._tick import zone_penetration
 from sctkit.sim.runner import _pack_zones
 
 
@@ -111,9 +111,9 @@ def test_the_compiled_and_python_ticks_hold_the_hand_alike(lib: Any, ws: Any) ->
     np.testing.assert_allclose(ends[0], ends[1], atol=2e-3)
 
 
-def test_the_compiled_zone_depth_is_the_boundarys() -> None:
-    """:func:`zone_depth` and :func:`zone_normal` on the packed zones give each shape's own
-    penetration and normal."""
+def test_the_compiled_zone_penetration_is_the_boundarys() -> None:
+    """:func:`zone_penetration` on the packed zones gives each shape's own penetration and
+    normal."""
     rng = np.random.default_rng(3)
     zones = [
         Plane(name="p", point=np.array([0.1, 0, 0]), normal=np.array([1.0, 0.5, 0])),
@@ -128,8 +128,9 @@ def test_the_compiled_zone_depth_is_the_boundarys() -> None:
     for x in rng.uniform(-0.5, 1.2, size=(200, 3)):
         for i, b in enumerate(zones):
             depth, normal = b.penetration(x)
-            assert zone_depth(int(kind[i]), geo[i], *x) == pytest.approx(depth)
-            np.testing.assert_allclose(zone_normal(int(kind[i]), geo[i], *x), normal, atol=1e-12)
+            got, *n = zone_penetration(int(kind[i]), geo[i], *x)
+            assert got == pytest.approx(depth)
+            np.testing.assert_allclose(n, normal, atol=1e-12)
 
 
 def test_a_person_pushing_at_their_body_is_stopped_short_of_it(lib: Any, ws: Any) -> None:
