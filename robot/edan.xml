@@ -287,8 +287,8 @@
     <motor name="a6" joint="a6" ctrlrange="-40 40"/>
     <motor name="a7" joint="a7" ctrlrange="-40 40"/>
     <!-- The synergy: a generalized force on the grasp tendon (each finger gets a third of it;
-         3 N m gives about 11 N at each fingertip). -->
-    <motor name="hand" tendon="grasp" ctrlrange="-3 3"/>
+         3 N m gives about 11 N at each fingertip, the largest 6 N m 22 N). -->
+    <motor name="hand" tendon="grasp" ctrlrange="-6 6"/>
     <!-- Wheel motors (wheel torque): the PI loop on the wheel velocities (§2.3.2) drives them. -->
     <motor name="wheel_l" joint="wheel_l" ctrlrange="-60 60"/>
     <motor name="wheel_r" joint="wheel_r" ctrlrange="-60 60"/>

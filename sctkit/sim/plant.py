@@ -51,6 +51,13 @@ HAND_SPEED = 2.0
 HAND_GAIN = 1.5
 """Velocity loop gain of the synergy (N m per rad/s)."""
 
+FINGERTIP = 0.09
+"""From a finger's joint to its tip (m; the finger geoms of ``robot/edan.xml``): a grasp's
+``force`` at each fingertip is ``force × FINGERTIP`` on each finger joint."""
+
+CLOSURE_SLOWDOWN = 0.1
+"""Over this last fraction of a grasp's ``closure`` the synergy slows to rest at it."""
+
 MOVING_FRAME = "handle"
 """The frame of an articulated object that sits on its moving part (:mod:`sctkit.sim.scene`
 puts the handle there): in a task it follows the joint."""
@@ -230,6 +237,16 @@ class Plant:
         """The user's factor (at most 1) on the interpolator's velocity limits (§2.2)."""
         self._grasp_contacts = 0
         self._closing_since = 0.0
+        self.grasp_closure = 1.0
+        """The closure the synergy closes to (the object database's grasp ``closure``; 1 when
+        the template names no grasp): reached with two fingers on nothing, the grasp is empty."""
+        self.grasp_effort = HAND_EFFORT
+        """The synergy's largest command while closed (N m on the tendon): the grasp's
+        ``force`` at each fingertip, :data:`HAND_EFFORT` when the template names none."""
+        # the tendon's share of a finger joint's torque (the thumb's coefficient in the fixed
+        # tendon): a torque τ on each finger is τ / share on the tendon
+        self._finger_share = float(m.wrap_prm[m.tendon_adr[self._tendon]])
+        self._hand_limit = float(m.actuator_ctrlrange[self._hand_act, 1])
 
     def _id(self, kind: Any, name: str) -> int:
         i = int(mujoco.mj_name2id(self.model, kind, name))
@@ -347,7 +364,7 @@ class Plant:
         if grasp and self._grasp_contacts >= 3:  # 0.1 s of a two-finger contact
             self._weld(grasp[0])
             return "grasped"
-        if closure > 0.95 and self.time - self._closing_since > 0.3:
+        if closure > self.grasp_closure - 0.05 and self.time - self._closing_since > 0.3:
             return "empty"
         return None
 
@@ -444,10 +461,23 @@ class Plant:
         if command in ("open", "close", "hold"):
             if command == "open":
                 self.release()
-            elif command == "close" and self.hand_command == "open":
-                self._grasp_contacts = 0
-                self._closing_since = self.time
+                self.grasp_closure, self.grasp_effort = 1.0, HAND_EFFORT
+            elif command == "close":
+                if self.hand_command == "open":
+                    self._grasp_contacts = 0
+                    self._closing_since = self.time
+                grasp = hand.get("grasp") if isinstance(hand, Mapping) else None
+                self._set_grasp(grasp if isinstance(grasp, Mapping) else {})
             self.hand_command = str(command)
+
+    def _set_grasp(self, grasp: Mapping[str, Any]) -> None:
+        """A grasp configuration of the object database (``closure``, ``force``): how far the
+        synergy closes, and how hard it then grips. Without one it closes all the way at
+        :data:`HAND_EFFORT`; the actuator's range bounds the grip."""
+        self.grasp_closure = float(np.clip(grasp.get("closure", 1.0), 0.0, 1.0))
+        force = float(grasp.get("force") or 0.0)
+        effort = force * FINGERTIP / self._finger_share if force > 0 else HAND_EFFORT
+        self.grasp_effort = min(effort, self._hand_limit)
 
     def external_platform_force(self, dt: float = 0.0) -> Array:
         """``τ_b^ext`` of §2.3.2 from the arm's joint torques (the last step's): the EE wrench
@@ -517,10 +547,14 @@ class Plant:
             return HandDrive(
                 self._tendon, self._hand_act, self.hand_velocity, HAND_GAIN, HAND_EFFORT
             )
-        v_des = -HAND_SPEED if self.hand_command == "open" else HAND_SPEED
-        if self.hand_command != "open" and self.data.eq_active[self._hand_lock]:
+        if self.hand_command == "open":
+            return HandDrive(self._tendon, self._hand_act, -HAND_SPEED, HAND_GAIN, HAND_EFFORT)
+        if self.data.eq_active[self._hand_lock]:
             return HandDrive(self._tendon, self._hand_act, 0.0, HAND_GAIN, 0.0)  # it rests
-        return HandDrive(self._tendon, self._hand_act, v_des, HAND_GAIN, HAND_EFFORT)
+        # closing: at full speed, slowing over the grasp closure's last tenth to rest at it
+        short = (self.grasp_closure - self.closure()) / CLOSURE_SLOWDOWN
+        v_des = HAND_SPEED * float(np.clip(short, 0.0, 1.0))
+        return HandDrive(self._tendon, self._hand_act, v_des, HAND_GAIN, self.grasp_effort)
 
     def _hand_tick(self) -> None:
         self._hand_drive().tick(self.data)
