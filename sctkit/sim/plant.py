@@ -237,6 +237,8 @@ class Plant:
         """The user's factor (at most 1) on the interpolator's velocity limits (§2.2)."""
         self._grasp_contacts = 0
         self._closing_since = 0.0
+        self._gripping = False
+        """Two fingers on an object (the last sample): the synergy presses at its grip."""
         self.grasp_closure = 1.0
         """The closure the synergy closes to (the object database's grasp ``closure``; 1 when
         the template names no grasp): reached with two fingers on nothing, the grasp is empty."""
@@ -356,10 +358,13 @@ class Plant:
     def _update_hand(self, touching: Mapping[str, set[int]], closure: float) -> str | None:
         if self.hand_command == "open":
             self._grasp_contacts = 0
+            self._gripping = False
             return "open" if closure < 0.1 else None
         if self.held is not None:
+            self._gripping = True
             return "grasped"
         grasp = [inst for inst, fingers in touching.items() if len(fingers) >= 2]
+        self._gripping = bool(grasp)
         self._grasp_contacts = self._grasp_contacts + 1 if grasp else 0
         if grasp and self._grasp_contacts >= 3:  # 0.1 s of a two-finger contact
             self._weld(grasp[0])
@@ -551,6 +556,9 @@ class Plant:
             return HandDrive(self._tendon, self._hand_act, -HAND_SPEED, HAND_GAIN, HAND_EFFORT)
         if self.data.eq_active[self._hand_lock]:
             return HandDrive(self._tendon, self._hand_act, 0.0, HAND_GAIN, 0.0)  # it rests
+        if self._gripping:  # stalled on an object: the loop saturates at the grip
+            v_grip = HAND_SPEED + self.grasp_effort / HAND_GAIN
+            return HandDrive(self._tendon, self._hand_act, v_grip, HAND_GAIN, self.grasp_effort)
         # closing: at full speed, slowing over the grasp closure's last tenth to rest at it
         short = (self.grasp_closure - self.closure()) / CLOSURE_SLOWDOWN
         v_des = HAND_SPEED * float(np.clip(short, 0.0, 1.0))
