@@ -40,6 +40,9 @@ the tablet ends at once, failed.
   object's grasp weld (``grasp/<instance>``, :mod:`sctkit.sim.scene`) at the relative pose of
   that moment; an *open* command releases it. A free object held so leaves the robot's
   contacts and the fingers are locked round it (:data:`HELD_CONTACT_BITS`, ``hand_lock``).
+  Under direct grasp control the user's closing input welds alike and their opening input
+  releases (:meth:`~sctkit.sim.plant.Plant.direct_grasp`), so a person can pick an object
+  up with direct translation and grasp alone.
 - ``joints``: the joint position of each bound articulated object.
 
 A task ends when its end state is reached (then its success is judged from physics by
@@ -253,6 +256,7 @@ class Simulation(Plant):
         vi.k_trans, vi.k_rot = REACH_SPEED * scale, K_ROT * scale
         if state.scheme is Scheme.GRASP:  # u[0] is the hand's joint velocity
             self.hand_velocity = K_GRASP * scale * float(uu[0])
+            self.direct_grasp()  # closing on an object welds it, opening lets it go
             return vi.pose, chair
         if self.hand_velocity is not None:
             self.hand_velocity = 0.0  # out of grasp control the hand holds where it is

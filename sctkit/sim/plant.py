@@ -355,7 +355,15 @@ class Plant:
             joints=joints,
         )
 
+    def direct_grasp(self) -> str | None:
+        """One 30 Hz sample of direct grasp control (:attr:`hand_velocity`): the hand's state
+        as :meth:`readings` has it, with the weld and release of a template's close and open
+        (:meth:`_update_hand`)."""
+        return self._update_hand(self._contacts()[0], self.closure())
+
     def _update_hand(self, touching: Mapping[str, set[int]], closure: float) -> str | None:
+        if self.hand_velocity is not None:
+            return self._update_direct(touching, closure)
         if self.hand_command == "open":
             self._grasp_contacts = 0
             self._gripping = False
@@ -371,6 +379,32 @@ class Plant:
             return "grasped"
         if closure > self.grasp_closure - 0.05 and self.time - self._closing_since > 0.3:
             return "empty"
+        return None
+
+    def _update_direct(self, touching: Mapping[str, set[int]], closure: float) -> str | None:
+        """The hand under the user's velocity (§2.3.4): opening lets go of what it holds;
+        closing with two fingers on an object for 0.1 s welds it, with the defaults of a close
+        that names no grasp; a held object stays held while the input is not opening."""
+        if self.hand_velocity is None:
+            return None
+        if self.hand_velocity < 0.0:
+            if self.held is not None:
+                self.release()
+                self.hand_command = "open"
+            self._grasp_contacts, self._gripping = 0, False
+            return "open" if closure < 0.1 else None
+        if self.held is not None:
+            self._gripping = True
+            return "grasped"
+        grasp = [inst for inst, fingers in touching.items() if len(fingers) >= 2]
+        self._gripping = bool(grasp)
+        closing = self.hand_velocity > 0.0
+        self._grasp_contacts = self._grasp_contacts + 1 if grasp and closing else 0
+        if self._grasp_contacts >= 3:  # 0.1 s of a two-finger contact, as a template's close
+            self.grasp_closure, self.grasp_effort = 1.0, HAND_EFFORT
+            self._weld(grasp[0])
+            self.hand_command = "hold"  # a template started next finds it held
+            return "grasped"
         return None
 
     def _weld(self, inst: str) -> None:
@@ -549,6 +583,9 @@ class Plant:
         :data:`HAND_EFFORT` (the grip once the fingers stall on an object); none while
         ``hand_lock`` holds the fingers round a free object."""
         if self.hand_velocity is not None:  # the user's direct grasp control
+            if self.data.eq_active[self._hand_lock] and self.hand_velocity >= 0.0:
+                # round a held free object: closing further does nothing (opening releases it)
+                return HandDrive(self._tendon, self._hand_act, 0.0, HAND_GAIN, 0.0)
             return HandDrive(
                 self._tendon, self._hand_act, self.hand_velocity, HAND_GAIN, HAND_EFFORT
             )

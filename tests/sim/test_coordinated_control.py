@@ -269,3 +269,50 @@ def test_the_drive_to_a_task_rests_while_the_tablet_is_the_device(lib: Any) -> N
     # the last second on the tablet: the chair at rest (its admittance lag is the first)
     still = [s.base for s in sim.samples if times["tablet"] + 1.0 < s.t < times["arm"]]
     assert still and max(float(np.abs(b - still[0])[:2].max()) for b in still) < 5e-3
+
+
+def test_direct_grasp_control_picks_up_the_mug_and_lets_it_go(lib: Any) -> None:
+    """The hand round the red mug, nothing welded: closing under direct grasp control welds it
+    (and, locked round it, closing further moves no finger); direct translation upwards lifts
+    it with the hand; opening lets it go and it drops."""
+    from sctkit.testing import put_in_hand
+
+    ws = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, ws)
+    sim.coordinator = Coordinator(CoordinationState(device=Device.ARM, scheme=Scheme.GRASP))
+    put_in_hand(lib, ws, "red_mug", "edan_hand")
+    t_ee_obj = ws.object("red_mug").T_ee_obj
+    assert t_ee_obj is not None
+    sim.put_in_hand("red_mug", t_ee_obj)
+    sim.release()  # the fingers round the mug, nothing welded, the lock off
+    lock = sim.model.equality("hand_lock").id
+    mug = sim.scene.objects["red_mug"].body_id
+    inference = TaskInference(lib, ws)
+
+    def hold(u: tuple[float, float, float], seconds: float) -> None:
+        started, _ = sim.await_selection(
+            "pick", BINDINGS, user=Hold(u), inference=inference, timeout=seconds
+        )
+        assert not started
+
+    try:
+        hold((1.0, 0.0, 0.0), 0.3)  # closing
+        assert sim.held == "red_mug" and sim.data.eq_active[lock]
+        thumb = sim.model.joint("thumb").qposadr[0]
+        closed = float(sim.data.qpos[thumb])
+        hold((1.0, 0.0, 0.0), 0.5)  # closing on, locked round the mug: no finger moves
+        assert abs(float(sim.data.qpos[thumb]) - closed) < math.radians(0.5)
+        z0, hand0 = float(sim.data.xpos[mug][2]), float(sim.ee_pose()[2, 3])
+        sim.coordinator.select_scheme(Scheme.TRANSLATION, via_tablet=False)
+        hold((0.0, 0.0, 1.0), 1.0)  # up
+        sim.advance(sim.time + 0.5)
+        lifted, hand1 = float(sim.data.xpos[mug][2]) - z0, float(sim.ee_pose()[2, 3]) - hand0
+        assert lifted > 0.05 and abs(lifted - hand1) < 0.01, (lifted, hand1)
+        assert sim.held == "red_mug"
+        sim.coordinator.select_scheme(Scheme.GRASP, via_tablet=False)
+        hold((-1.0, 0.0, 0.0), 0.6)  # opening
+        sim.advance(sim.time + 0.5)
+    finally:
+        inference.close()
+    assert sim.held is None and not sim.data.eq_active[lock] and sim.closure() < 0.1
+    assert float(sim.data.xpos[mug][2]) < z0 + lifted - 0.1  # it dropped out of the hand
