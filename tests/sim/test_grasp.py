@@ -115,7 +115,9 @@ def test_the_grasp_force_of_the_object_database_is_the_grip_at_each_fingertip(
     sim.hand_command = "open"
     monkeypatch.setattr(sim, "_weld", lambda inst: None)
     sim._apply_robot({"hand": {"command": "close", "grasp": {"closure": 1.0, "force": force}}})
-    run = TaskRun(lib, world, "pick", {"object": "red_mug", "surface": "table", "hand": "edan_hand"})
+    run = TaskRun(
+        lib, world, "pick", {"object": "red_mug", "surface": "table", "hand": "edan_hand"}
+    )
     for _ in range(20):  # the 30 Hz samples see two fingers on the mug: the synergy grips
         sim.readings(run)
         sim.advance(sim.time + 1 / 30)
@@ -151,7 +153,9 @@ def test_a_template_closing_on_a_grasp_sets_its_closure_and_force() -> None:
     lib = RuntimeLibrary.bundled()
     world = WorldState.from_world(lib, "kitchen")
     sim = Simulation(lib, world)
-    run = TaskRun(lib, world, "pick", {"object": "red_mug", "surface": "table", "hand": "edan_hand"})
+    run = TaskRun(
+        lib, world, "pick", {"object": "red_mug", "surface": "table", "hand": "edan_hand"}
+    )
     sim._apply_robot(run.fsm["states"]["close_hand"]["robot"])
     assert sim.grasp_closure == pytest.approx(0.8)
     assert sim.grasp_effort == pytest.approx(3 * 10.0 * FINGERTIP)
