@@ -65,8 +65,9 @@ while the chair turns in place: the fingers reach 8.5 cm past the palm, and a ch
 its casters drifts 0.2-0.3 m from its axle (measured)."""
 
 DRIVING_DEVICES = (Device.ARM, Device.WHEELCHAIR)
-"""The devices with which the simulated person's drive to a task moves the chair (their switch
-between the arm and the wheelchair is not simulated); on the tablet or nothing it rests."""
+"""The devices the simulated person switches between on the drive to a task: the arm to bring
+the hand in, the wheelchair to drive (their head switch's presses, through the coordinator);
+on the tablet or nothing, someone else's choice, the chair and the arm rest."""
 
 DRIVE_SETTLE = 2.0
 """At most this long (s) the chair is given to come to rest after driving."""
@@ -208,6 +209,17 @@ class Driver:
             self.sim.interpolator.reset(self.sim.base_pose() @ x_cmd, self.sim.time)
         self.sim.tick()
 
+    def _use(self, device: Device) -> bool:
+        """The person's head switch, pressed until ``device`` (one of :data:`DRIVING_DEVICES`)
+        is the coordinator's device, when it is the other of them; returns whether it is."""
+        coordinator = self.sim.coordinator
+        current = coordinator.state.device
+        if current is not device and current in DRIVING_DEVICES:
+            coordinator.head_switch()  # the presses of one step: the tablet never sees them
+            while coordinator.state.device not in DRIVING_DEVICES:
+                coordinator.head_switch()
+        return coordinator.state.device is device
+
     def _drive(
         self,
         run: TaskRun,
@@ -220,8 +232,10 @@ class Driver:
     ) -> tuple[bool, str]:
         """The user drives the chair to ``dock`` (direct wheelchair control through the
         platform's admittance): the hand in and up first (:data:`DRIVE_HAND`, direct control
-        of the arm), then turn toward the dock, drive there, turn to its heading. The arm holds
-        its pose in the chair frame meanwhile. ``on_line``: steer onto the dock's line on the
+        of the arm), then turn toward the dock, drive there, turn to its heading, the
+        coordinator's device the arm and then the wheelchair (the person's head switch, back
+        to the arm once the chair is at rest). The arm holds its pose in the chair frame
+        meanwhile. ``on_line``: steer onto the dock's line on the
         way (:data:`LINE_UP_TURN`). ``careful`` (a passage's dock): the drive follows the
         dock's line (:data:`LINE_LOOKAHEAD`) until abreast of the dock, and the last turn ends
         with the chair at rest on the heading (:data:`TURN_TOLERANCE`)."""
@@ -252,6 +266,7 @@ class Driver:
         index = len(self.sim.results)
         self.sim.events.append((self.sim.time, index, "drive"))
         n_inputs = run.interpreter.n_inputs
+        drove = False  # the person switched to the wheelchair
         try:
             while legs:
                 now = self.sim.time
@@ -343,7 +358,9 @@ class Driver:
                     except ReplayEnded:
                         return False, "the replay ended while driving"
                     uu = np.zeros(3)
-                    if self.sim.coordinator.state.device in DRIVING_DEVICES:
+                    wanted = Device.ARM if leg == "hand" else Device.WHEELCHAIR
+                    drove = drove or wanted is Device.WHEELCHAIR
+                    if self._use(wanted):
                         uu[: len(u)] = u  # on the tablet or nothing: the chair and arm rest
                     if leg == "hand":
                         self.sim.platform.command = None
@@ -394,4 +411,6 @@ class Driver:
             self.sim.advance(settle, ride=Ride(self.sim._base, x_cmd), settled=1e-3)
         finally:
             self.sim.platform.command = None
+            if drove:  # at rest: the person switches back to the arm to reach
+                self._use(Device.ARM)
         return True, ""

@@ -19,7 +19,8 @@ runs one template on it, the spec's loop at its three rates:
 the control scheme, the interpolators' speed, the wheelchair's mode and the running task. The
 user's input goes to that device: the arm (direct translation, rotation or grasp while
 reaching, the template's input mappings in a task), the wheelchair (driven through the
-platform's admittance, the arm riding with it), the tablet or nothing (the arm rests, the
+platform's admittance, the arm riding with it; the simulated person's drive to a task switches
+to it with the head switch, :mod:`sctkit.run.driving`), the tablet or nothing (the arm rests, the
 template sees no input). Task inference's autostart, a selection on the tablet (or the
 simulated person's, abbreviated) and a template's end are its events; a task cancelled on
 the tablet ends at once, failed.

@@ -186,8 +186,8 @@ def test_in_a_task_the_device_decides_and_a_cancel_ends_it(lib: Any) -> None:
 
 
 def _tablet_for_two_seconds(sim: Simulation, phase: str) -> dict[str, float]:
-    """An observer that, a second into ``phase``, head-switches to the tablet and two seconds
-    later cycles back to the arm; the times it did so (``tablet``, ``arm``)."""
+    """An observer that, a second into ``phase``, head-switches round to the tablet and two
+    seconds later back to the arm; the times it did so (``tablet``, ``arm``)."""
     times: dict[str, float] = {}
 
     def operate(s: Simulation, status: Any) -> None:
@@ -196,7 +196,9 @@ def _tablet_for_two_seconds(sim: Simulation, phase: str) -> dict[str, float]:
         since = times.setdefault(phase, s.time)
         if "tablet" not in times and s.time - since > 1.0:
             times["tablet"] = s.time
-            s.coordinator.head_switch()
+            for _ in range(len(Device)):  # round the cycle to the tablet
+                if s.coordinator.head_switch().device is Device.TABLET:
+                    break
         elif "tablet" in times and "arm" not in times and s.time - times["tablet"] > 2.0:
             times["arm"] = s.time
             for _ in range(len(Device)):  # round the cycle to the arm
@@ -316,3 +318,48 @@ def test_direct_grasp_control_picks_up_the_mug_and_lets_it_go(lib: Any) -> None:
         inference.close()
     assert sim.held is None and not sim.data.eq_active[lock] and sim.closure() < 0.1
     assert float(sim.data.xpos[mug][2]) < z0 + lifted - 0.1  # it dropped out of the hand
+
+
+def test_the_person_drives_the_chair_with_the_wheelchair_as_the_device(lib: Any) -> None:
+    """A drive 0.4 m ahead: the person brings the hand in with the arm as the device, then
+    switches (head switch presses, in the coordinator's history) to the wheelchair, whose
+    panel A the tablet shows, and drives; at rest they switch back to the arm."""
+    from sctkit.gui.tablet import TabletModel
+    from sctkit.run.person import USER_MODELS, SimulatedUser
+    from sctkit.runtime.coordination import HeadSwitch
+    from sctkit.runtime.task import TaskRun
+
+    ws = WorldState.from_world(lib, "kitchen")
+    sim = Simulation(lib, ws)
+    view = TabletModel()
+    seen: list[tuple[str, Device, str]] = []
+
+    def watch(s: Simulation, status: Any) -> None:
+        if status.phase == "drive":
+            seen.append((status.mode, s.coordinator.state.device, view.panel_a()))
+
+    sim.observers += [view, watch]
+    t_base = sim.base_pose()
+    yaw = math.atan2(t_base[1, 0], t_base[0, 0])
+    dock = (t_base[0, 3] + 0.4 * math.cos(yaw), t_base[1, 3] + 0.4 * math.sin(yaw), yaw)
+    user = SimulatedUser(USER_MODELS["ideal"], 3, 1.0 / 30)
+    driven, why = sim.driving._drive(
+        TaskRun(lib, ws, "pick", BINDINGS), dock, user=user, timeout=20.0
+    )
+    assert driven, why
+    moved = float(np.linalg.norm(sim.base_pose()[:2, 3] - t_base[:2, 3]))
+    assert moved > 0.1, moved
+    hand = [device for mode, device, _ in seen if mode == "translation"]
+    chair = [(device, panel) for mode, device, panel in seen if mode == "wheelchair"]
+    assert hand and set(hand) == {Device.ARM}
+    assert chair and {device for device, _ in chair} == {Device.WHEELCHAIR}
+    assert all("**[wheelchair control]**" in panel for _, panel in chair[1:])
+    assert sim.coordinator.state.device is Device.ARM  # back on the arm after the drive
+    presses = [e for e, _ in sim.coordinator.history]
+    assert presses and all(isinstance(e, HeadSwitch) for e in presses)
+    assert [st.device for _, st in sim.coordinator.history] == [
+        Device.TABLET,
+        Device.WHEELCHAIR,
+        Device.NOTHING,
+        Device.ARM,
+    ]
