@@ -38,8 +38,12 @@ flicked by a person:
   deflection or press held over the switch counts only after its release.
 
 The page's buttons (:meth:`TabletModel.press`) are discrete presses, one step each, apart from
-the joystick's hysteresis; once a person has used them, the page is the tablet's input and the
-simulated user's joystick no longer navigates it (it would step the highlight on its own).
+the joystick's hysteresis. While a person uses them the page has the tablet's input: the
+simulated user's joystick does not navigate it (it would step the highlight under the person's
+hand). The joystick has it back once the page has been idle for :data:`PAGE_IDLE` seconds (of
+the simulation's clock, which the server paces to real time), as a person who turned away from
+the page would expect; a deflection or trigger held over the hand-back counts only after its
+release, as on entering the tablet. Panel A says which input the tablet follows.
 :class:`~sctkit.gui.person.TabletUser` is a simulated person who navigates with the joystick.
 
 :class:`TabletServer` serves the model with viser (bound to 127.0.0.1 by default) and paces
@@ -76,6 +80,7 @@ from sctkit.runtime.coordination import (
 __all__ = [
     "ACTIVITY_THRESHOLD",
     "DEVICES",
+    "PAGE_IDLE",
     "TABS",
     "Row",
     "TabletModel",
@@ -94,6 +99,8 @@ REPEAT_DELAY = 0.8
 """A deflection held this long (s) steps again (auto-repeat)..."""
 REPEAT_PERIOD = 0.4
 """...and then once every this many seconds."""
+PAGE_IDLE = 3.0
+"""Seconds without a press of the page's buttons after which the joystick navigates again."""
 DEVICES = (Device.ARM, Device.TABLET, Device.WHEELCHAIR, Device.NOTHING)
 """The devices in the head switch's order (Fig. 5 A)."""
 DEVICE_NAMES = {
@@ -189,10 +196,11 @@ class TabletModel:
     """The outcome of the last choice: what it did, or why it was refused."""
     summary: str = ""
     """The run's summary, once it has ended."""
-    page_operated: bool = False
-    """A person uses the page's buttons: the simulated joystick no longer navigates."""
+    page_pressed: float | None = None
+    """When (:attr:`time`) a page button was last pressed; None: never."""
     coordinator: Any = None
     """Where the choices go (the simulation's :class:`~sctkit.runtime.coordination.Coordinator`)."""
+    _page_had: bool = False
     _neutral: bool = True
     _trigger_down: bool = False
     _held_since: float | None = None
@@ -226,7 +234,12 @@ class TabletModel:
         if self.coordination.device is Device.TABLET:
             if before is not Device.TABLET:
                 self.enter()
-            if not self.page_operated:
+            if self.page_holds:
+                self._page_had = True
+            else:
+                if self._page_had:  # the joystick's again: what it holds counts after release
+                    self._page_had = False
+                    self._hold_over()
                 self.navigate(self.u, self.trigger, self.time)
 
     def _tasks(self, result: Any) -> None:
@@ -338,7 +351,22 @@ class TabletModel:
     def enter(self) -> None:
         """The head switch made the tablet the device: the task list's highlight starts at
         its top, and what is held over the switch counts only after its release."""
-        self.highlights[1], self._neutral, self._trigger_down = 0, False, True
+        self.highlights[1] = 0
+        self._hold_over()
+
+    def _hold_over(self) -> None:
+        """A deflection or press the joystick holds now counts only after its release."""
+        self._neutral, self._trigger_down, self._held_since = False, True, None
+
+    @property
+    def page_holds(self) -> bool:
+        """Whether the page's buttons have the tablet's input (pressed within
+        :data:`PAGE_IDLE`); else the joystick has it."""
+        return self.page_pressed is not None and self.time - self.page_pressed < PAGE_IDLE
+
+    def page_press(self) -> None:
+        """A page button was pressed: the page has the tablet's input for :data:`PAGE_IDLE`."""
+        self.page_pressed = self.time
 
     def navigate(
         self, u: Sequence[float], trigger: bool, time: float | None = None
@@ -374,7 +402,7 @@ class TabletModel:
         """One press of a page button (``up``, ``down``, ``left``, ``right``, ``trigger``):
         one step or one selection, whatever the joystick holds. Refused, with a message, while
         the tablet is not the device."""
-        self.page_operated = True
+        self.page_press()
         device = self.coordination.device
         if self.coordinator is not None:
             device = self.coordinator.state.device
@@ -443,6 +471,11 @@ class TabletModel:
             )
         elif c.device is Device.TABLET:
             what = "this tablet: y moves the highlight, x the tab, the trigger selects"
+            if self.page_holds:
+                what += (
+                    f" (following the page's buttons; the joystick again after {PAGE_IDLE:g} s"
+                    " without a press)"
+                )
         elif c.device is Device.WHEELCHAIR:
             what = f"the wheelchair: {MOTION_TEXT[c.platform_motion]}"
         else:
@@ -663,7 +696,7 @@ class TabletServer:
     def _head_switch(self, _: Any) -> None:
         """The page's head switch: the coordinator's next device."""
         with self.lock:
-            self.model.page_operated = True
+            self.model.page_press()
             device = head_switch(self.sim)
             self.model.coordination = _state_of(self.sim)
             if device is Device.TABLET:

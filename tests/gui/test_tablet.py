@@ -604,6 +604,49 @@ def test_page_presses_count_once_each_whatever_the_joystick_holds(
     assert (m.tab, m.highlight) == (1, 10 % len(m.rows(1))), (m.tab, m.highlight)
 
 
+def test_the_joystick_has_the_tablet_back_once_the_page_is_idle(
+    kitchen: tuple[WorldState, Any],
+) -> None:
+    """A page press takes the tablet's input from the simulated joystick, which flicks down in
+    vain meanwhile; PAGE_IDLE seconds after the last press it navigates again, a deflection
+    held over the hand-back counting only after its release."""
+    from sctkit.gui.tablet import PAGE_IDLE
+
+    world, result = kitchen
+    m, sim = TabletModel(), Sim(world)
+    sim.coordinator.head_switch()
+    t = 0.0
+
+    def sample(u: tuple[float, float], trigger: bool = False, dt: float = 1 / 30) -> None:
+        nonlocal t
+        t += dt
+        m.update(sim, _status(result, t, u, trigger))
+
+    sample((0.0, 0.0))
+    m.press("down")
+    assert m.highlight == 1 and m.page_holds and "following the page's buttons" in m.panel_a()
+    for _ in range(3):  # flicks while the page has it: nothing
+        sample((0.0, -1.0))
+        sample((0.0, 0.0))
+    assert m.highlight == 1
+    m.press("down")  # another press: the page keeps it
+    pressed = t
+    while t - pressed < PAGE_IDLE - 0.2:
+        sample((0.0, 0.0))
+    sample((0.0, -1.0))  # held over the hand-back, beyond the auto-repeat delay
+    while t - pressed < PAGE_IDLE + 1.5:
+        sample((0.0, -1.0))
+    assert not m.page_holds and m.highlight == 2, m.highlight
+    assert "following the page's buttons" not in m.panel_a()
+    sample((0.0, 0.0))
+    sample((0.0, -1.0))  # released and flicked again: the joystick steps
+    assert m.highlight == 3 % len(m.rows(1))
+    want = m.rows(1)[m.highlight].event
+    sample((0.0, 0.0))
+    sample((0.0, 0.0), True)  # and selects
+    assert isinstance(want, SelectTask) and sim.coordinator.state.task == want.task
+
+
 def test_the_task_list_stays_live_during_a_task(lib: Any) -> None:
     """Task inference is cycled for the tablet while a template runs: the list's distances
     follow the hand."""
