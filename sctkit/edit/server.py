@@ -22,7 +22,7 @@ import socket
 import sys
 import threading
 import time
-from collections.abc import Callable, Sized
+from collections.abc import Callable, Mapping, Sized
 from typing import Any, cast
 
 import numpy as np
@@ -96,9 +96,12 @@ def draw_geoms(
     prefix: str,
     log: Callable[[str], None],
     stop: Callable[[], bool] = lambda: False,
+    frames: Mapping[int, str] | None = None,
 ) -> dict[int, Any]:
     """MuJoCo's visible geoms (boxes, spheres, cylinders, capsules, meshes; not group 3 and
     up, not transparent) into the viser scene ``sc`` under ``prefix``, where ``data`` has them.
+    ``frames``: body -> the scene path of a frame the caller keeps at that body's pose; the
+    body's geoms are drawn in it, at their pose in the body's frame.
 
     Returns:
         Geom id -> its scene handle (whose ``position`` and ``wxyz`` move it).
@@ -114,12 +117,18 @@ def draw_geoms(
             rgba = mdl.mat_rgba[mdl.geom_matid[g]]
         if rgba[3] < 0.05 or mdl.geom_group[g] >= 3:
             continue
-        pos = data.geom_xpos[g]
-        wxyz = se3.matrix_to_quat(data.geom_xmat[g].reshape(3, 3))
+        body = int(mdl.geom_bodyid[g])
+        frame = frames.get(body) if frames else None
+        name = f"{prefix}/geom{g}"
+        pos, rot = data.geom_xpos[g], data.geom_xmat[g].reshape(3, 3)
+        if frame is not None:  # in the body's frame
+            r_body = data.xmat[body].reshape(3, 3)
+            pos, rot = r_body.T @ (pos - data.xpos[body]), r_body.T @ rot
+            name = f"{frame}/geom{g}"
+        wxyz = se3.matrix_to_quat(rot)
         color = (int(255 * rgba[0]), int(255 * rgba[1]), int(255 * rgba[2]))
         size = mdl.geom_size[g]
         kind = int(mdl.geom_type[g])
-        name = f"{prefix}/geom{g}"
         try:
             if kind == mujoco.mjtGeom.mjGEOM_BOX:
                 handles[g] = sc.add_box(name, color, 2 * size, position=pos, wxyz=wxyz)

@@ -47,7 +47,10 @@ release, as on entering the tablet. Panel A says which input the tablet follows.
 :class:`~sctkit.gui.person.TabletUser` is a simulated person who navigates with the joystick.
 
 :class:`TabletServer` serves the model with viser (bound to 127.0.0.1 by default) and paces
-the simulation to real time, so that a person can follow it.
+the simulation to real time, so that a person can follow it. Its 3D view shows the robot and
+the world as MuJoCo has them, at 15 Hz: each body that can move is a frame nested as the
+kinematic tree, and only a frame that moved in its parent's is sent (a driving chair is one,
+a moving arm about eight: 0.3 and 1 ms a view, against 8 ms when every geom was sent).
 """
 
 from __future__ import annotations
@@ -597,7 +600,9 @@ class TabletServer:
         host: Address to bind (default loopback).
         port: Port (0: any free one).
         realtime: Pace the simulation to real time (a person watches it).
-        refresh_hz: How often the page is updated (wall clock).
+        refresh_hz: How often the page's panels are updated (wall clock).
+        scene_hz: How often the 3D view follows the simulation (wall clock; at most the SCT
+            step's 30 Hz): a robot's body whose pose changed is one message.
         model: The view's content (default: a new :class:`TabletModel`).
     """
 
@@ -609,6 +614,7 @@ class TabletServer:
         port: int = 0,
         realtime: bool = True,
         refresh_hz: float = 5.0,
+        scene_hz: float = 15.0,
         log: Callable[[str], None] | None = None,
         model: TabletModel | None = None,
     ) -> None:
@@ -622,6 +628,7 @@ class TabletServer:
         self.model.coordinator = getattr(sim, "coordinator", None)
         self.model.coordination = _state_of(sim)
         self.realtime, self.period = realtime, 1.0 / refresh_hz
+        self.scene_period = 1.0 / scene_hz
         self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
         self.lock = threading.Lock()
         self.server = start_viser(host, port)
@@ -631,9 +638,15 @@ class TabletServer:
         guard_server(self.server, self.guard, self.log, "sct run --gui")
         self.stopped = False
         self._pace: tuple[float, float] | None = None
-        self._last_refresh = 0.0
+        self._last_refresh = self._last_scene = 0.0
         self._last_world = -1.0
         self._geoms: dict[int, Any] = {}
+        """Geom -> its scene handle (a moving body's in its frame)."""
+        self._frames: list[Any] = []
+        """The scene frames of the moving bodies (:attr:`_bodies`), nested as MuJoCo's tree."""
+        self._bodies = self._parents = np.zeros(0, int)
+        self._sent = (np.zeros((0, 3)), np.zeros((0, 4)))
+        """The poses last sent of each frame, in its parent's frame."""
         self._build()
 
     @property
@@ -724,6 +737,9 @@ class TabletServer:
             ahead = (float(status.time) - self._pace[1]) - (now - self._pace[0])
             if ahead > 0:
                 time.sleep(min(ahead, 0.5))
+        if now - self._last_scene >= self.scene_period:
+            self._last_scene = now
+            self._move_robot(sim)
         if now - self._last_refresh >= self.period:
             self._last_refresh = now
             if now - self._last_world >= 1.0:
@@ -732,7 +748,6 @@ class TabletServer:
                     self.model.world_model(sim)
                 self._draw_world()
                 self._draw_camera(sim)
-            self._move_robot(sim)
             self.refresh()
 
     def refresh(self) -> None:
@@ -764,34 +779,72 @@ class TabletServer:
         self.camera.visible = True
 
     def _draw_robot(self) -> None:
-        """The robot, the chair and the world as MuJoCo has them (as ``sct edit`` draws them);
-        :meth:`_move_robot` keeps the moving ones where the simulation has them."""
+        """The robot, the chair and the world as MuJoCo has them (as ``sct edit`` draws them):
+        each body that can move a frame, nested as the kinematic tree, its geoms in it;
+        :meth:`_move_robot` keeps the frames where the simulation has them."""
         model, data = getattr(self.sim, "model", None), getattr(self.sim, "data", None)
         if model is None or data is None:
             return
         from sctkit.edit.server import draw_geoms
 
-        handles = draw_geoms(
-            self.server.scene, model, data, "/sim", lambda line: self.log(f"sct run --gui: {line}")
+        # the bodies not welded to the world, parents first (MuJoCo numbers them so)
+        bodies = [b for b in range(1, model.nbody) if model.body_weldid[b]]
+        paths: dict[int, str] = {}
+        for b in bodies:
+            parent = int(model.body_parentid[b])
+            paths[b] = f"{paths.get(parent, '/sim/bodies')}/body{b}"
+        self._bodies = np.array(bodies, int)
+        self._parents = np.array(
+            [int(model.body_parentid[b]) if model.body_parentid[b] in paths else 0 for b in bodies],
+            int,
+        )  # the world (0: the identity) for a tree's root
+        pos, wxyz = self._local_poses(data)
+        self._frames = [
+            self.server.scene.add_frame(paths[b], show_axes=False, position=p, wxyz=q)
+            for b, p, q in zip(bodies, pos, wxyz, strict=True)
+        ]
+        self._sent = (pos, wxyz)
+        self._geoms = draw_geoms(
+            self.server.scene,
+            model,
+            data,
+            "/sim",
+            lambda line: self.log(f"sct run --gui: {line}"),
+            frames=paths,
         )
-        # only geoms on bodies that can move are updated (the world's are welded to it)
-        self._geoms = {g: h for g, h in handles.items() if model.body_weldid[model.geom_bodyid[g]]}
 
-    def _move_robot(self, sim: Any) -> None:
+    def _local_poses(self, data: Any) -> tuple[Any, Any]:
+        """Each moving body's pose in its parent's frame: positions (n×3), quaternions (n×4)."""
+        b, p = self._bodies, self._parents
+        r_parent = data.xmat[p].reshape(-1, 3, 3)
+        pos = np.einsum("nji,nj->ni", r_parent, data.xpos[b] - data.xpos[p])
+        qp, qc = data.xquat[p], data.xquat[b]
+        w1, v1 = qp[:, :1], -qp[:, 1:]  # the parent's conjugate, times the child's
+        w2, v2 = qc[:, :1], qc[:, 1:]
+        w = w1 * w2 - np.sum(v1 * v2, axis=1, keepdims=True)
+        v = w1 * v2 + w2 * v1 + np.cross(v1, v2)
+        return pos, np.hstack([w, v])
+
+    def _move_robot(self, sim: Any) -> int:
+        """The moving bodies' frames to where the simulation has them; returns how many were
+        sent: only those that moved in their parent's frame by a millimetre (or 5e-4 of a
+        quaternion), so a driving chair is one frame and an arm at rest none."""
         data = getattr(sim, "data", None)
-        if data is None or not self._geoms:
-            return
-        from sctkit.runtime import se3
-
-        for g, handle in self._geoms.items():
-            pos = np.array(data.geom_xpos[g], float)
-            wxyz = se3.matrix_to_quat(np.array(data.geom_xmat[g]).reshape(3, 3))
-            # a geom that moved less than a millimetre (and a milliradian) is not sent again
-            if (
-                float(np.abs(pos - handle.position).max()) > 1e-3
-                or float(np.abs(wxyz - handle.wxyz).max()) > 5e-4
-            ):
-                handle.position, handle.wxyz = pos, wxyz
+        if data is None or not self._frames:
+            return 0
+        pos, wxyz = self._local_poses(data)
+        sent_pos, sent_wxyz = self._sent
+        turned = np.minimum(  # q and -q are one rotation
+            np.abs(wxyz - sent_wxyz).max(axis=1), np.abs(wxyz + sent_wxyz).max(axis=1)
+        )
+        moved = np.flatnonzero((np.abs(pos - sent_pos).max(axis=1) > 1e-3) | (turned > 5e-4))
+        if moved.size:
+            with self.server.atomic():  # a body's position and orientation together
+                for i in moved.tolist():
+                    frame = self._frames[i]
+                    frame.position, frame.wxyz = pos[i], wxyz[i]
+            sent_pos[moved], sent_wxyz[moved] = pos[moved], wxyz[moved]
+        return int(moved.size)
 
     def _draw_world(self) -> None:
         """The world model's objects (what the robot believes, §2.4.5) as labels at their

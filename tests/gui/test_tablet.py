@@ -647,6 +647,56 @@ def test_the_joystick_has_the_tablet_back_once_the_page_is_idle(
     assert isinstance(want, SelectTask) and sim.coordinator.state.task == want.task
 
 
+def test_the_3d_view_follows_the_simulation_sending_only_what_moved(lib: Any) -> None:
+    """The moving bodies are frames nested as MuJoCo's tree: the chair driven is one frame
+    sent (the arm rides in it), a bent elbow the links below it, a robot at rest none; and
+    every geom is drawn where MuJoCo has it."""
+    import mujoco
+
+    from sctkit.run.simulation import Simulation
+
+    sim = Simulation(lib, WorldState.from_world(lib, "kitchen"))
+    tablet = TabletServer(sim, port=0, realtime=False)
+    m, d = sim.model, sim.data
+    try:
+        assert tablet._move_robot(sim) == 0  # drawn where it is
+        base = int(m.jnt_qposadr[m.body_jntadr[sim._base]])
+        d.qpos[base : base + 2] += (0.5, -0.2)  # the chair, elsewhere and turned
+        d.qpos[base + 3 : base + 7] = (np.cos(0.3), 0.0, 0.0, np.sin(0.3))
+        mujoco.mj_kinematics(m, d)
+        assert tablet._move_robot(sim) == 1
+        from sctkit.sim.runner import ELBOW_INDEX
+
+        d.qpos[sim.loop.arm_qpos_index[ELBOW_INDEX]] += 0.3  # the elbow bent
+        mujoco.mj_kinematics(m, d)
+        link = int(m.jnt_bodyid[m.dof_jntid[sim.loop.arm_dof_index[ELBOW_INDEX]]])
+        assert sum(_under(m, b, link) for b in range(m.nbody)) > 3  # forearm, hand, fingers
+        assert tablet._move_robot(sim) == 1  # the link that turned; those below ride in it
+        assert tablet._move_robot(sim) == 0
+        frames = dict(zip(tablet._bodies.tolist(), tablet._frames, strict=True))
+
+        def world(b: int) -> Any:
+            if b not in frames:
+                return np.eye(4)
+            h = frames[b]
+            return world(int(m.body_parentid[b])) @ se3.make(h.position, h.wxyz)
+
+        for g, handle in tablet._geoms.items():
+            t = world(int(m.geom_bodyid[g])) @ se3.make(handle.position, handle.wxyz)
+            assert np.allclose(t[:3, 3], d.geom_xpos[g], atol=2e-3), m.geom(g).name
+            assert np.allclose(t[:3, :3], d.geom_xmat[g].reshape(3, 3), atol=2e-3)
+    finally:
+        tablet.close()
+
+
+def _under(m: Any, body: int, root: int) -> bool:
+    while body > 0:
+        if body == root:
+            return True
+        body = int(m.body_parentid[body])
+    return False
+
+
 def test_the_task_list_stays_live_during_a_task(lib: Any) -> None:
     """Task inference is cycled for the tablet while a template runs: the list's distances
     follow the hand."""
