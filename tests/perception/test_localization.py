@@ -213,14 +213,14 @@ def test_the_ransac_plane_is_the_table_as_open3d_finds_it() -> None:
     assert abs(plane[2]) > np.cos(np.radians(1.0)) and abs(-plane[3] / plane[2] - 0.75) < 1e-3
     assert len(inliers) > 0.95 * len(top)
     assert np.all(pts[inliers, 2] < 0.75 + 0.007)  # the mug's foot at most, never its side
-    o3d.utility.random.seed(0)  # Open3D samples from its own generator: without a seed, each run differs
+    o3d.utility.random.seed(0)  # Open3D samples from its own generator: unseeded, runs differ
     theirs, their_inliers = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts)).segment_plane(
         0.006, 3, 200
     )
     theirs = np.asarray(theirs) * np.sign(theirs[2]) * np.sign(plane[2])
     assert np.degrees(np.arccos(min(1.0, abs(theirs[:3] @ plane[:3])))) < 1.0
-    # ours is at least as well supported: Open3D's 200 samples keep a plane up to 70 points poorer on
-    # some generator seeds, never one more than a handful richer
+    # ours is at least as well supported: Open3D's 200 samples keep a plane up to 70 points
+    # poorer on some generator seeds, never one more than a handful richer
     assert len(their_inliers) - len(inliers) < 0.02 * len(top)
     same = plane_ransac(pts, 0.006)  # the same points, the same bits
     assert np.array_equal(same[0], plane) and np.array_equal(same[1], inliers)
