@@ -41,9 +41,8 @@ platform:
   # The chair backs away by elbow_stiffness (N/rad) times how far the elbow is inside a
   # state's whole_body.elbow_margin of its joint limit (a source of tau_b besides h1).
   elbow_stiffness: 300.0
-  # external_force: true makes the chair yield in whole-body mode to what pushes the hand
-  # (tau_b^ext, §2.3.2, from the joint torques, low-passed) beyond external_deadband's forward
-  # force (N) and yaw torque (N m). Off: on, close_drawer's push on the drawer moved the chair
-  # and the fridge and the door after it fell to 18/20 and 17/20 over 20 seeds.
-  external_force: false
+  # external_force: the chair yields in whole-body mode to what pushes the hand (tau_b^ext,
+  # §2.3.2, from the joint torques, low-passed) beyond external_deadband's forward force (N)
+  # and yaw torque (N m); a held fixture's pull is the task's own and is not fed in.
+  external_force: true
   external_deadband: [20.0, 8.0]
