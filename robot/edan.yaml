@@ -62,6 +62,7 @@ sensors:
       below a centimetre once the hand has got where a state's constraints put it.
 hand:
   commands: [open, close, hold]
+  max_force: 22N   # the synergy's 6 N m (edan.xml) over three 9 cm fingers
   doc: >-
     One grasp synergy: open it, close it (to a grasp's closure and force when one is named),
     or hold the current closure while carrying.

@@ -66,6 +66,7 @@ CODES: dict[str, str] = {
     "E-end": "the end state has transitions",
     "E-dead-end": "a state from which the end state cannot be reached",
     "W-unreachable": "a state that cannot be reached from the start state",
+    "W-grasp-force": "a grasp force beyond what the robot's hand presses with",
     "E-reference": "a malformed reference or one to an unknown name",
     "E-reserved": "a name that PDDL or unified-planning reserves (a keyword or a built-in type)",
     "E-frame": "a frame that some object the template applies to lacks",

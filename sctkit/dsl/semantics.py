@@ -48,6 +48,8 @@ class RobotInfo:
     """Robot parts success checks may name (``robot``, the whole of it, always)."""
     gates: frozenset[str] = frozenset()
     """Workspace boundary gates a state may open (the boundary files')."""
+    max_force: float | None = None
+    """The hand's largest force at each fingertip (N; the robot file's ``hand.max_force``)."""
 
 
 @dataclass
@@ -253,6 +255,7 @@ def _robot(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
     commands: set[str] = set()
     elbows: set[str] = set()
     parts: set[str] = {"robot"}
+    max_force: float | None = None
     for _name, doc in _user_last(lib, lib.definitions["robot"]):
         data = doc.data
         if doc.path not in lib.invalid:
@@ -261,6 +264,8 @@ def _robot(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
                 reader.pose(("frames", name))
             for name in data.get("elbow_targets") or {}:
                 reader.quantities(("elbow_targets", name, "xyz"), "length")
+            if "max_force" in _mapping(data.get("hand")):
+                max_force = reader.positive(("hand", "max_force"), "force")
         frames.update(_mapping(data.get("frames")))
         sensors.update(
             {k: str(_mapping(v).get("kind", "")) for k, v in _mapping(data.get("sensors")).items()}
@@ -286,6 +291,7 @@ def _robot(lib: Library, rl: ResolvedLibrary, report: Report) -> None:
             for doc in lib.definitions["boundaries"].values()
             for g in _mapping(doc.data.get("gates"))
         ),
+        max_force=max_force,
     )
 
 
@@ -354,7 +360,16 @@ def _check_odb_entry(
                 doc.mark(("grasps", gname, "closure")),
             )
         if "force" in grasp:
-            reader.positive(("grasps", gname, "force"), "force", allow_zero=True)
+            force = reader.positive(("grasps", gname, "force"), "force", allow_zero=True)
+            most = rl.robot.max_force
+            if force is not None and most is not None and force > most:
+                report.warning(
+                    "W-grasp-force",
+                    f"grasp '{gname}' asks {force:g} N at each fingertip; the hand presses "
+                    f"with at most {most:g} N",
+                    doc.mark(("grasps", gname, "force")),
+                    "it grips with that (the robot file's hand.max_force)",
+                )
     geometry = data.get("geometry") or {}
     for shape, spec in geometry.items():
         for key in ("radius", "height"):

@@ -163,3 +163,20 @@ def test_a_template_closing_on_a_grasp_sets_its_closure_and_force() -> None:
     assert sim.grasp_effort == pytest.approx(3 * 10.0 * FINGERTIP)
     sim._apply_robot(run.fsm["states"]["approach"]["robot"])
     assert (sim.grasp_closure, sim.grasp_effort) == (1.0, HAND_EFFORT)
+
+
+def test_the_robot_files_max_force_is_the_grip_the_synergy_can_give() -> None:
+    """``hand.max_force`` of robot/edan.yaml (what ``sct validate`` warns against) is the grip
+    the plant clamps a grasp's force to: the synergy's actuator range over three fingertips."""
+    import yaml
+
+    from sctkit.dsl.library import bundled_root
+
+    robot = yaml.safe_load((bundled_root() / "robot" / "edan.yaml").read_text())
+    most = float(str(robot["hand"]["max_force"]).removesuffix("N"))
+    lib = RuntimeLibrary.bundled()
+    sim = Simulation(lib, WorldState.from_world(lib, "kitchen"))
+    sim._set_grasp({"force": 10 * most})
+    assert sim.grasp_effort / (3 * FINGERTIP) == pytest.approx(most, abs=0.5)
+    sim._set_grasp({"force": most - 1.0})  # below it: as asked
+    assert sim.grasp_effort / (3 * FINGERTIP) == pytest.approx(most - 1.0)
