@@ -612,6 +612,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     is_flag=True,
     help="With --gui: hold the simulation until a browser has the tablet view open.",
 )
+@click.option(
+    "--set",
+    "sets",
+    multiple=True,
+    metavar="NAME=VALUE",
+    help="Run with a template parameter replaced (TEMPLATE.NAME for one template's), as "
+    "sct sweep --set does; repeatable.",
+)
 @FORMAT
 @LIBRARY
 @_handle_errors
@@ -633,12 +641,85 @@ def run(**options: Any) -> None:
 
 
 @cli.command()
+@click.argument("task", required=False)
+@click.option("--object", "obj", help="The object the task runs for.")
+@click.option(
+    "--scenario",
+    type=click.Path(path_type=Path, dir_okay=False),
+    help="Sweep a scenario's tasks (a file, or the name of a bundled one) instead of one task.",
+)
+@click.option(
+    "--world", "world", default="kitchen", show_default=True, help="World name or world file."
+)
+@click.option(
+    "--seeds", default="0-9", show_default=True, help="Seeds: a range, a list, or both (0-4,9)."
+)
+@click.option(
+    "--users",
+    multiple=True,
+    help="Simulated users, comma-separated, each as --user takes it "
+    "(default,tremor:push=body,sluggish). Default: default.",
+)
+@click.option(
+    "--set",
+    "sets",
+    multiple=True,
+    metavar="NAME=V1,V2",
+    help="Sweep a template parameter over these values (TEMPLATE.NAME for one template's); "
+    "repeatable: the values' product is swept.",
+)
+@click.option("--jobs", type=int, help="Local processes (default: every core).")
+@click.option(
+    "--ray",
+    "ray_address",
+    is_flag=False,
+    flag_value="auto",
+    default=None,
+    metavar="[ADDRESS]",
+    help="Run on a Ray cluster: auto (this machine's, or RAY_ADDRESS), or HOST:PORT.",
+)
+@click.option(
+    "-o",
+    "--out",
+    type=click.Path(path_type=Path, file_okay=False),
+    help="The results folder (a Parquet table; default sweep-TASK-OBJECT). Rerunning the "
+    "sweep skips the episodes it holds.",
+)
+@click.option(
+    "--perception",
+    type=click.Choice(["sim", "truth"]),
+    default="truth",
+    show_default=True,
+    help="Where each episode's world state comes from (as sct run's).",
+)
+@click.option(
+    "--timeout", type=float, default=60.0, show_default=True, help="Simulated s per task."
+)
+@FORMAT
+@LIBRARY
+@_handle_errors
+def sweep(**options: Any) -> None:
+    """Run a task (or a scenario) over seeds, users and parameter values, on every core or a
+    Ray cluster, into a resumable Parquet table; print the success rates with 95 % Wilson
+    intervals and the failures grouped by reason, each with the sct run that reproduces it."""
+    from sctkit.cli.sweep_command import sweep_command
+
+    sys.exit(sweep_command(runtime_library=_runtime_library, **options))
+
+
+@cli.command()
 @click.argument("folder", type=click.Path(path_type=Path, file_okay=False))
 @_handle_errors
 def plot(folder: Path) -> None:
     """Draw the figures of a recorded run (sct run --record FOLDER) as PNG into FOLDER:
     trajectory.png (the EE path in 3D coloured by state) and timeseries.png (input, state,
-    residuals)."""
+    residuals); of a sweep (sct sweep --out FOLDER), rates.png (each task and user's success
+    rate with its 95 % interval)."""
+    if (folder / "sweep.json").is_file():
+        from sctkit.run.sweep_plot import plot_sweep
+
+        click.echo(f"wrote {plot_sweep(folder)}", err=True)
+        return
     from sctkit.run.plot import plot_run
 
     for path in plot_run(folder):
