@@ -282,15 +282,21 @@ def control_loop(lib: Any, target: Target, *, ticks: int = 3000) -> dict[str, An
 def full_task(lib: Any, target: Target) -> dict[str, Any]:
     """The closed-loop real-time factor of a whole ``pick`` with everything in the loop:
     reach in direct control, task inference (10 Hz), the SCT interpreter and simulated user
-    (30 Hz), interpolator, controller and plant (1 kHz)."""
+    (30 Hz), interpolator, controller and plant (1 kHz); and where the time goes, in ms per
+    simulated second (:meth:`~sctkit.run.simulation.Simulation.components_ms_per_s`, the
+    compiled loop's clocks on)."""
     from sctkit.run.person import USER_MODELS
     from sctkit.run.scenario import TaskSpec, run_tasks
+    from sctkit.run.simulation import Simulation
     from sctkit.runtime.world_state import WorldState
 
     world = WorldState.from_world(lib, target.world)
+    sim = Simulation(lib, world)
+    sim.loop.timer[0] = 1.0
     sim, results = run_tasks(
-        lib, world, [TaskSpec(target.task, target.obj)], model=USER_MODELS["default"], seed=0
-    )
+        lib, world, [TaskSpec(target.task, target.obj)], model=USER_MODELS["default"], seed=0,
+        sim=sim,
+    )  # fmt: skip
     rtf = sim.time / sim.wall
     return {
         "task": f"{target.task}({target.obj})",
@@ -300,8 +306,11 @@ def full_task(lib: Any, target: Target) -> dict[str, Any]:
         "real_time_factor": round(rtf, 2),
         "cpu_s": round(sim.cpu, 2),
         "cpu_real_time_factor": round(sim.time / sim.cpu, 2),
+        "total_ms_per_s": round(sim.wall / sim.time * 1e3, 3),
+        "components_ms_per_s": sim.components_ms_per_s(),
         "budget": BUDGETS["closed_loop_real_time_factor"],
-        "ok": rtf >= BUDGETS["closed_loop_real_time_factor"],
+        "ok": rtf >= BUDGETS["closed_loop_real_time_factor"]
+        and sim.time / sim.cpu >= BUDGETS["closed_loop_real_time_factor"],
     }
 
 

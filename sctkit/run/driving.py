@@ -354,7 +354,7 @@ class Driver:
                                     ideal[1] *= min(1.0, dist / 0.2)
                                 ideal[0] *= way_sign
                     try:
-                        u, _ = user.command(Intent(ideal[:n_inputs]), now - t0)
+                        u, _ = self.sim._command(user, Intent(ideal[:n_inputs]), now - t0)
                     except ReplayEnded:
                         return False, "the replay ended while driving"
                     uu = np.zeros(3)

@@ -144,6 +144,10 @@ control, the speed of the hand's own open and close commands."""
 CHAIR_AT_REST = 1e-3
 """The chair's desired twist (m/s, rad/s) under which a chair the user let go of is at rest."""
 
+COSTS = ("sct_step", "user", "inference", "perception", "world_sync", "recording")
+"""The parts of the 30 Hz and 10 Hz loop :attr:`Simulation.costs` times (the 1 kHz ticks are
+:attr:`~sctkit.sim.plant.Plant.ticks_s` and the control loop's ``timer``)."""
+
 SELECT_AFTER = 2.0
 """Seconds at the aim, hand turned, without an automatic start, after which the simulated
 person selects the task on the tablet (a task whose first state's constraints are not met at
@@ -172,6 +176,8 @@ class Simulation(Plant):
         self.cpu = 0.0
         """This thread's CPU seconds in the same calls: :attr:`wall` less the time the
         operating system gave the core to other processes (a shared machine's)."""
+        self.costs = dict.fromkeys(COSTS, 0.0)
+        """Wall seconds spent in each part of :data:`COSTS` (:meth:`components_ms_per_s`)."""
         self.worst_penetration = 0.0
         """The deepest penetration of a workspace boundary over the run, every phase (m)."""
         self.coordinator = Coordinator(CoordinationState(device=Device.ARM))
@@ -198,8 +204,14 @@ class Simulation(Plant):
 
     # ------------------------------------------------------------------ parking and driving
     def park(self, seconds: float = PARK_TIME, *, back_out: bool = True) -> None:
-        """:meth:`ArmPark.park <sctkit.run.park.ArmPark.park>`."""
-        self.parking.park(seconds, back_out=back_out)
+        """:meth:`ArmPark.park <sctkit.run.park.ArmPark.park>`, timed into :attr:`wall` and
+        :attr:`cpu` (its simulated seconds count in :attr:`time`)."""
+        wall0, cpu0 = _time.perf_counter(), _time.thread_time()
+        try:
+            self.parking.park(seconds, back_out=back_out)
+        finally:
+            self.wall += _time.perf_counter() - wall0
+            self.cpu += _time.thread_time() - cpu0
 
     def dock(self, target: Array) -> tuple[float, float, float] | None:
         """:meth:`Driver.dock <sctkit.run.driving.Driver.dock>`."""
@@ -285,6 +297,44 @@ class Simulation(Plant):
         for observer in self.observers:
             observer(self, status)
 
+    def _command(self, user: Source, intent: Intent, t: float) -> tuple[Array, Any]:
+        """``user.command(intent, t)``, timed as the user's."""
+        t0 = _time.perf_counter()
+        try:
+            return user.command(intent, t)
+        finally:
+            self.costs["user"] += _time.perf_counter() - t0
+
+    def _infer(self, inference: Any, x: Array) -> Any:
+        """A task inference cycle on ``x``, timed."""
+        t0 = _time.perf_counter()
+        out = inference.cycle(x)
+        self.costs["inference"] += _time.perf_counter() - t0
+        return out
+
+    def components_ms_per_s(self) -> dict[str, float]:
+        """Where the time of :attr:`wall` went, in ms per simulated second: ``physics``
+        (``mj_step``), ``compiled_tick`` (the rest of the compiled 1 kHz ticks: interpolator,
+        controller, platform), ``tick_python`` (the ticks' Python: Python ticks less their
+        ``mj_step``, and around the compiled calls), then :data:`COSTS` (``perception`` only
+        when on) and ``other`` (the loops' own Python, the rest). ``physics`` and
+        ``compiled_tick`` need the control loop's ``timer[0]`` set from the start; without it
+        the ticks are one ``ticks``."""
+        per_s = 1e3 / self.time if self.time > 0 else 0.0
+        timer = self.loop.timer
+        parts: dict[str, float] = {}
+        if timer[0]:
+            parts["physics"] = float(timer[1] + timer[2])
+            parts["compiled_tick"] = float(timer[3] - timer[1])
+            parts["tick_python"] = self.ticks_s - float(timer[3] + timer[2])
+        else:
+            parts["ticks"] = self.ticks_s
+        parts.update(self.costs)
+        if self.perceived is None:
+            del parts["perception"]
+        parts["other"] = self.wall - sum(parts.values())
+        return {k: round(v * per_s, 3) for k, v in parts.items()}
+
     def _sync_world(self, run: TaskRun) -> tuple[Array, Array, Array]:
         """The chair's and the free objects' poses into the world state and the task's frames.
 
@@ -292,6 +342,7 @@ class Simulation(Plant):
             ``T_world_base``, its inverse, and the measured EE pose in the world: what the
             rest of the step needs, read once.
         """
+        t0 = _time.perf_counter()
         world = self.world
         t_base = self.base_pose()
         perceived = self.perceived
@@ -309,7 +360,11 @@ class Simulation(Plant):
         t_believed_world = t_base_world
         if perceived is not None:
             t_believed_world = se3.inverse(believed)
+            t1 = _time.perf_counter()
             perceived.step(run.bindings, believed)
+            spent = _time.perf_counter() - t1
+            self.costs["perception"] += spent
+            t0 += spent  # not the world sync's
         ctx = run.ctx
         ee = self.ee_pose()
         ee_base: Array | None = None  # the EE in the base frame, for a held object only
@@ -364,6 +419,7 @@ class Simulation(Plant):
             ctx.objects[binding] = pose
         if perceived is not None and perceived.seen is not None:
             self._truth_into(perceived.seen, run, t_base_world, ee)
+        self.costs["world_sync"] += _time.perf_counter() - t0
         return t_base, t_base_world, ee
 
     def _person_view(self, run: TaskRun, t_base_world: Array, ee: Array) -> Any:
@@ -410,6 +466,7 @@ class Simulation(Plant):
         residual: float = 0.0,
     ) -> float:
         """Record one SCT step; returns the deepest boundary penetration since the last."""
+        t0 = _time.perf_counter()
         penetration = self._penetration()
         self.worst_penetration = max(self.worst_penetration, penetration)
         tau = self.controller.last.get("tau")
@@ -428,6 +485,7 @@ class Simulation(Plant):
                 penetration=penetration,
             )
         )
+        self.costs["recording"] += _time.perf_counter() - t0
         return penetration
 
     def reach(
@@ -560,9 +618,9 @@ class Simulation(Plant):
             t_base, t_base_world, ee = self._sync_world(run)
             if now >= next_inf - 1e-9:
                 next_inf += 1.0 / INFERENCE_RATE_HZ
-                r = inference.cycle(vi.pose)
+                r = self._infer(inference, vi.pose)
             try:
-                u, trigger = user.command(Intent(np.zeros(n_inputs)), now - t0)
+                u, trigger = self._command(user, Intent(np.zeros(n_inputs)), now - t0)
             except ReplayEnded:
                 return False, "the replay ended while waiting for a selection"
             x_cmd, chair = self._direct(vi, u, 1.0 / SCT_RATE_HZ)
@@ -639,7 +697,7 @@ class Simulation(Plant):
             now = self.time
             if now >= next_inf - 1e-9:
                 next_inf += 1.0 / INFERENCE_RATE_HZ
-                r = inference.cycle(x_cmd)
+                r = self._infer(inference, x_cmd)
                 if self.coordinator.state.task is not None:  # chosen on the tablet (sctkit.gui)
                     self._release_chair()
                     return True, ""
@@ -692,7 +750,9 @@ class Simulation(Plant):
                 if model.push == "always":  # straight for the nearest part of the body
                     towards = self.towards_body(x_cmd)[:n_inputs]
                 try:
-                    u, trigger = user.command(Intent(ideal[:n_inputs], towards=towards), now - t0)
+                    u, trigger = self._command(
+                        user, Intent(ideal[:n_inputs], towards=towards), now - t0
+                    )
                 except ReplayEnded:
                     return False, "the replay ended while reaching"
                 # §2.3.4's c(f_V, ẋ_d): the integration stops into a workspace boundary
@@ -718,7 +778,7 @@ class Simulation(Plant):
                     )
                 if now - t0 >= timeout:
                     self._release_chair()
-                    st = inference.cycle(x_cmd).status(task.id)
+                    st = self._infer(inference, x_cmd).status(task.id)
                     return False, (
                         f"not started by task inference after {timeout:g} s of reaching: "
                         + "; ".join(st.why_not)
@@ -803,6 +863,7 @@ class Simulation(Plant):
         next_inf = t0
         inferred = None
         no_input = np.zeros(it.n_inputs)
+        costs = self.costs
         wall0, cpu0 = _time.perf_counter(), _time.thread_time()
         try:
             while True:
@@ -817,26 +878,34 @@ class Simulation(Plant):
                         whole_body = self.platform.enabled = state.whole_body
                     self._set_speed(it.robot_parameters)
                     t_base, t_base_world, ee = self._sync_world(run)
+                    t1 = _time.perf_counter()
                     readings = self.readings(run, ee)
                     x_meas = t_base_world @ ee
+                    t2 = _time.perf_counter()
+                    costs["world_sync"] += t2 - t1
                     intent.observe(x_meas, readings.joints, t_base_world @ t_base0)
                     try:
                         u, trigger = user.command(intent.intent(now - t0), now - t0)
                     except ReplayEnded:
                         reason = f"the replay ended in state '{it.state}'"
                         break
+                    t1 = _time.perf_counter()
+                    costs["user"] += t1 - t2
                     chair = self._chair_input(np.asarray(u, float), state)
                     arm = state.device is Device.ARM  # else the template sees no input
                     step = run.step(
                         u if arm else no_input,
                         replace(readings, trigger=bool(trigger) and arm, ee=x_meas),
                     )
+                    t2 = _time.perf_counter()
+                    costs["sct_step"] += t2 - t1
                     if step.entered is not None:
                         self._apply_robot(it.robot_parameters)
                         self.events.append((now, index, step.entered))
                         states.append((now - t0, step.entered))
                     target = t_base @ step.x
                     self.interpolator.set_target(target, now)
+                    t1 = _time.perf_counter()
                     p = ee[:3, 3]
                     path += se3.norm(p - last_p)
                     last_p = p.copy()
@@ -848,13 +917,14 @@ class Simulation(Plant):
                         except (ValueError, ArithmeticError, LookupError):
                             pass
                     max_res = max(max_res, res)
+                    costs["recording"] += _time.perf_counter() - t1
                     pen = self._sample(index, it.state, u, trigger, target, ee, t_base, res)
                     max_pen = max(max_pen, pen)
                     success.update(dt_sct, it.state)
                     if self.observers:
                         if inference is not None and now >= next_inf - 1e-9:
                             next_inf += 1.0 / INFERENCE_RATE_HZ
-                            inferred = inference.cycle(x_meas)
+                            inferred = self._infer(inference, x_meas)
                         self._notify(
                             Status(
                                 now,

@@ -43,6 +43,7 @@ import hashlib
 import importlib
 import math
 import os
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -76,7 +77,8 @@ def _library() -> Any:
 
 
 class Mujoco:
-    """The addresses of the libmujoco functions the loop calls (:data:`FUNCTIONS` order)."""
+    """The addresses of the libmujoco functions the loop calls (:data:`FUNCTIONS` order), then
+    of the C library's ``clock_gettime`` (0 where there is none: the loop then times nothing)."""
 
     FUNCTIONS = (
         "mj_step1",
@@ -87,10 +89,23 @@ class Mujoco:
     )
 
     def __init__(self, lib: Any) -> None:
-        self.addresses = np.array(
-            [ctypes.cast(getattr(lib, name), ctypes.c_void_p).value for name in self.FUNCTIONS],
-            dtype=np.int64,
-        )
+        addresses = [ctypes.cast(getattr(lib, n), ctypes.c_void_p).value for n in self.FUNCTIONS]
+        self.addresses = np.array([*addresses, _clock_address()], dtype=np.int64)
+
+
+CLOCK_MONOTONIC = 1
+"""Linux's id of the clock ``time.perf_counter`` reads."""
+
+
+def _clock_address() -> int:
+    """Where libc's ``clock_gettime`` is (Linux only; 0 elsewhere: no timing in the loop)."""
+    if not sys.platform.startswith("linux"):
+        return 0
+    try:
+        fn = ctypes.CDLL(None).clock_gettime
+    except (OSError, AttributeError):  # pragma: no cover - glibc and musl have it
+        return 0
+    return int(ctypes.cast(fn, ctypes.c_void_p).value or 0)
 
 
 def _load() -> tuple[Any, Mujoco | None]:
@@ -107,10 +122,10 @@ AVAILABLE = MJ is not None
 """Whether the compiled ticks run (numba and libmujoco found, ``SCTKIT_NO_JIT`` unset)."""
 
 
-def _codegen(last_is_int: bool) -> Any:
-    """LLVM for ``f(p_1, ..., p_n)``, ``f`` a ``void`` C function at a run-time address (the
-    first value), ``p_i`` pointers (64-bit integers) but an ``int`` last one if
-    ``last_is_int``."""
+def _codegen(last_is_int: bool, first_is_int: bool = False) -> Any:
+    """LLVM for ``f(p_1, ..., p_n)``, ``f`` a C function at a run-time address (the first
+    value) whose result is dropped, ``p_i`` pointers (64-bit integers) but an ``int`` last one
+    if ``last_is_int``, an ``int`` first one if ``first_is_int``."""
     ir: Any = importlib.import_module("llvmlite.ir")  # numba's own dependency
 
     def codegen(context: Any, builder: Any, signature: Any, values: Any) -> Any:
@@ -118,6 +133,8 @@ def _codegen(last_is_int: bool) -> Any:
         params = [i64] * (len(values) - 1)
         if last_is_int:
             params[-1] = ir.IntType(32)
+        if first_is_int:
+            params[0] = ir.IntType(32)
         fnty = ir.FunctionType(ir.VoidType(), params)
         fptr = builder.inttoptr(values[0], fnty.as_pointer())
         args = [
@@ -144,6 +161,10 @@ if _NUMBA is not None:
     @intrinsic  # type: ignore[untyped-decorator]
     def _call4i(typingctx: Any, addr: Any, m: Any, d: Any, a: Any, i: Any) -> Any:
         return types.void(addr, m, d, a, i), _codegen(True)
+
+    @intrinsic  # type: ignore[untyped-decorator]
+    def _call_i1(typingctx: Any, addr: Any, i: Any, a: Any) -> Any:
+        return types.void(addr, i, a), _codegen(False, True)
 
     @intrinsic  # type: ignore[untyped-decorator]
     def _call5i(typingctx: Any, addr: Any, m: Any, d: Any, a: Any, b: Any, i: Any) -> Any:
@@ -193,6 +214,7 @@ def _compile(fn: Any) -> Any:
     ):
         register_jitable(f)
     register_jitable(_boundaries)
+    register_jitable(_seconds)
     config = _NUMBA.config
     saved = config.CACHE_DIR
     config.CACHE_DIR = _cache_dir()
@@ -215,6 +237,12 @@ _energy_tripped = _tick.energy_tripped
 _zone_penetration = _tick.zone_penetration
 _watch_contacts = _tick.watch_contacts
 _impedance_tick = _kernel.impedance_tick
+
+
+def _seconds(addr: int, ts: Any) -> float:
+    """``clock_gettime(CLOCK_MONOTONIC)`` in seconds, ``ts`` a ``struct timespec`` (2 int64)."""
+    _call_i1(addr, CLOCK_MONOTONIC, ts.ctypes.data)
+    return float(ts[0]) + 1e-9 * float(ts[1])
 
 
 def _boundaries(
@@ -344,10 +372,12 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     zone_out: Any,
     watch_adr: Any,
     watch_state: Any,
+    timer: Any,
 ) -> tuple[int, int, float]:
     """The ticks until MuJoCo's clock reaches ``t_end``; returns ``(ticks done,
     code, the start time of the last tick)``. The layouts of the state and parameter vectors
-    are :class:`sctkit.sim.runner._FastTicks`'s."""
+    are :class:`sctkit.sim.runner._FastTicks`'s. With ``timer[0]`` set (and a clock,
+    ``fns[5]``), the seconds in ``mj_step1`` and ``mj_step2`` are added to ``timer[1]``."""
     nv = qvel.shape[0]
     n = arm.shape[0]
     ee, elbow_site, base_body, subtree, arm_base, tendon, hand_act = (
@@ -406,6 +436,9 @@ def _ticks(  # one compiled loop, its arguments flat for numba
     done = 0
     code = OK
     settled = ctl[Ctl.SETTLED]
+    timing = timer[0] != 0.0 and fns[5] != 0
+    ts = np.zeros(2, dtype=np.int64)
+    physics = 0.0
     while t < t_end - 1e-9:
         if settled > 0.0 and max(abs(pstate[PState.ETA]), abs(pstate[PState.ETA + 1])) <= settled:
             break  # the chair came to rest (ControlLoop.advance's settled)
@@ -458,7 +491,11 @@ def _ticks(  # one compiled loop, its arguments flat for numba
         # joint-space PD with the bias forces of the last forward pass (_hold_joints)
         for i in range(n):
             bias[i] = qfrc_bias[arm[i]]
+        if timing:
+            physics -= _seconds(fns[5], ts)
         _call2(fns[0], mp, dp)
+        if timing:
+            physics += _seconds(fns[5], ts)
         if parking:
             blend = _minimum_jerk(t, park[ParkFields.T0], park[ParkFields.SECONDS])
             for i in range(n):
@@ -649,7 +686,11 @@ def _ticks(  # one compiled loop, its arguments flat for numba
             ctrl[wheel_l], ctrl[wheel_r] = u0, u1
         for i in range(nv):
             qvel_before[i] = qvel[i]
+        if timing:
+            physics -= _seconds(fns[5], ts)
         _call2(fns[1], mp, dp)
+        if timing:
+            physics += _seconds(fns[5], ts)
         _watch_contacts(sensordata, watch_adr, watch_state)
         done += 1
         t_last = t
@@ -676,6 +717,7 @@ def _ticks(  # one compiled loop, its arguments flat for numba
             break
         energy_prev = e
     guard[Guard.ENERGY] = energy_prev
+    timer[1] += physics
     istate[0] = t_interp
     istate[1], istate[2], istate[3] = p
     istate[4], istate[5], istate[6], istate[7] = q

@@ -14,6 +14,7 @@ driving, parking, the episode, judging success) is :mod:`sctkit.run`.
 from __future__ import annotations
 
 import math
+import time as _time
 from collections.abc import Mapping
 from typing import Any
 
@@ -132,6 +133,9 @@ class Plant:
         self.loop = ControlLoop(
             m, self.data, self.controller, platform=self.platform, interpolator=self.interpolator
         )
+        self.ticks_s = 0.0
+        """Wall seconds in :meth:`advance` (the 1 kHz ticks, compiled or not, and their
+        Python)."""
         self._base = self._id(mujoco.mjtObj.mjOBJ_BODY, ROBOT_BASE_BODY)
         self._ee = self._id(mujoco.mjtObj.mjOBJ_SITE, self.controller.ee_site)
         self._hand_act = self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, "hand")
@@ -607,7 +611,9 @@ class Plant:
     def advance(self, until: float, ride: Ride | None = None, *, settled: float = 0.0) -> None:
         """Ticks (the hand's loop, the control loop and ``mj_step``) until the clock reaches
         ``until``: :meth:`tick` repeated (:meth:`_ride` with ``ride``), compiled where it can
-        be (:meth:`~sctkit.sim.runner.ControlLoop.advance`, also for ``settled``)."""
+        be (:meth:`~sctkit.sim.runner.ControlLoop.advance`, also for ``settled``); the wall
+        seconds go to :attr:`ticks_s`."""
+        t0 = _time.perf_counter()
         pc = self.platform
         # a held fixture's pull on the hand is the task's own (its whole-body boundaries move
         # the chair): the chair yields to what pushes a hand that holds none
@@ -617,6 +623,7 @@ class Plant:
         else:
             pc.tau_ext, self._ext_filtered = np.zeros(2), np.zeros(2)
         self.loop.advance(until, self._hand_drive(), ride, settled=settled)
+        self.ticks_s += _time.perf_counter() - t0
         if self.loop.watch_state[:, 0].any():
             self._name_person_contacts()
 

@@ -32,6 +32,7 @@ never waits on anything else, so a loop cannot hang.
 from __future__ import annotations
 
 import math
+import time
 from typing import Any, NamedTuple
 
 import mujoco
@@ -495,6 +496,10 @@ class ControlLoop:
         """Whether :meth:`advance` runs the compiled ticks where it can."""
         self.compiled_ticks = 0
         """How many of the :attr:`ticks` ran compiled."""
+        self.timer = np.zeros(4)
+        """With ``timer[0]`` set (``sct bench``), the seconds spent in ``mj_step`` by the
+        compiled ticks (``[1]``) and by the Python ticks (``[2]``), and in the compiled calls
+        as a whole (``[3]``): cheap clocks, off by default."""
         self._fast: _FastTicks | None = None
         self._qvel_before = np.zeros(model.nv)
         self._t_last = 0.0
@@ -593,7 +598,12 @@ class ControlLoop:
                 self.ee_in_w(), wheel_vel, self.dt, elbow=elbow
             )
         qvel = d.qvel.copy()  # MuJoCo resets the data on a blow-up: keep the culprit
-        mujoco.mj_step(m, d)
+        if self.timer[0]:
+            t0 = time.perf_counter()
+            mujoco.mj_step(m, d)
+            self.timer[2] += time.perf_counter() - t0
+        else:
+            mujoco.mj_step(m, d)
         if len(self._watch_adr):
             watch_contacts(d.sensordata, self._watch_adr, self.watch_state)
         self.ticks += 1
@@ -690,6 +700,8 @@ class ControlLoop:
             fast.load_platform(self.platform)
         fast.guard[Guard.ENERGY] = self.energy
         fast.ctl[Ctl.SETTLED] = settled
+        timing = bool(self.timer[0])
+        t0 = time.perf_counter() if timing else 0.0
         done, code, t_last = _fastloop.run_ticks(
             *fast.mujoco,
             float(until),
@@ -729,7 +741,10 @@ class ControlLoop:
             *self._zones,
             self._watch_adr,
             self.watch_state,
+            self.timer,
         )
+        if timing:
+            self.timer[3] += time.perf_counter() - t0
         if ride is None:
             interp.import_state(istate)
         elif done:  # reset to the last tick's pose, at its time, as the Python ticks leave it
