@@ -14,6 +14,7 @@ The ``park`` array holds ``t0``, ``seconds``, then four blocks of one entry per 
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from enum import IntEnum
 from typing import Any
@@ -191,15 +192,22 @@ def pack(layout: type[IntEnum], out: Any, **values: Any) -> None:
     Raises:
         ValueError: A field missing or unknown, or a value of the wrong width.
     """
-    names = {f.name.lower(): f for f in layout}
-    missing, unknown = set(names) - set(values), set(values) - set(names)
-    if missing or unknown:
+    fields = _fields(layout)
+    if values.keys() != fields.keys():
+        missing, unknown = set(fields) - set(values), set(values) - set(fields)
         raise ValueError(f"{layout.__name__}: missing {sorted(missing)}, unknown {sorted(unknown)}")
     for name, value in values.items():
-        field = names[name]
+        start, n = fields[name]
+        if n == 1 and type(value) is float:  # most fields: no array made (30 a step)
+            out[start] = value
+            continue
         v = np.asarray(value, dtype=float).reshape(-1)
-        if v.size != width(field):
-            raise ValueError(
-                f"{layout.__name__}.{field.name}: {v.size} entries, not {width(field)}"
-            )
-        out[int(field) : int(field) + v.size] = v
+        if v.size != n:
+            raise ValueError(f"{layout.__name__}.{name.upper()}: {v.size} entries, not {n}")
+        out[start : start + n] = v
+
+
+@functools.cache
+def _fields(layout: type[IntEnum]) -> dict[str, tuple[int, int]]:
+    """Each field of ``layout`` by its lower-case name: its start and width."""
+    return {f.name.lower(): (int(f), width(f)) for f in layout}
