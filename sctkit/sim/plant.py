@@ -253,6 +253,7 @@ class Plant:
         # tendon): a torque τ on each finger is τ / share on the tendon
         self._finger_share = float(m.wrap_prm[m.tendon_adr[self._tendon]])
         self._hand_limit = float(m.actuator_ctrlrange[self._hand_act, 1])
+        self.loop.warm()  # the compiled ticks loaded with the scene, not in the first step
 
     def _id(self, kind: Any, name: str) -> int:
         i = int(mujoco.mj_name2id(self.model, kind, name))

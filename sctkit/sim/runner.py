@@ -648,6 +648,12 @@ class ControlLoop:
                 hand.tick(d)
             self.step()
 
+    def warm(self) -> None:
+        """Load (or compile) the compiled ticks now, running none: a process's first call pays
+        it (~45 ms from numba's cache), a cost of the setup rather than of the first step."""
+        if self.fast and self._compilable():
+            self._fast_ticks(float(self.data.time), None, None)
+
     def _compilable(self) -> bool:
         ctl = self.controller
         return (
