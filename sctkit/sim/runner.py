@@ -329,15 +329,66 @@ class _FastTicks:
         self.elbow_err, self.tau = np.zeros(3), np.zeros(n)
 
     def load_platform(self, pc: PlatformController) -> None:
+        """The platform's parameters and state into ``pparams`` and ``pstate``, each in one
+        write in their layouts' order (30 a second: :func:`~sctkit.sim.layout.pack`'s checks
+        by name cost 20 µs; :meth:`platform_fields` is the same by name, for the tests)."""
+        self.pparams[:], self.pstate[:] = self.platform_values(pc)
+
+    def platform_values(self, pc: PlatformController) -> tuple[list[float], list[float]]:
+        """``pparams`` and ``pstate`` of :meth:`load_platform`, as lists in layout order."""
+        gains, odo, pi = pc.gains, pc.odometry, pc.pi
+        cmd = (0.0, 0.0) if pc.command is None else tuple(float(c) for c in pc.command)
+        lo, hi = pi.lo.tolist(), pi.hi.tolist()
+        params = [
+            1.0,
+            float(pc.command is not None),
+            float(pc.enabled),
+            *np.asarray(pc.damping, float).tolist(),
+            *np.asarray(pc.limits, float).tolist(),
+            *(float(k) for k in gains.stiffness),
+            gains.x_min,
+            gains.r_x,
+            gains.y_min,
+            gains.y_max,
+            *np.asarray(pc.mass, float).tolist(),
+            pc.drive.radius,
+            pc.drive.track,
+            pi.kp,
+            pi.ki,
+            lo[0],
+            hi[0],
+            *cmd,
+            lo[1],
+            hi[1],
+            gains.elbow_margin,
+            gains.elbow_stiffness,
+            self.elbow_limits[0],
+            self.elbow_limits[1],
+            *np.asarray(pc.tau_ext, float).tolist(),
+        ]
+        state = [
+            *np.asarray(pc.eta, float).tolist(),
+            *np.asarray(pc.tau_b, float).tolist(),
+            *np.asarray(pi.integral, float).tolist(),
+            odo.x,
+            odo.y,
+            odo.theta,
+            odo.v,
+            odo.omega,
+        ]
+        return params, state
+
+    def platform_fields(self, pc: PlatformController) -> tuple[Array, Array]:
+        """``pparams`` and ``pstate`` of :meth:`load_platform` written field by field by name."""
         gains, odo = pc.gains, pc.odometry
-        command = pc.command is not None
+        params, state = np.zeros(size(PParams)), np.zeros(size(PState))
         cmd = (0.0, 0.0) if pc.command is None else tuple(float(c) for c in pc.command)
         lo, hi = pc.pi.lo.tolist(), pc.pi.hi.tolist()
         pack(
             PParams,
-            self.pparams,
+            params,
             on=1.0,
-            command_on=float(command),
+            command_on=float(pc.command is not None),
             enabled=float(pc.enabled),
             damping=pc.damping,
             limits=pc.limits,
@@ -364,7 +415,7 @@ class _FastTicks:
         )
         pack(
             PState,
-            self.pstate,
+            state,
             eta=pc.eta,
             tau_b=pc.tau_b,
             integral=pc.pi.integral,
@@ -374,6 +425,7 @@ class _FastTicks:
             odo_v=odo.v,
             odo_omega=odo.omega,
         )
+        return params, state
 
     def store_platform(self, pc: PlatformController) -> None:
         x = self.pstate.tolist()

@@ -67,6 +67,9 @@ def test_the_platform_lands_in_its_named_fields_and_comes_back() -> None:
     pc.pi.integral = np.array([0.5, 0.6])
     fast = _FastTicks(sim.loop)
     fast.load_platform(pc)
+    by_name = fast.platform_fields(pc)  # the one write in layout order, field by field
+    assert fast.pparams.tolist() == by_name[0].tolist()
+    assert fast.pstate.tolist() == by_name[1].tolist()
     p = fast.pparams
     assert p[PParams.COMMAND_ON] == 1.0
     assert (p[PParams.COMMAND], p[PParams.COMMAND + 1]) == (0.11, -0.22)
