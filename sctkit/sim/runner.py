@@ -32,6 +32,7 @@ never waits on anything else, so a loop cannot hang.
 from __future__ import annotations
 
 import math
+import time
 from typing import Any, NamedTuple
 
 import mujoco
@@ -328,15 +329,66 @@ class _FastTicks:
         self.elbow_err, self.tau = np.zeros(3), np.zeros(n)
 
     def load_platform(self, pc: PlatformController) -> None:
+        """The platform's parameters and state into ``pparams`` and ``pstate``, each in one
+        write in their layouts' order (30 a second: :func:`~sctkit.sim.layout.pack`'s checks
+        by name cost 20 µs; :meth:`platform_fields` is the same by name, for the tests)."""
+        self.pparams[:], self.pstate[:] = self.platform_values(pc)
+
+    def platform_values(self, pc: PlatformController) -> tuple[list[float], list[float]]:
+        """``pparams`` and ``pstate`` of :meth:`load_platform`, as lists in layout order."""
+        gains, odo, pi = pc.gains, pc.odometry, pc.pi
+        cmd = (0.0, 0.0) if pc.command is None else tuple(float(c) for c in pc.command)
+        lo, hi = pi.lo.tolist(), pi.hi.tolist()
+        params = [
+            1.0,
+            float(pc.command is not None),
+            float(pc.enabled),
+            *np.asarray(pc.damping, float).tolist(),
+            *np.asarray(pc.limits, float).tolist(),
+            *(float(k) for k in gains.stiffness),
+            gains.x_min,
+            gains.r_x,
+            gains.y_min,
+            gains.y_max,
+            *np.asarray(pc.mass, float).tolist(),
+            pc.drive.radius,
+            pc.drive.track,
+            pi.kp,
+            pi.ki,
+            lo[0],
+            hi[0],
+            *cmd,
+            lo[1],
+            hi[1],
+            gains.elbow_margin,
+            gains.elbow_stiffness,
+            self.elbow_limits[0],
+            self.elbow_limits[1],
+            *np.asarray(pc.tau_ext, float).tolist(),
+        ]
+        state = [
+            *np.asarray(pc.eta, float).tolist(),
+            *np.asarray(pc.tau_b, float).tolist(),
+            *np.asarray(pi.integral, float).tolist(),
+            odo.x,
+            odo.y,
+            odo.theta,
+            odo.v,
+            odo.omega,
+        ]
+        return params, state
+
+    def platform_fields(self, pc: PlatformController) -> tuple[Array, Array]:
+        """``pparams`` and ``pstate`` of :meth:`load_platform` written field by field by name."""
         gains, odo = pc.gains, pc.odometry
-        command = pc.command is not None
+        params, state = np.zeros(size(PParams)), np.zeros(size(PState))
         cmd = (0.0, 0.0) if pc.command is None else tuple(float(c) for c in pc.command)
         lo, hi = pc.pi.lo.tolist(), pc.pi.hi.tolist()
         pack(
             PParams,
-            self.pparams,
+            params,
             on=1.0,
-            command_on=float(command),
+            command_on=float(pc.command is not None),
             enabled=float(pc.enabled),
             damping=pc.damping,
             limits=pc.limits,
@@ -363,7 +415,7 @@ class _FastTicks:
         )
         pack(
             PState,
-            self.pstate,
+            state,
             eta=pc.eta,
             tau_b=pc.tau_b,
             integral=pc.pi.integral,
@@ -373,6 +425,7 @@ class _FastTicks:
             odo_v=odo.v,
             odo_omega=odo.omega,
         )
+        return params, state
 
     def store_platform(self, pc: PlatformController) -> None:
         x = self.pstate.tolist()
@@ -495,6 +548,10 @@ class ControlLoop:
         """Whether :meth:`advance` runs the compiled ticks where it can."""
         self.compiled_ticks = 0
         """How many of the :attr:`ticks` ran compiled."""
+        self.timer = np.zeros(4)
+        """With ``timer[0]`` set (``sct bench``), the seconds spent in ``mj_step`` by the
+        compiled ticks (``[1]``) and by the Python ticks (``[2]``), and in the compiled calls
+        as a whole (``[3]``): cheap clocks, off by default."""
         self._fast: _FastTicks | None = None
         self._qvel_before = np.zeros(model.nv)
         self._t_last = 0.0
@@ -593,7 +650,12 @@ class ControlLoop:
                 self.ee_in_w(), wheel_vel, self.dt, elbow=elbow
             )
         qvel = d.qvel.copy()  # MuJoCo resets the data on a blow-up: keep the culprit
-        mujoco.mj_step(m, d)
+        if self.timer[0]:
+            t0 = time.perf_counter()
+            mujoco.mj_step(m, d)
+            self.timer[2] += time.perf_counter() - t0
+        else:
+            mujoco.mj_step(m, d)
         if len(self._watch_adr):
             watch_contacts(d.sensordata, self._watch_adr, self.watch_state)
         self.ticks += 1
@@ -637,6 +699,12 @@ class ControlLoop:
             if hand is not None:
                 hand.tick(d)
             self.step()
+
+    def warm(self) -> None:
+        """Load (or compile) the compiled ticks now, running none: a process's first call pays
+        it (~45 ms from numba's cache), a cost of the setup rather than of the first step."""
+        if self.fast and self._compilable():
+            self._fast_ticks(float(self.data.time), None, None)
 
     def _compilable(self) -> bool:
         ctl = self.controller
@@ -690,6 +758,8 @@ class ControlLoop:
             fast.load_platform(self.platform)
         fast.guard[Guard.ENERGY] = self.energy
         fast.ctl[Ctl.SETTLED] = settled
+        timing = bool(self.timer[0])
+        t0 = time.perf_counter() if timing else 0.0
         done, code, t_last = _fastloop.run_ticks(
             *fast.mujoco,
             float(until),
@@ -729,7 +799,10 @@ class ControlLoop:
             *self._zones,
             self._watch_adr,
             self.watch_state,
+            self.timer,
         )
+        if timing:
+            self.timer[3] += time.perf_counter() - t0
         if ride is None:
             interp.import_state(istate)
         elif done:  # reset to the last tick's pose, at its time, as the Python ticks leave it
