@@ -33,6 +33,7 @@ BUDGETS = {
     "perceived_real_time_factor": 3.0,
     "person_contacts": 0,
     "boundary_penetration_m": 0.01,
+    "sweep_throughput_2_over_1": 1.8,
 }
 """The budgets of DESIGN.md that this module measures."""
 
@@ -518,6 +519,7 @@ BENCHMARKS = (
     "perception_cycle",
     "perceived_sweep",
     "person_safety",
+    "sweep_scaling",
 )
 """The benchmarks of :func:`run_all`, in the order they run (``sct bench --only``)."""
 
@@ -800,6 +802,76 @@ def person_safety(
     }
 
 
+def sweep_scaling(
+    target: Target,
+    *,
+    seeds: int = 20,
+    users: tuple[str, ...] = ("default", "tremor"),
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Issue 25: the same sweep of the task (``seeds`` × ``users`` episodes, 40 by default) at
+    ``--jobs 1`` and ``--jobs 2`` side by side, and on a local Ray cluster of 2 CPUs when Ray is
+    installed: episodes per minute of each, and the 2-process throughput over the 1-process
+    (budget 1.8). The rows must agree, or the figure is not of the same work."""
+    from sctkit.run.sweep import NOT_COMPARED, SweepSpec, run_episode, run_local, run_ray
+
+    spec = SweepSpec(
+        world=target.world,
+        tasks=((target.task, target.obj),),
+        target=f"{target.task}({target.obj})",
+        users=users,
+        seeds=tuple(range(seeds)),
+    )
+    episodes = spec.episodes()
+
+    def timed(name: str, runner: Callable[[], Any]) -> tuple[float, list[dict[str, Any]]]:
+        t0 = time.perf_counter()
+        rows = [r for batch in runner() for r in batch]
+        wall = time.perf_counter() - t0
+        if progress:
+            progress(f"sweep_scaling {name}: {len(episodes)} episodes in {wall:.0f} s")
+        same = sorted(
+            ({k: v for k, v in r.items() if k not in NOT_COMPARED} for r in rows),
+            key=lambda r: (r["episode"], r["task_index"]),
+        )
+        return wall, same
+
+    run_episode(episodes[0])  # this process warm (compiled, cached), as the forks start from it
+    one, rows1 = timed("jobs 1", lambda: run_local(episodes, 1))
+    two, rows2 = timed("jobs 2", lambda: run_local(episodes, 2))
+    out: dict[str, Any] = {
+        "task": spec.target,
+        "episodes": len(episodes),
+        "jobs_1_wall_s": round(one, 1),
+        "jobs_2_wall_s": round(two, 1),
+        "jobs_1_episodes_per_min": round(60 * len(episodes) / one, 2),
+        "jobs_2_episodes_per_min": round(60 * len(episodes) / two, 2),
+        "throughput_2_over_1": round(one / two, 2),
+        "rows_agree": rows1 == rows2,
+        "budget": BUDGETS["sweep_throughput_2_over_1"],
+        "ok": one / two >= BUDGETS["sweep_throughput_2_over_1"] and rows1 == rows2,
+    }
+    try:
+        import ray
+    except ImportError:
+        out["ray"] = "not installed (pip install 'sctkit[ray]')"
+        return out
+    import os
+
+    os.environ.setdefault("RAY_worker_niceness", "0")  # Ray's default 15 starves on a busy box
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        list(run_ray(episodes[:2], ray))  # the workers' start, not timed
+        wall, rows_r = timed("ray", lambda: run_ray(episodes, ray))
+    finally:
+        ray.shutdown()
+    out["ray_wall_s"] = round(wall, 1)
+    out["ray_episodes_per_min"] = round(60 * len(episodes) / wall, 2)
+    out["ray_over_jobs_1"] = round(one / wall, 2)
+    out["ray_rows_agree"] = rows_r == rows1
+    return out
+
+
 def run_all(
     target: Target,
     only: set[str] | None = None,
@@ -823,6 +895,7 @@ def run_all(
         "perception_cycle": lambda: perception_cycle(lib, target),
         "perceived_sweep": lambda: seed_sweep(lib, target, perceived=True, progress=progress),
         "person_safety": lambda: person_safety(lib, target, progress=progress),
+        "sweep_scaling": lambda: sweep_scaling(target, progress=progress),
     }
     out: dict[str, Any] = {"python": sys.version.split()[0], "numpy": np.__version__}
     for name in BENCHMARKS:

@@ -45,7 +45,8 @@ def _sweep(*args: str, env: dict[str, str] | None = None) -> Any:
 
 
 def _compared(folder: Path) -> list[dict[str, Any]]:
-    return [{k: v for k, v in r.items() if k not in NOT_COMPARED} for r in ResultsTable(folder).rows()]
+    rows = ResultsTable(folder).rows()
+    return [{k: v for k, v in r.items() if k not in NOT_COMPARED} for r in rows]
 
 
 @pytest.fixture(scope="module")
@@ -104,9 +105,11 @@ def ray_address() -> Iterator[str]:
     # worker_niceness 0: Ray starts workers at nice 15, starved by the suite's other worker
     env = {**os.environ, "RAY_AUTH_TOKEN": token, "RAY_worker_niceness": "0"}
     subprocess.run(
-        [ray_bin, "start", "--head", "--port", str(port), "--num-cpus", "2"]
-        + ["--node-ip-address", "127.0.0.1", "--include-dashboard", "false"]
-        + ["--disable-usage-stats", "--object-store-memory", "100000000", "--temp-dir", temp],
+        [
+            *(ray_bin, "start", "--head", "--port", str(port), "--num-cpus", "2"),
+            *("--node-ip-address", "127.0.0.1", "--include-dashboard", "false"),
+            *("--disable-usage-stats", "--object-store-memory", "100000000", "--temp-dir", temp),
+        ],
         env=env,
         check=True,
         capture_output=True,
@@ -174,8 +177,11 @@ def test_an_impossible_parameter_value_is_a_group_of_failures_with_its_seed(tmp_
 
 def test_a_crashing_episode_is_an_error_row_and_the_sweep_goes_on() -> None:
     spec = SweepSpec(
-        world="kitchen", tasks=(("pick", "red_mug"),), target="pick(red_mug)",
-        users=("default",), seeds=(0,),
+        world="kitchen",
+        tasks=(("pick", "red_mug"),),
+        target="pick(red_mug)",
+        users=("default",),
+        seeds=(0,),
     )
     (settings,) = spec.episodes()
     broken = {**settings, "tasks": [["pick", "no_such_object"]]}
@@ -198,11 +204,22 @@ def test_the_wilson_interval_against_a_known_value() -> None:
 
 def test_failures_group_by_the_shape_of_their_reason() -> None:
     def row(i: int, reason: str, outcome: str = "failed") -> dict[str, Any]:
-        return {"episode": i, "task_index": 0, "task": "open_fridge(fridge)", "user": "default",
-                "seed": 10 + i, "outcome": outcome, "reason": reason}
+        return {
+            "episode": i,
+            "task_index": 0,
+            "task": "open_fridge(fridge)",
+            "user": "default",
+            "seed": 10 + i,
+            "outcome": outcome,
+            "reason": reason,
+        }
 
-    rows = [row(0, "'fridge' open 52°, needs >= 60°"), row(1, "ok", "ok"),
-            row(2, "'fridge' open 48.5°, needs >= 60°"), row(3, "timed out after 60 s")]
+    rows = [
+        row(0, "'fridge' open 52°, needs >= 60°"),
+        row(1, "ok", "ok"),
+        row(2, "'fridge' open 48.5°, needs >= 60°"),
+        row(3, "timed out after 60 s"),
+    ]
     groups = failure_groups(rows)
     assert [g["count"] for g in groups] == [2, 1]
     assert groups[0]["reason"] == reason_shape("'fridge' open 1°, needs >= 2°")

@@ -518,6 +518,7 @@ def scene(world: str, output: Path | None, library: Path | None) -> None:
             "perception_cycle",
             "perceived_sweep",
             "person_safety",
+            "sweep_scaling",
         ]
     ),
     help="Run only these benchmarks.",

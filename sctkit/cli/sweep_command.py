@@ -95,6 +95,10 @@ def sweep_command(
     runtime_library: Any,
 ) -> int:
     """Plan (every check before anything runs), run what the table lacks, summarise."""
+    try:
+        import pyarrow  # noqa: F401 - the table's format
+    except ImportError as exc:
+        raise UsageError("sct sweep needs pyarrow: pip install 'sctkit[sim]'") from exc
     from sctkit.cli.run_command import _scenario_path
     from sctkit.run.person import parse_user_model
     from sctkit.run.scenario import TaskSpec, load_scenario, plan_tasks
@@ -158,9 +162,7 @@ def sweep_command(
     for combo in {json.dumps(e["params"], sort_keys=True) for e in episodes}:
         # each value checks, and is compiled once (forked workers inherit the cache)
         library_with(spec.library, json.loads(combo), spec.world_files)
-    folder = out or Path(
-        "sweep-" + target.replace("scenario ", "").replace("(", "-").rstrip(")")
-    )
+    folder = out or Path("sweep-" + target.replace("scenario ", "").replace("(", "-").rstrip(")"))
     ray = None
     if ray_address is not None:  # before the folder is made: an unreachable cluster leaves none
         from sctkit.run.sweep import connect_ray
@@ -189,8 +191,9 @@ def sweep_command(
     else:
         click.echo(_text(report))
     if interrupted:
-        click.echo(f"sct sweep: interrupted; {folder} keeps what was done (run again to go on)",
-                   err=True)
+        click.echo(
+            f"sct sweep: interrupted; {folder} keeps what was done (run again to go on)", err=True
+        )
         return 130
     return 0
 
@@ -208,6 +211,7 @@ def _drive(runner: Any, table: Any, total: int) -> bool:
         rate = f"{ok}/{n} tasks ok ({100 * ok / n:.0f} %)" if n else "no task yet"
         return rate
 
+    bar: Any
     with click.progressbar(
         length=total,
         label="sct sweep",
@@ -228,8 +232,7 @@ def _drive(runner: Any, table: Any, total: int) -> bool:
                     elapsed = time.monotonic() - t0
                     eta = elapsed / episodes_done * (total - episodes_done)
                     click.echo(
-                        f"sct sweep: {episodes_done}/{total} episodes, {line()}, "
-                        f"ETA {eta:.0f} s",
+                        f"sct sweep: {episodes_done}/{total} episodes, {line()}, ETA {eta:.0f} s",
                         err=True,
                     )
                 flushed = len(pending) and (

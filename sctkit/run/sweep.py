@@ -143,7 +143,7 @@ class SweepSpec:
         """Every episode's settings (JSON-ready), users outermost, then parameter values."""
         names = [n for n, _ in self.sets]
         combos = list(itertools.product(*(v for _, v in self.sets))) or [()]
-        out = []
+        out: list[dict[str, Any]] = []
         for user, combo, seed in itertools.product(self.users, combos, self.seeds):
             params = dict(zip(names, combo, strict=True))
             settings = {
@@ -241,7 +241,7 @@ def run_episode(settings: Mapping[str, Any]) -> list[dict[str, Any]]:
     }
     try:
         return _episode_rows(settings, base, t0)
-    except Exception as exc:  # noqa: BLE001 - an episode's crash is a result, and the sweep goes on
+    except Exception as exc:  # an episode's crash is a result, and the sweep goes on
         message = " ".join(str(exc).split()) or "(no message)"
         return [
             {
@@ -449,9 +449,7 @@ def _quiet_worker() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def run_local(
-    episodes: Sequence[Mapping[str, Any]], jobs: int
-) -> Iterator[list[dict[str, Any]]]:
+def run_local(episodes: Sequence[Mapping[str, Any]], jobs: int) -> Iterator[list[dict[str, Any]]]:
     """Each episode's rows as it finishes, on ``jobs`` processes (1: in this one)."""
     if jobs <= 1:
         for ep in episodes:
@@ -505,7 +503,7 @@ def connect_ray(address: str) -> Any:
             outcome["ctx"] = ray.init(
                 address=address, ignore_reinit_error=True, log_to_driver=False
             )
-        except Exception as exc:  # noqa: BLE001 - reported in the one line below
+        except Exception as exc:  # reported in the one line below
             outcome["error"] = exc
 
     thread = threading.Thread(target=init, daemon=True)
@@ -518,9 +516,7 @@ def connect_ray(address: str) -> Any:
     return ray
 
 
-def run_ray(
-    episodes: Sequence[Mapping[str, Any]], ray: Any
-) -> Iterator[list[dict[str, Any]]]:
+def run_ray(episodes: Sequence[Mapping[str, Any]], ray: Any) -> Iterator[list[dict[str, Any]]]:
     """Each episode's rows as it finishes, one Ray task per episode (one CPU each)."""
     remote = ray.remote(num_cpus=1, max_retries=0)(run_episode)
     pending = [remote.remote(dict(ep)) for ep in episodes]
