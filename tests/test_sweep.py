@@ -279,3 +279,26 @@ def test_the_plot_of_a_sweep(jobs1: Path, tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     png = (folder / "rates.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000
+
+
+def test_ctrl_c_stops_the_workers_and_keeps_what_was_done(tmp_path: Path) -> None:
+    import signal
+    import sys
+    import time
+
+    out = tmp_path / "stopped"
+    args = [sys.executable, "-m", "sctkit", "sweep", "pick", "--object", "red_mug"]
+    args += ["--seeds", "0-199", "--timeout", "8", "--jobs", "2", "-o", str(out)]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while not ((out / "sweep.json").exists() and ResultsTable(out).rows()):  # a part written
+        assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
+        time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert "interrupted; " in stderr and "keeps what was done" in stderr
+    kept = ResultsTable(out).rows()
+    assert 0 < len(kept) < 200
+    assert f"pick(red_mug) in kitchen: {len(kept)} episodes" in stdout
+    assert not list(out.glob(".*.tmp"))  # every part whole
