@@ -302,3 +302,62 @@ def test_ctrl_c_stops_the_workers_and_keeps_what_was_done(tmp_path: Path) -> Non
     assert 0 < len(kept) < 200
     assert f"pick(red_mug) in kitchen: {len(kept)} episodes" in stdout
     assert not list(out.glob(".*.tmp"))  # every part whole
+
+
+def test_variations_move_an_instance_within_its_ranges_by_the_seed() -> None:
+    """kitchen.yaml lets the mug stand 3 cm either way in x and y, turned up to 15 deg: the
+    seed alone decides where, the simulation puts it there, and the bottle's draw is its own."""
+    import numpy as np
+
+    from sctkit.run.simulation import Simulation
+    from sctkit.runtime.library import RuntimeLibrary
+    from sctkit.runtime.world_state import WorldState
+
+    lib = RuntimeLibrary.bundled()
+    written = WorldState.from_world(lib, "kitchen").object("red_mug").pose
+    assert written is not None
+    seen = []
+    for seed in range(12):
+        pose = WorldState.from_world(lib, "kitchen", vary=seed).object("red_mug").pose
+        again = WorldState.from_world(lib, "kitchen", vary=seed).object("red_mug").pose
+        assert pose is not None and np.array_equal(pose, again)
+        d = pose[:3, 3] - written[:3, 3]
+        yaw = math.degrees(math.atan2(pose[1, 0], pose[0, 0]))
+        assert abs(d[0]) <= 0.03 and abs(d[1]) <= 0.03 and d[2] == 0.0 and abs(yaw) <= 15.0
+        assert np.allclose(pose[:3, 2], [0, 0, 1])  # still upright
+        seen.append((round(d[0], 4), round(d[1], 4)))
+    assert len(set(seen)) == 12
+    world = WorldState.from_world(lib, "kitchen", vary=3)
+    sim = Simulation(lib, world)
+    body = sim.scene.objects["red_mug"].body_id
+    varied = world.object("red_mug").pose
+    assert varied is not None
+    assert np.allclose(sim.data.xpos[body][:2], varied[:2, 3], atol=1e-3)
+    # another instance's draw does not move with the mug's
+    bottle = [
+        WorldState.from_world(lib, "kitchen", vary=s).object("lab_bottle").pose for s in (3, 4)
+    ]
+    assert not np.allclose(bottle[0], bottle[1])
+
+
+def test_a_varied_sweep_is_keyed_apart_and_reproduced_with_vary(tmp_path: Path) -> None:
+    args = ["pick", "--object", "red_mug", "--seeds", "0", "--timeout", "4", "--jobs", "1"]
+    plain = _sweep(*args, "-o", str(tmp_path / "v"), "--format", "json")
+    varied = _sweep(*args, "--vary", "-o", str(tmp_path / "v"), "--format", "json")
+    assert plain.exit_code == 0 and varied.exit_code == 0, varied.output
+    assert "1 episodes (0 in" in varied.output  # not the plain one's
+    rows = ResultsTable(tmp_path / "v").rows()
+    assert sorted(r["vary"] for r in rows) == [False, True]
+    assert "--vary" in next(g["reproduce"] for g in json.loads(varied.stdout)["failures"])
+
+
+def test_vary_on_a_world_without_ranges_is_refused(tmp_path: Path) -> None:
+    from sctkit.dsl.library import bundled_root
+
+    text = (bundled_root() / "worlds" / "kitchen.yaml").read_text()
+    world = tmp_path / "still.yaml"
+    lines = [ln for ln in text.splitlines() if "vary:" not in ln]
+    world.write_text("\n".join(lines).replace("world: kitchen", "world: still") + "\n")
+    result = _sweep("pick", "--object", "red_mug", "--world", str(world), "--vary")
+    assert result.exit_code == 2
+    assert "--vary: world 'still' gives no instance a vary range" in result.output

@@ -11,8 +11,15 @@ doc: >-
   side, where the side grasp is.
 instances:
   table: {pose: {xyz: [1.10, 0, 0]}}
-  red_mug: {pose: {xyz: [0.92, -0.10, 0.75]}, state: {filled: false}}
-  lab_bottle: {pose: {xyz: [0.92, -0.50, 0.75]}, state: {filled: true}}
+  # vary: how far sct sweep --vary moves them about where they stand (on the table's top)
+  red_mug:
+    pose: {xyz: [0.92, -0.10, 0.75]}
+    vary: {x: [-3cm, 3cm], y: [-3cm, 3cm], yaw: [-15deg, 15deg]}
+    state: {filled: false}
+  lab_bottle:
+    pose: {xyz: [0.92, -0.50, 0.75]}
+    vary: {x: [-3cm, 3cm], y: [-3cm, 3cm], yaw: [-15deg, 15deg]}
+    state: {filled: true}
   # front of the drawers and the fridge facing the room (-y): object x -> world -y
   kitchen_drawer: {pose: {xyz: [0.60, 1.25, 0.62], rpy: [0, 0, -90deg]}}
   fridge: {pose: {xyz: [-0.90, 1.45, 0], rpy: [0, 0, -90deg]}}

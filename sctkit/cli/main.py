@@ -621,6 +621,12 @@ def main(argv: Sequence[str] | None = None) -> None:
     help="Run with a template parameter replaced (TEMPLATE.NAME for one template's), as "
     "sct sweep --set does; repeatable.",
 )
+@click.option(
+    "--vary",
+    is_flag=True,
+    help="Move the world's instances within their vary ranges (the world file's) by --seed, "
+    "as sct sweep --vary does.",
+)
 @FORMAT
 @LIBRARY
 @_handle_errors
@@ -668,6 +674,12 @@ def run(**options: Any) -> None:
     metavar="NAME=V1,V2",
     help="Sweep a template parameter over these values (TEMPLATE.NAME for one template's); "
     "repeatable: the values' product is swept.",
+)
+@click.option(
+    "--vary",
+    is_flag=True,
+    help="Move the world's instances within their vary ranges (the world file's), by each "
+    "episode's seed.",
 )
 @click.option("--jobs", type=int, help="Local processes (default: every core).")
 @click.option(

@@ -98,6 +98,7 @@ def run_command(
     wait: bool = False,
     perception: str = "sim",
     sets: tuple[str, ...] = (),
+    vary: bool = False,
     given: frozenset[str] | set[str] = frozenset(),
     library: Path | None,
     runtime_library: Callable[[str, Path | None], tuple[Any, str]],
@@ -166,7 +167,13 @@ def run_command(
             {k: v[0] for k, v in params.items()},
             world_files=(world,) if world.endswith((".yaml", ".yml")) else (),
         )
-    ws = WorldState.from_world(lib, world_name)
+    if vary:
+        from sctkit.cli.sweep_command import require_variations
+
+        if replay is not None:
+            raise UsageError("--vary moves the world by --seed; --replay replays it as recorded")
+        require_variations(lib, world_name)
+    ws = WorldState.from_world(lib, world_name, vary=seed if vary else None)
     rows = None
     if replay is not None:
         recorded = open_input_file(replay)

@@ -36,6 +36,16 @@ def split_users(items: tuple[str, ...]) -> list[str]:
     return list(dict.fromkeys(users))
 
 
+def require_variations(lib: Any, world: str) -> None:
+    """``--vary`` on a world that declares no ``vary`` ranges would sweep nothing: refused."""
+    instances = lib.world(world).get("instances") or {}
+    if not any((inst or {}).get("vary") for inst in instances.values()):
+        raise UsageError(
+            f"--vary: world '{world}' gives no instance a vary range; add "
+            "`vary: {x: [-2cm, 2cm], y: [...], yaw: [...]}` to an instance (docs/sweep.md)"
+        )
+
+
 def check_params(lib: Any, templates: set[str], sets: dict[str, list[str]]) -> None:
     """Every ``--set`` name is a parameter of a template the sweep runs, and every value is a
     quantity of the parameter's kind (its default's unit's kind)."""
@@ -86,6 +96,7 @@ def sweep_command(
     users: tuple[str, ...],
     sets: tuple[str, ...],
     jobs: int | None,
+    vary: bool,
     ray_address: str | None,
     out: Path | None,
     perception: str,
@@ -139,6 +150,8 @@ def sweep_command(
     if jobs is not None and ray_address is not None:
         raise UsageError("--jobs is for local processes; with --ray the cluster schedules")
     lib, world_name = runtime_library(world, library)
+    if vary:
+        require_variations(lib, world_name)
     ws = WorldState.from_world(lib, world_name)
     plan_tasks(lib, ws, specs)  # unknown tasks, objects, reach: before anything runs
     if set_map:
@@ -157,6 +170,7 @@ def sweep_command(
         timeout=timeout,
         library=None if library is None else str(library.resolve()),
         world_files=(str(Path(world).resolve()),) if world.endswith((".yaml", ".yml")) else (),
+        vary=vary,
     )
     episodes = spec.episodes()
     for combo in {json.dumps(e["params"], sort_keys=True) for e in episodes}:

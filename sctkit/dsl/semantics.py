@@ -8,7 +8,8 @@ result is usable by the compiler only when the report has no errors.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+import math
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -605,6 +606,7 @@ def _worlds(rl: ResolvedLibrary, report: Report) -> None:
             bindings[iname] = obj.cls
             if "pose" in inst:
                 reader.pose(("instances", iname, "pose"))
+            _check_vary(doc, reader, iname, inst, report)
             if "state" in inst:
                 check_state_map(rl, doc, ("instances", iname, "state"), obj.cls, report)
         for key in ("facts", "goal"):
@@ -618,6 +620,50 @@ def _worlds(rl: ResolvedLibrary, report: Report) -> None:
                     )
                     continue
                 check_literal(rl, lit, mark, bindings, report, what="instance")
+
+
+VARY_LIMITS = {"x": ("length", 1.0), "y": ("length", 1.0), "yaw": ("angle", math.pi)}
+"""A ``vary`` range's kind and the largest offset it may reach (1 m, 180 deg)."""
+
+
+def _check_vary(
+    doc: Document, reader: ValueReader, iname: str, inst: Mapping[str, Any], report: Report
+) -> None:
+    """An instance's ``vary``: it has a pose to vary, and each range runs upwards within
+    :data:`VARY_LIMITS`."""
+    vary = inst.get("vary")
+    if not isinstance(vary, dict):
+        return
+    if "pose" not in inst:
+        report.error(
+            "E-value",
+            f"instance '{iname}' varies a pose it does not have",
+            doc.mark(("instances", iname, "vary"), key=True),
+            "give it a pose, or leave vary out",
+        )
+    for key, (kind, most) in VARY_LIMITS.items():
+        if key not in vary:
+            continue
+        path = ("instances", iname, "vary", key)
+        values = reader.quantities(path, kind)
+        if values is None or len(values) != 2:
+            continue
+        lo, hi = values
+        if lo > hi:
+            report.error(
+                "E-value",
+                f"the range {key} runs backwards ({lo:g} > {hi:g})",
+                doc.mark(path),
+                f"write [{vary[key][1]}, {vary[key][0]}]",
+            )
+        elif max(abs(lo), abs(hi)) > most:
+            unit = "m" if kind == "length" else "rad"
+            report.error(
+                "E-value",
+                f"the range {key} reaches {max(abs(lo), abs(hi)):g} {unit}; "
+                f"a variation stays within {most:g} {unit}",
+                doc.mark(path),
+            )
 
 
 def _scenarios(rl: ResolvedLibrary, report: Report) -> None:

@@ -59,6 +59,7 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("seed", "int64"),
     ("params", "string"),
     ("perception", "string"),
+    ("vary", "bool"),
     ("task", "string"),
     ("outcome", "string"),
     ("reason", "string"),
@@ -138,6 +139,8 @@ class SweepSpec:
     library: str | None = None
     world_files: tuple[str, ...] = ()
     """World files to read besides the library (``--world FILE``)."""
+    vary: bool = False
+    """Each episode moves the world's instances within their ``vary`` ranges (by its seed)."""
 
     def episodes(self) -> list[dict[str, Any]]:
         """Every episode's settings (JSON-ready), users outermost, then parameter values."""
@@ -157,6 +160,7 @@ class SweepSpec:
                 "timeout": self.timeout,
                 "library": self.library,
                 "world_files": list(self.world_files),
+                "vary": self.vary,
             }
             out.append({**settings, "episode": len(out), "key": episode_key(settings)})
         return out
@@ -168,6 +172,8 @@ def episode_key(settings: Mapping[str, Any]) -> str:
     key = {k: settings[k] for k in keep}
     if settings.get("world_files"):
         key["world_files"] = settings["world_files"]
+    if settings.get("vary"):
+        key["vary"] = True
     return json.dumps(key, sort_keys=True, separators=(",", ":"))
 
 
@@ -238,6 +244,7 @@ def run_episode(settings: Mapping[str, Any]) -> list[dict[str, Any]]:
         "seed": int(settings["seed"]),
         "params": json.dumps(settings["params"], sort_keys=True),
         "perception": str(settings["perception"]),
+        "vary": bool(settings.get("vary", False)),
     }
     try:
         return _episode_rows(settings, base, t0)
@@ -278,9 +285,11 @@ def _episode_rows(
     from sctkit.runtime.world_state import WorldState
 
     lib = library_with(settings["library"], settings["params"], settings.get("world_files", ()))
-    world = WorldState.from_world(lib, settings["world"])
-    sim = Simulation(lib, world)
     seed = int(settings["seed"])
+    world = WorldState.from_world(
+        lib, settings["world"], vary=seed if settings.get("vary") else None
+    )
+    sim = Simulation(lib, world)
     if settings["perception"] == "sim":
         from sctkit.run.perceived import PerceivedWorld
 
@@ -427,7 +436,12 @@ class ResultsTable:
 def _schema() -> Any:
     import pyarrow as pa
 
-    types = {"int64": pa.int64(), "float64": pa.float64(), "string": pa.string()}
+    types = {
+        "int64": pa.int64(),
+        "float64": pa.float64(),
+        "string": pa.string(),
+        "bool": pa.bool_(),
+    }
     return pa.schema(
         [(n, types[t]) for n, t in COLUMNS], metadata={"sctkit_sweep_format": str(FORMAT)}
     )
@@ -618,7 +632,8 @@ def reproduce_command(row: Mapping[str, Any], scenario: str | None, timeout: flo
     return (
         f"sct run {what}{world} --user {user} --seed {row['seed']}"
         f" --perception {row['perception']} --timeout {timeout:g}{sets}"
-        f" --record repro-{row['episode']}"
+        + (" --vary" if row.get("vary") else "")
+        + f" --record repro-{row['episode']}"
     )
 
 

@@ -200,6 +200,8 @@ class WorldState:
             lib: The library whose objects, classes and vocabulary the world uses.
             name: The world's name (the name of its PDDL problem).
             T_world_base: The wheelchair's pose in the world frame (default: the identity).
+            vary: A seed: each instance's pose moved by offsets drawn from its ``vary`` ranges
+                (uniform, the draws a function of the seed alone); None: as written.
         """
         self.lib = lib
         self.name = name
@@ -220,6 +222,7 @@ class WorldState:
         world: str | Mapping[str, Any],
         *,
         T_world_base: Array | None = None,
+        vary: int | None = None,
     ) -> WorldState:
         """The world state of a world: its instances, their state and its facts.
 
@@ -231,6 +234,8 @@ class WorldState:
             world: The name of one of the library's worlds, or a world document (the mapping
                 a ``world:`` file holds, quantities with or without units).
             T_world_base: The wheelchair's pose in the world frame (default: the identity).
+            vary: A seed: each instance's pose moved by offsets drawn from its ``vary`` ranges
+                (uniform, the draws a function of the seed alone); None: as written.
 
         Raises:
             UnknownWorldError: If ``world`` names no world of the library.
@@ -247,6 +252,10 @@ class WorldState:
                 if spec is None:
                     raise WorldStateError(f"instance '{iname}': bad pose {inst['pose']!r}")
                 pose = se3.make(spec["xyz"], spec["quat"])
+                if vary is not None and inst.get("vary"):
+                    pose = _varied(
+                        pose, inst["vary"], np.random.default_rng([vary, _VARY, _n(iname)])
+                    )
             ws.anchor(
                 str(inst.get("object", iname)),
                 name=iname,
@@ -632,3 +641,31 @@ class WorldState:
                     f"'{text}': '{arg}' is a {obj.cls}, but parameter '{param}' of "
                     f"'{predicate}' takes a {cls} ({', '.join(sorted(fits)) or 'none here'})"
                 )
+
+
+_VARY = 0x5EED
+"""Keeps the variations' random stream apart from the user's, which the same seed drives."""
+
+
+def _n(name: str) -> int:
+    """A stable number of an instance name (the variations of one do not move with another's)."""
+    return int.from_bytes(name.encode()[:16].ljust(16, b"\0"), "little")
+
+
+def _varied(pose: Array, vary: Mapping[str, Any], rng: np.random.Generator) -> Array:
+    """``pose`` moved by ``x``, ``y`` (world frame) and turned by ``yaw`` about the vertical
+    through its origin, each drawn uniformly from its range (as written, with units)."""
+    from sctkit.dsl.units import parse_quantity
+
+    def draw(key: str, kind: str) -> float:
+        lo, hi = (parse_quantity(v, kind).value for v in vary.get(key) or (0, 0))
+        if lo is None or hi is None or not lo <= hi:
+            raise WorldStateError(f"vary.{key}: {vary.get(key)!r} is not a range of {kind}s")
+        return float(rng.uniform(lo, hi)) if hi > lo else lo
+
+    dx, dy, yaw = draw("x", "length"), draw("y", "length"), draw("yaw", "angle")
+    out = pose.copy()
+    c, s = np.cos(yaw), np.sin(yaw)
+    out[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ pose[:3, :3]
+    out[:2, 3] += (dx, dy)
+    return out
