@@ -41,8 +41,10 @@ platform:
   # The chair backs away by elbow_stiffness (N/rad) times how far the elbow is inside a
   # state's whole_body.elbow_margin of its joint limit (a source of tau_b besides h1).
   elbow_stiffness: 300.0
-  # external_force: the chair yields in whole-body mode to what pushes the hand (tau_b^ext,
-  # §2.3.2, from the joint torques, low-passed) beyond external_deadband's forward force (N)
-  # and yaw torque (N m); a held fixture's pull is the task's own and is not fed in.
-  external_force: true
+  # external_force: true makes the chair yield in whole-body mode to what pushes the hand
+  # (tau_b^ext, §2.3.2, from the joint torques, low-passed) beyond external_deadband's forward
+  # force (N) and yaw torque (N m); a held fixture's pull is not fed in. Off: on, a person
+  # pushing at their body while close_drawer's push moved the chair took the arm 26.5 mm into
+  # a keep-out (1.6 mm off), and the perceived kitchen's door failed on 2 of 7 seeds.
+  external_force: false
   external_deadband: [20.0, 8.0]

@@ -100,13 +100,13 @@ def _pushed_for(lib: Any, ws: Any, seconds: float, *, whole_body: bool, on: bool
 
 
 def test_a_push_on_the_hand_makes_the_chair_yield_in_whole_body_mode(lib: Any, ws: Any) -> None:
-    """With ``platform.external_force`` on (the bundled controller file's default), τ_b^ext is
-    added to τ_b (beyond the deadband, 20 N): 30 N on the hand drive the chair forward in
-    whole-body mode; with whole-body motion off, or the observer off, the wheels hold it."""
+    """With ``platform.external_force`` on, τ_b^ext is added to τ_b (beyond the deadband,
+    20 N): 30 N on the hand drive the chair forward in whole-body mode; with whole-body motion
+    off, or the observer off (the bundled controller file's default), the wheels hold it."""
     from sctkit.sim.plant import Plant
 
     gains = Plant(lib, ws).platform.gains
-    assert gains.external_deadband == (20.0, 8.0) and gains.external_force
+    assert gains.external_deadband == (20.0, 8.0) and not gains.external_force
     yielded = _pushed_for(lib, ws, 2.0, whole_body=True)
     held = _pushed_for(lib, ws, 2.0, whole_body=False)
     off = _pushed_for(lib, ws, 2.0, whole_body=True, on=False)
