@@ -38,6 +38,7 @@ from sctkit.run.sweep import (
 # enough to reach the mug, too short for some to finish: both outcomes are compared)
 SMALL = ["pick", "--object", "red_mug", "--seeds", "0-2", "--users", "default,tremor"]
 SMALL += ["--timeout", "8"]
+TRUTH_JSON = ("--perception", "truth", "--format", "json")
 
 
 def _sweep(*args: str, env: dict[str, str] | None = None) -> Any:
@@ -95,7 +96,10 @@ def test_more_seeds_run_only_the_new_ones(jobs1: Path, tmp_path: Path) -> None:
 @pytest.fixture(scope="module")
 def ray_address() -> Iterator[str]:
     """A local Ray head on two CPUs (as CI starts one), with a token of its own; stopped after."""
-    ray_bin = shutil.which("ray")
+    import sys
+
+    beside = Path(sys.executable).with_name("ray")  # the venv's, activated or not
+    ray_bin = str(beside) if beside.is_file() else shutil.which("ray")
     assert ray_bin is not None, "ray is a test dependency (pip install -e '.[test]')"
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -361,3 +365,22 @@ def test_vary_on_a_world_without_ranges_is_refused(tmp_path: Path) -> None:
     result = _sweep("pick", "--object", "red_mug", "--world", str(world), "--vary")
     assert result.exit_code == 2
     assert "--vary: world 'still' gives no instance a vary range" in result.output
+
+
+def test_a_user_behind_the_tablet_gives_the_row_sct_run_gives(tmp_path: Path) -> None:
+    args = ["pick", "--object", "red_mug", "--seeds", "0", "--timeout", "30"]
+    result = _sweep(*args, "--users", "tablet", "--jobs", "1", "-o", str(tmp_path / "t"))
+    assert result.exit_code == 0, result.output
+    (row,) = ResultsTable(tmp_path / "t").rows()
+    assert row["user"] == "tablet"
+    run = CliRunner().invoke(
+        cli,
+        ["run", *args[:3], "--seed", "0", "--timeout", "30", "--user", "tablet", *TRUTH_JSON],
+        catch_exceptions=False,
+    )
+    (ran,) = json.loads(run.stdout)["results"]
+    assert (ran["outcome"], ran["reason"], ran["duration_s"]) == (
+        row["outcome"],
+        row["reason"],
+        row["duration_s"],
+    )

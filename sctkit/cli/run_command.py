@@ -107,7 +107,7 @@ def run_command(
 
     ``given``: the options set on the command line; a replay takes the recording's
     ``perception`` and ``seed`` for those not given (its world state as recorded)."""
-    from sctkit.run.person import parse_user_model
+    from sctkit.run import users
     from sctkit.run.scenario import TaskSpec, load_scenario, plan_tasks, run_tasks
     from sctkit.runtime.input_file import open_input_file
     from sctkit.runtime.world_state import WorldState
@@ -133,20 +133,13 @@ def run_command(
         raise UsageError("--wait holds the run for the tablet view's browser: add --gui")
     if not (timeout > 0 and timeout < 1e6):
         raise UsageError(f"--timeout must be a positive number of seconds, got {timeout}")
-    # --user semg|hybrid[:key=value,...]: the default person, through the sEMG interface
-    # --user tablet[:key=value,...]: the default person, selecting each task on the tablet
-    kind, _, rest = user_model.partition(":")
+    # semg|hybrid: the default person through the sEMG interface; tablet: selecting each
+    # task on the tablet (sctkit.run.users)
+    kind, model = users.user_model(user_model)
     interface_kind = kind if kind in ("semg", "hybrid") else None
     on_tablet = kind == "tablet"
     if on_tablet and replay is not None:
         raise UsageError("--user tablet selects tasks with a simulated person; --replay replays")
-    model = parse_user_model(
-        f"default:{rest}"
-        if (interface_kind or on_tablet) and rest
-        else "default"
-        if interface_kind or on_tablet
-        else user_model
-    )
     lib, world_name = runtime_library(world, library)
     if sets:  # template parameters replaced, checked as sct sweep checks them
         from sctkit.cli.sweep_command import check_params
@@ -261,28 +254,14 @@ def run_command(
                 tablet.close()
                 click.echo("sct run: interrupted before the run", err=True)
                 return 130
-    wrap = None
-    if on_tablet:  # the person reads the tablet (the page's, or one nobody sees)
-        from sctkit.gui.person import NEAR, TabletUser
-        from sctkit.gui.tablet import TabletModel
-
-        if gui:
-            view = tablet.model
-        else:
-            view = TabletModel()
-            sim.observers.append(view)
-
-        def wrap(user: Any) -> Any:
-            return TabletUser(user, sim, view, near=NEAR)
-
+    # the person reads the tablet (the page's, or one nobody sees)
+    wrap = users.tablet_wrap(sim, tablet.model if gui else None) if on_tablet else None
     interface = None
     if interface_kind is not None and rows is None:
-        from sctkit.emg.source import SemgInterface
-
         click.echo(
             f"sct run: training the {interface_kind} decoder (synthetic session) ...", err=True
         )
-        interface = SemgInterface(hybrid=interface_kind == "hybrid", seed=seed)
+        interface = users.decoder(interface_kind, seed)
     if viewer:  # MuJoCo's interactive viewer, synced at every SCT step (30 Hz)
         import mujoco.viewer
 

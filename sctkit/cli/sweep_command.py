@@ -111,7 +111,6 @@ def sweep_command(
     except ImportError as exc:
         raise UsageError("sct sweep needs pyarrow: pip install 'sctkit[sim]'") from exc
     from sctkit.cli.run_command import _scenario_path
-    from sctkit.run.person import parse_user_model
     from sctkit.run.scenario import TaskSpec, load_scenario, plan_tasks
     from sctkit.run.sweep import (
         ResultsTable,
@@ -122,6 +121,7 @@ def sweep_command(
         run_local,
         run_ray,
     )
+    from sctkit.run.users import user_model
     from sctkit.runtime.world_state import WorldState
 
     if scenario is not None:
@@ -137,11 +137,8 @@ def sweep_command(
         target = f"{task}({obj})"
     seed_list = parse_seeds(seeds)
     user_list = split_users(users) or ["default"]
-    for u in user_list:
-        kind = u.partition(":")[0]
-        if kind in ("semg", "hybrid", "tablet"):
-            raise UsageError(f"--users {u}: a sweep's users are the simulated person's models")
-        parse_user_model(u)
+    for u in user_list:  # as sct run reads --user
+        user_model(u)
     set_map = parse_sets(sets)
     if not (timeout > 0 and timeout < 1e6):
         raise UsageError(f"--timeout must be a positive number of seconds, got {timeout}")

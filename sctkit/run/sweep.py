@@ -279,9 +279,9 @@ _EMPTY = {
 def _episode_rows(
     settings: Mapping[str, Any], base: dict[str, Any], t0: float
 ) -> list[dict[str, Any]]:
-    from sctkit.run.person import parse_user_model
     from sctkit.run.scenario import TaskSpec, run_tasks
     from sctkit.run.simulation import Simulation
+    from sctkit.run.users import decoder, tablet_wrap, user_model
     from sctkit.runtime.world_state import WorldState
 
     lib = library_with(settings["library"], settings["params"], settings.get("world_files", ()))
@@ -295,14 +295,17 @@ def _episode_rows(
 
         sim.perceived = PerceivedWorld(sim, seed=seed)
     specs = [TaskSpec(t, o) for t, o in settings["tasks"]]
+    kind, model = user_model(str(settings["user"]))
     sim, results = run_tasks(
         lib,
         world,
         specs,
-        model=parse_user_model(settings["user"]),
+        model=model,
         seed=seed,
         timeout=float(settings["timeout"]),
         sim=sim,
+        interface=decoder(kind, seed),
+        wrap=tablet_wrap(sim) if kind == "tablet" else None,
     )
     wall = time.perf_counter() - t0
     rows = []
