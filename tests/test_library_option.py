@@ -94,9 +94,12 @@ def test_a_template_without_a_hand_argument_runs(library_copy: Path) -> None:
 def test_an_instance_without_a_pose_is_named_in_step_and_run(library_copy: Path) -> None:
     world = library_copy / "worlds" / "kitchen.yaml"
     text = world.read_text()
-    old = "red_mug: {pose: {xyz: [0.92, -0.10, 0.75]}, state: {filled: false}}"
+    old = """  red_mug:
+    pose: {xyz: [0.92, -0.10, 0.75]}
+    vary: {x: [-3cm, 3cm], y: [-3cm, 3cm], yaw: [-15deg, 15deg]}
+"""
     assert old in text
-    world.write_text(text.replace(old, "red_mug: {state: {filled: false}}"))
+    world.write_text(text.replace(old, "  red_mug:\n"))
     inputs = library_copy / "in.csv"
     inputs.write_text("t,u0,u1,u2\n0.1,0,0,0\n")
     want = (

@@ -168,7 +168,9 @@ def test_an_impossible_parameter_value_is_a_group_of_failures_with_its_seed(tmp_
     assert group["count"] == 2 and "in state 'lift'" in group["reason"]
     assert group["seed"] == 0
     repro = group["reproduce"]
-    assert repro.startswith("sct run pick --object red_mug --user default --seed 0 ")
+    assert repro.startswith(
+        "sct run pick --object red_mug --world kitchen --user default --seed 0 "
+    )
     assert "--set lift_gain=0.01cm/s" in repro and "--record" in repro
     # the command gives the row's result
     words = repro.split()[2:]

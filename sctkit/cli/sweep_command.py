@@ -272,7 +272,7 @@ def _report(
     return {
         "target": spec.target,
         "world": spec.world,
-        "table": str(folder),
+        "results": str(folder),
         "episodes": len({r["key"] for r in rows}),
         "rows": len(rows),
         "rates": rates(rows),
@@ -316,6 +316,6 @@ def _text(report: dict[str, Any]) -> str:
     if wall_s > 0 and math.isfinite(sim_s):
         lines.append(
             f"{sim_s:.0f} s simulated in {wall_s:.0f} s of episode wall time; "
-            f"table: {report['table']}"
+            f"results: {report['results']}"
         )
     return "\n".join(lines)

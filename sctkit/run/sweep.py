@@ -630,7 +630,7 @@ def reproduce_command(row: Mapping[str, Any], scenario: str | None, timeout: flo
         what = f"{template} --object {obj}"
     params = json.loads(row["params"])
     sets = "".join(f" --set {k}={v}" for k, v in sorted(params.items()))
-    world = "" if scenario is not None or row["world"] == "kitchen" else f" --world {row['world']}"
+    world = "" if scenario is not None else f" --world {row['world']}"
     user = row["user"]
     return (
         f"sct run {what}{world} --user {user} --seed {row['seed']}"
