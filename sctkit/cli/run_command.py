@@ -143,18 +143,13 @@ def run_command(
     lib, world_name = runtime_library(world, library)
     if sets:  # template parameters replaced, checked as sct sweep checks them
         from sctkit.cli.sweep_command import check_params
-        from sctkit.dsl.check import check
         from sctkit.run.sweep import library_with, parse_sets
 
         params = parse_sets(sets)
         for key, values in params.items():
             if len(values) != 1:
                 raise UsageError(f"--set {key}: sct run takes one value (sct sweep takes several)")
-        check_params(
-            check(() if library is None else (library,), context=library).resolved,
-            {s.template for s in specs},
-            params,
-        )
+        check_params(library, {s.template for s in specs}, params)
         lib = library_with(
             None if library is None else str(library.resolve()),
             {k: v[0] for k, v in params.items()},

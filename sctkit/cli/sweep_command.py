@@ -46,14 +46,17 @@ def require_variations(lib: Any, world: str) -> None:
         )
 
 
-def check_params(lib: Any, templates: set[str], sets: dict[str, list[str]]) -> None:
+def check_params(library: Path | None, templates: set[str], sets: dict[str, list[str]]) -> None:
     """Every ``--set`` name is a parameter of a template the sweep runs, and every value is a
-    quantity of the parameter's kind (its default's unit's kind)."""
+    quantity of the parameter's kind (its default's unit's kind), read from the templates as
+    loaded (the library was checked already)."""
     from sctkit.dsl.diagnostics import did_you_mean
+    from sctkit.dsl.library import load_library
     from sctkit.dsl.units import UNITS, parse_quantity, unit_of
 
+    lib, _ = load_library(() if library is None else (library,), context=library)
     declared: dict[str, dict[str, Any]] = {}  # template -> parameter -> default as written
-    for name, doc in lib.library.valid("template").items():
+    for name, doc in lib.valid("template").items():
         if name in templates:
             declared[name] = dict(doc.data.get("parameters") or {})
     for name, values in sets.items():
@@ -152,10 +155,7 @@ def sweep_command(
     ws = WorldState.from_world(lib, world_name)
     plan_tasks(lib, ws, specs)  # unknown tasks, objects, reach: before anything runs
     if set_map:
-        from sctkit.dsl.check import check
-
-        resolved = check(() if library is None else (library,), context=library).resolved
-        check_params(resolved, {s.template for s in specs}, set_map)
+        check_params(library, {s.template for s in specs}, set_map)
     spec = SweepSpec(
         world=world_name,
         tasks=tuple((s.template, s.object) for s in specs),

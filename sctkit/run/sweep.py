@@ -27,7 +27,7 @@ import os
 import re
 import time
 from collections import Counter, defaultdict
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -559,7 +559,7 @@ def wilson(successes: int, n: int, confidence: float = 0.95) -> tuple[float, flo
     return (float(ci.low), float(ci.high))
 
 
-def _counts(row: Mapping[str, Any]) -> bool | None:
+def _counts(row: Mapping[str, Any]) -> bool:
     """Whether a row is a success (``done`` counts as one: no criterion to miss)."""
     return row["outcome"] in ("ok", "done")
 
@@ -638,6 +638,3 @@ def reproduce_command(row: Mapping[str, Any], scenario: str | None, timeout: flo
         + (" --vary" if row.get("vary") else "")
         + f" --record repro-{row['episode']}"
     )
-
-
-ProgressFn = Callable[[int, int, int], None]

@@ -20,6 +20,7 @@ from __future__ import annotations
 import builtins
 import dataclasses
 import re
+import zlib
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -649,7 +650,7 @@ _VARY = 0x5EED
 
 def _n(name: str) -> int:
     """A stable number of an instance name (the variations of one do not move with another's)."""
-    return int.from_bytes(name.encode()[:16].ljust(16, b"\0"), "little")
+    return zlib.crc32(name.encode())
 
 
 def _varied(pose: Array, vary: Mapping[str, Any], rng: np.random.Generator) -> Array:

@@ -376,11 +376,7 @@ class Plant:
         if self.held is not None:
             self._gripping = True
             return "grasped"
-        grasp = [inst for inst, fingers in touching.items() if len(fingers) >= 2]
-        self._gripping = bool(grasp)
-        self._grasp_contacts = self._grasp_contacts + 1 if grasp else 0
-        if grasp and self._grasp_contacts >= 3:  # 0.1 s of a two-finger contact
-            self._weld(grasp[0])
+        if self._two_fingers(touching, counting=True):
             return "grasped"
         if closure > self.grasp_closure - 0.05 and self.time - self._closing_since > 0.3:
             return "empty"
@@ -401,16 +397,22 @@ class Plant:
         if self.held is not None:
             self._gripping = True
             return "grasped"
-        grasp = [inst for inst, fingers in touching.items() if len(fingers) >= 2]
-        self._gripping = bool(grasp)
-        closing = self.hand_velocity > 0.0
-        self._grasp_contacts = self._grasp_contacts + 1 if grasp and closing else 0
-        if self._grasp_contacts >= 3:  # 0.1 s of a two-finger contact, as a template's close
+        if self._two_fingers(touching, counting=self.hand_velocity > 0.0):
             self.grasp_closure, self.grasp_effort = 1.0, HAND_EFFORT
-            self._weld(grasp[0])
             self.hand_command = "hold"  # a template started next finds it held
             return "grasped"
         return None
+
+    def _two_fingers(self, touching: Mapping[str, set[int]], *, counting: bool) -> bool:
+        """Two fingers on an object: the synergy grips it; 0.1 s of that while ``counting``
+        (the hand closing) welds it. Whether it was welded now."""
+        grasp = [inst for inst, fingers in touching.items() if len(fingers) >= 2]
+        self._gripping = bool(grasp)
+        self._grasp_contacts = self._grasp_contacts + 1 if grasp and counting else 0
+        if self._grasp_contacts >= 3:  # 3 samples at 30 Hz
+            self._weld(grasp[0])
+            return True
+        return False
 
     def _weld(self, inst: str) -> None:
         """Activate ``inst``'s grasp weld at the current relative pose."""
