@@ -43,8 +43,8 @@ platform:
   elbow_stiffness: 300.0
   # external_force: true makes the chair yield in whole-body mode to what pushes the hand
   # (tau_b^ext, §2.3.2, from the joint torques, low-passed) beyond external_deadband's forward
-  # force (N) and yaw torque (N m); a held fixture's pull is not fed in. Off: on, a person
-  # pushing at their body while close_drawer's push moved the chair took the arm 26.5 mm into
-  # a keep-out (1.6 mm off), and the perceived kitchen's door failed on 2 of 7 seeds.
-  external_force: false
+  # force (N) and yaw torque (N m). Neither a held fixture's pull nor the push of a state with
+  # whole_body.yields: false (close_drawer's) is fed in: yielding to its own push on the
+  # drawer, the chair took a person's push at their body 26.5 mm into a keep-out.
+  external_force: true
   external_deadband: [20.0, 8.0]

@@ -30,8 +30,9 @@ states:
       hand: open
       # as in push: the open drawer's handle may lie at the arm's full stretch, and a drawer
       # the fingertips touch before the force event slides in ahead of the hand (kitchen seed
-      # 19: from 18 to 8 cm, out of reach, the chair standing 1.2 m from it)
-      whole_body: {enabled: true, r_x: 0.85, y_min: -0.90, y_max: 0.90}
+      # 19: from 18 to 8 cm, out of reach, the chair standing 1.2 m from it); the chair does
+      # not give way to the hand's own push (yields: false)
+      whole_body: {enabled: true, r_x: 0.85, y_min: -0.90, y_max: 0.90, yields: false}
     input_mappings:
       - {type: linear, frame: base, axes: {x: tx, y: ty, z: tz}, gain: {translation: 8cm/s}}
     active_constraints:
@@ -53,8 +54,8 @@ states:
       hand: open
       # the fingertips on the front, the closed drawer lies at the arm's full stretch from a
       # dock for opening it: the chair follows the hand forward beyond 85 cm (§2.3.2), and
-      # does not turn
-      whole_body: {enabled: true, r_x: 0.85, y_min: -0.90, y_max: 0.90}
+      # does not turn, nor back away from the drawer it pushes
+      whole_body: {enabled: true, r_x: 0.85, y_min: -0.90, y_max: 0.90, yields: false}
     input_mappings:
       - {type: linear, frame: local, axes: {x: tx}, gain: {translation: 5cm/s}}
     active_constraints:

@@ -93,9 +93,9 @@ class PlatformGains:
     """The chair backs away while the elbow is within this of a joint limit (rad; 0: never)."""
     elbow_stiffness: float = 300.0
     """``K_e`` (N/rad) of that backing away (:func:`sctkit.control.platform.elbow_force`)."""
-    external_force: bool = False
+    external_force: bool = True
     """Whether ``τ_b^ext`` (the external force observer's) is added to ``τ_b`` in whole-body
-    mode (off by default: robot/controller.yaml says why)."""
+    mode (unless the state's ``whole_body.yields`` is false)."""
     external_deadband: tuple[float, float] = (20.0, 8.0)
     """``τ_b^ext`` below this (N forward, N m yaw) moves no chair: what a task's own contacts
     put on the hand; beyond it, the excess is added to ``τ_b`` (a push makes the chair yield)."""

@@ -264,6 +264,8 @@ class _Instance:
         if "whole_body" in data:
             wb = data["whole_body"]
             out["whole_body"] = {"enabled": bool(wb.get("enabled", True))}
+            if "yields" in wb:
+                out["whole_body"]["yields"] = bool(wb["yields"])
             for k in ("x_min", "r_x", "y_min", "y_max"):
                 if k in wb:
                     at = (*path, "whole_body", k)

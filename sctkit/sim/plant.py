@@ -222,6 +222,8 @@ class Plant:
         """Segment -> the robot geom that first met it since :meth:`take_person_contacts`."""
         self._ext_filtered = np.zeros(2)
         """``τ_b^ext`` low-passed (:meth:`external_platform_force`)."""
+        self.yields = True
+        """Whether the chair yields to a push on the hand (the state's ``whole_body.yields``)."""
         self.person_total = 0
         """Contacts of the robot with the person over the whole run."""
         self.person_worst = 0.0
@@ -499,9 +501,10 @@ class Plant:
             # §2.3.2: the chair follows the hand out of the state's boundaries (or rests)
             self.platform.gains = self._platform_defaults
             self.platform.set_boundaries(
-                **{k: float(v) for k, v in whole_body.items() if k != "enabled"}
+                **{k: float(v) for k, v in whole_body.items() if k not in ("enabled", "yields")}
             )
             self.platform.enabled = bool(whole_body.get("enabled", True))
+            self.yields = bool(whole_body.get("yields", True))
         hand = params.get("hand")
         command = hand.get("command") if isinstance(hand, Mapping) else hand
         if command in ("open", "close", "hold"):
@@ -619,9 +622,10 @@ class Plant:
         t0 = _time.perf_counter()
         pc = self.platform
         # a held fixture's pull on the hand is the task's own (its whole-body boundaries move
-        # the chair): the chair yields to what pushes a hand that holds none
+        # the chair), as is a push the state makes on purpose (whole_body.yields: false): the
+        # chair yields to what else pushes the hand
         fixture = self.held is not None and self.held not in self._free_geoms
-        if pc.enabled and not fixture and pc.gains.external_force:
+        if pc.enabled and self.yields and not fixture and pc.gains.external_force:
             pc.tau_ext = self.external_platform_force(until - self.time)
         else:
             pc.tau_ext, self._ext_filtered = np.zeros(2), np.zeros(2)
@@ -704,3 +708,4 @@ class Plant:
         platform following the hand, and the reach for the door's handle then turned the chair
         45 degrees off its dock (measured)."""
         self.platform.enabled, self.platform.gains = False, self._platform_defaults
+        self.yields = True

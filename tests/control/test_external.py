@@ -84,14 +84,18 @@ def test_the_platform_forces_are_the_dual_of_its_twist() -> None:
         assert np.isclose(platform_forces_of(w, p_ee, t) @ [v, om], work)
 
 
-def _pushed_for(lib: Any, ws: Any, seconds: float, *, whole_body: bool, on: bool = True) -> float:
+def _pushed_for(
+    lib: Any, ws: Any, seconds: float, *, whole_body: bool, on: bool = True, yields: bool = True
+) -> float:
     """How far (m, forward) the chair goes while 30 N push the hand forward (``on``: the
-    controller file's ``platform.external_force``)."""
+    controller file's ``platform.external_force``; ``yields``: the state's
+    ``whole_body.yields``, through the state's robot parameters)."""
     import dataclasses
 
     plant = _held(lib, ws)
+    # the home EE is inside the boundaries: h1 = 0
+    plant._apply_robot({"whole_body": {"enabled": whole_body, "yields": yields}})
     plant.platform.gains = dataclasses.replace(plant.platform.gains, external_force=on)
-    plant.platform.enabled = whole_body  # the home EE is inside the boundaries: h1 = 0
     start = plant.base_pose()
     _push(plant, 30.0 * start[:3, 0])
     for _ in range(int(seconds * 30)):
@@ -100,16 +104,19 @@ def _pushed_for(lib: Any, ws: Any, seconds: float, *, whole_body: bool, on: bool
 
 
 def test_a_push_on_the_hand_makes_the_chair_yield_in_whole_body_mode(lib: Any, ws: Any) -> None:
-    """With ``platform.external_force`` on, τ_b^ext is added to τ_b (beyond the deadband,
-    20 N): 30 N on the hand drive the chair forward in whole-body mode; with whole-body motion
-    off, or the observer off (the bundled controller file's default), the wheels hold it."""
+    """With ``platform.external_force`` on (the bundled controller file's), τ_b^ext is added
+    to τ_b (beyond the deadband, 20 N): 30 N on the hand drive the chair forward in whole-body
+    mode; with whole-body motion off, the observer off, or a state that does not yield
+    (``whole_body.yields: false``, a push of its own), the wheels hold it."""
     from sctkit.sim.plant import Plant
 
     gains = Plant(lib, ws).platform.gains
-    assert gains.external_deadband == (20.0, 8.0) and not gains.external_force
+    assert gains.external_deadband == (20.0, 8.0) and gains.external_force
     yielded = _pushed_for(lib, ws, 2.0, whole_body=True)
     held = _pushed_for(lib, ws, 2.0, whole_body=False)
     off = _pushed_for(lib, ws, 2.0, whole_body=True, on=False)
+    stands = _pushed_for(lib, ws, 2.0, whole_body=True, yields=False)
     assert yielded > 0.03, yielded
     assert abs(held) < 0.01, held
     assert abs(off) < 0.01, off
+    assert abs(stands) < 0.01, stands
