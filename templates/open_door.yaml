@@ -118,8 +118,10 @@ states:
       # The push leaves the chair with the arm's base level with the posts and up to 10 cm
       # towards the hinge: 3-6 cm off the dock, 5-6 cm skidded during the push (measured).
       # Resting there, the leaf or the hinge post grazed the arm's base on 2 kitchen seeds
-      # in 39 while the hand moved across (the chair's 9.5 cm to spare used up)
-      whole_body: {enabled: true, x_min: 0.85, r_x: 0.95, y_min: -0.90, y_max: 0.90}
+      # in 39 while the hand moved across (the chair's 9.5 cm to spare used up). The open
+      # hand may catch on the handle it let go: that drag is no push to yield to (yielding,
+      # the chair turned 38 degrees in a second, off the line, on a perceived kitchen seed)
+      whole_body: {enabled: true, x_min: 0.85, r_x: 0.95, y_min: -0.90, y_max: 0.90, yields: false}
     active_constraints:
       # the command is in the chair's frame, so backing away drags the hand with it along
       # the line: from 0.6 m past the door plane on it stays (at 0 the chair backed 74 cm)
