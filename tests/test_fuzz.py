@@ -621,6 +621,7 @@ ROBOT_PARTS: list[Any] = [
     {"hand": {"command": "close", "grasp": "object.side"}}, {"hand": {"command": "open"}},
     {"hand": "close"}, {"hand": {"command": "close", "grasp": "hand.side"}},
     {"whole_body": {"enabled": True, "x_min": 0.3, "r_x": 0.8, "y_min": 0.3, "y_max": -0.3}},
+    {"whole_body": {"enabled": True, "yields": False}}, {"whole_body": {"yields": "no"}},
     {"interpolator": {"max_velocity": "5cm/s", "max_angular_velocity": "0deg/s"}},
     {"elbow": "outward"}, {"elbow": "inward"},
 ]

@@ -120,3 +120,23 @@ def test_a_push_on_the_hand_makes_the_chair_yield_in_whole_body_mode(lib: Any, w
     assert abs(held) < 0.01, held
     assert abs(off) < 0.01, off
     assert abs(stands) < 0.01, stands
+
+
+def test_a_state_that_does_not_yield_compiles_so_and_the_plant_follows_it(
+    lib: Any, ws: Any
+) -> None:
+    """``whole_body.yields: false`` reaches the compiled state and, entered, the plant: no
+    ``τ_b^ext`` while in it; a state without it (or a rest) yields again."""
+    from sctkit.sim.plant import Plant
+
+    states = lib.fsm("close_drawer", "kitchen_drawer")["states"]
+    pushing = [s["robot"]["whole_body"] for s in states.values() if "whole_body" in s["robot"]]
+    assert any(wb.get("yields") is False for wb in pushing)
+    plant = Plant(lib, ws)
+    plant._apply_robot({"whole_body": next(wb for wb in pushing if wb.get("yields") is False)})
+    assert not plant.yields and plant.platform.enabled
+    plant._apply_robot({"whole_body": {"enabled": True}})
+    assert plant.yields
+    plant._apply_robot({"whole_body": {"enabled": True, "yields": False}})
+    plant._rest_platform()
+    assert plant.yields
