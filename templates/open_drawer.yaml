@@ -34,9 +34,7 @@ states:
       hand: open
       # a chair left 1.1-1.2 m from the handle by the task before (inside the dock's
       # tolerance) leaves the open hand stalled 8-10 cm short of the bar at the arm's full
-      # stretch: the chair follows the hand forward beyond 85 cm (§2.3.2). The hand's touch
-      # on the bar it comes to grasp is its own, no push to back away from (yielding to it,
-      # the approach took 33 s instead of 20 on a perceived kitchen seed)
+      # stretch: the chair follows the hand forward beyond 85 cm (§2.3.2), not back off its touch
       whole_body: {enabled: true, r_x: 0.85, y_min: -0.90, y_max: 0.90, yields: false}
     # the grasp starts with the hand, not just the command, at the bar: a hand caught 8 cm
     # out with a finger on the bar's face (2.5 cm high, inside the cone) had the command at

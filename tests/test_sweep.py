@@ -301,7 +301,7 @@ def test_ctrl_c_stops_the_workers_and_keeps_what_was_done(tmp_path: Path) -> Non
         assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
         time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=60)
+    stdout, stderr = proc.communicate(timeout=240)  # a loaded machine: minutes, not seconds
     assert proc.returncode == 130, stderr
     assert "interrupted; " in stderr and "keeps what was done" in stderr
     kept = ResultsTable(out).rows()

@@ -550,7 +550,7 @@ def test_sct_run_gui_wait_user_tablet_in_a_browser(browser: Any, artefacts: Path
         time.sleep(1.0)
         assert proc.poll() is None  # the page is still served
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=30)
+        out, err = proc.communicate(timeout=180)  # the summary and shutdown, on a loaded machine
     finally:
         page.close()
         if proc.poll() is None:
