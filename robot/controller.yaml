@@ -43,8 +43,8 @@ platform:
   elbow_stiffness: 300.0
   # external_force: true makes the chair yield in whole-body mode to what pushes the hand
   # (tau_b^ext, §2.3.2, from the joint torques, low-passed) beyond external_deadband's forward
-  # force (N) and yaw torque (N m). Neither a held fixture's pull nor the push of a state with
-  # whole_body.yields: false (close_drawer's) is fed in: yielding to its own push on the
-  # drawer, the chair took a person's push at their body 26.5 mm into a keep-out.
+  # force (N) and yaw torque (N m). Not fed in: a held fixture's pull, and what pushes the hand
+  # in a state with whole_body.yields: false (a push or touch of the task's own: close_drawer's
+  # push, open_drawer's approach, open_door's line_up; docs/robot.md says what each did).
   external_force: true
   external_deadband: [20.0, 8.0]
