@@ -295,13 +295,20 @@ def test_ctrl_c_stops_the_workers_and_keeps_what_was_done(tmp_path: Path) -> Non
     out = tmp_path / "stopped"
     args = [sys.executable, "-m", "sctkit", "sweep", "pick", "--object", "red_mug"]
     args += ["--seeds", "0-199", "--timeout", "8", "--jobs", "2", "-o", str(out)]
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # as at a terminal: a suite started in the background (`cmd &`) passes SIGINT on ignored
+    proc = subprocess.Popen(
+        args,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     deadline = time.monotonic() + 300
     while not ((out / "sweep.json").exists() and ResultsTable(out).rows()):  # a part written
         assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()
         time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=240)  # a loaded machine: minutes, not seconds
+    stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stderr
     assert "interrupted; " in stderr and "keeps what was done" in stderr
     kept = ResultsTable(out).rows()

@@ -518,6 +518,8 @@ def test_sct_run_gui_wait_user_tablet_in_a_browser(browser: Any, artefacts: Path
         [sys.executable, "-m", "sctkit", "run", "pick", "--object", "red_mug", "--gui",
          "--wait", "--user", "tablet", "--perception", "truth"],
         stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env,
+        # as at a terminal: a suite started in the background passes SIGINT on ignored
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )  # fmt: skip
     lines: list[str] = []
 
@@ -550,7 +552,7 @@ def test_sct_run_gui_wait_user_tablet_in_a_browser(browser: Any, artefacts: Path
         time.sleep(1.0)
         assert proc.poll() is None  # the page is still served
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=180)  # the summary and shutdown, on a loaded machine
+        out, err = proc.communicate(timeout=60)
     finally:
         page.close()
         if proc.poll() is None:
