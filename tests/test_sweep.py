@@ -33,6 +33,7 @@ from sctkit.run.sweep import (
     run_episode,
     wilson,
 )
+from tests.processes import interruptible
 
 # six short episodes: pick of the red mug, two users, three seeds, 8 simulated s each (long
 # enough to reach the mug, too short for some to finish: both outcomes are compared)
@@ -295,14 +296,7 @@ def test_ctrl_c_stops_the_workers_and_keeps_what_was_done(tmp_path: Path) -> Non
     out = tmp_path / "stopped"
     args = [sys.executable, "-m", "sctkit", "sweep", "pick", "--object", "red_mug"]
     args += ["--seeds", "0-199", "--timeout", "8", "--jobs", "2", "-o", str(out)]
-    # as at a terminal: a suite started in the background (`cmd &`) passes SIGINT on ignored
-    proc = subprocess.Popen(
-        args,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    proc = interruptible(args)
     deadline = time.monotonic() + 300
     while not ((out / "sweep.json").exists() and ResultsTable(out).rows()):  # a part written
         assert time.monotonic() < deadline and proc.poll() is None, proc.communicate()

@@ -24,6 +24,7 @@ from sctkit.runtime.coordination import (
 from sctkit.runtime.inference import TaskInference
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
+from tests.processes import interruptible
 
 TIMEOUT_MS = 30_000
 
@@ -509,17 +510,14 @@ def test_sct_run_gui_wait_user_tablet_in_a_browser(browser: Any, artefacts: Path
     import os
     import re
     import signal
-    import subprocess
     import sys
     import time
 
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
-    proc = subprocess.Popen(
+    proc = interruptible(
         [sys.executable, "-m", "sctkit", "run", "pick", "--object", "red_mug", "--gui",
          "--wait", "--user", "tablet", "--perception", "truth"],
-        stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env,
-        # as at a terminal: a suite started in the background passes SIGINT on ignored
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        env=env,
     )  # fmt: skip
     lines: list[str] = []
 

@@ -23,6 +23,7 @@ from sctkit.run.person import USER_MODELS, Intent, SimulatedUser, parse_user_mod
 from sctkit.run.scenario import TaskSpec, run_tasks
 from sctkit.runtime.library import RuntimeLibrary
 from sctkit.runtime.world_state import WorldState
+from tests.processes import interruptible
 
 
 def _run(*args: str) -> tuple[int, str, str]:
@@ -309,7 +310,6 @@ def test_drinking_brings_the_rim_to_the_mouth() -> None:
 
 def test_ctrl_c_leaves_a_valid_truncated_recording(tmp_path: Path) -> None:
     import signal
-    import subprocess
     import sys
     import time
 
@@ -329,15 +329,7 @@ def test_ctrl_c_leaves_a_valid_truncated_recording(tmp_path: Path) -> None:
         "--record",
         str(tmp_path),
     ]
-    # Ctrl-C as at a terminal: a shell that started this run in the background (CI's `nohup
-    # ... &`) has SIGINT ignored, the child inherits that and Python then installs no handler
-    proc = subprocess.Popen(
-        cmd,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
+    proc = interruptible(cmd)
     # past the imports, the scene build and the loop's compile-cache load, with room for a
     # loaded machine (8 s was too short with two simulations beside it: no rows yet)
     time.sleep(15)
